@@ -1,0 +1,5 @@
+"""All of durer's numba code: plain arrays and scalars in and out.
+
+Kernels import nothing from durer but :mod:`durer.config` and each other. Their public
+wrappers, which validate input and allocate outputs, live in :mod:`durer.render` and friends.
+"""

@@ -1,0 +1,39 @@
+"""The one place where numba's flags are chosen.
+
+``njit`` compiles a serial kernel, ``pjit`` a parallel one (``prange`` loops); both cache the
+machine code on disk so only the first run on a machine pays for compilation. With the
+environment variable ``NUMBA_DISABLE_JIT=1`` the same code runs as plain Python, which the
+tests use to check kernels against their oracles.
+"""
+
+from __future__ import annotations
+
+import numba
+
+from durer.config import JIT_CACHE
+
+__all__ = ["njit", "pjit", "prange", "set_num_threads", "get_num_threads"]
+
+prange = numba.prange
+
+
+def njit(*args, **kwargs):
+    """``numba.njit`` with durer's defaults: cached, no fastmath (kernels rely on inf and NaN)."""
+    kwargs.setdefault("cache", JIT_CACHE)
+    kwargs.setdefault("nogil", True)
+    return numba.njit(*args, **kwargs)
+
+
+def pjit(*args, **kwargs):
+    """``numba.njit(parallel=True)`` with durer's defaults."""
+    kwargs.setdefault("parallel", True)
+    return njit(*args, **kwargs)
+
+
+def set_num_threads(n: int) -> None:
+    """Number of threads the parallel kernels use (at most ``numba.config.NUMBA_NUM_THREADS``)."""
+    numba.set_num_threads(int(n))
+
+
+def get_num_threads() -> int:
+    return numba.get_num_threads()
