@@ -1,0 +1,1 @@
+"""Scene description: cameras, lights, materials, and the flattened RenderScene."""
