@@ -1,0 +1,151 @@
+"""Write then read, for every format, on random small meshes: geometry comes back exactly, or
+rounded to float32 where the format stores float32 (binary STL and PLY)."""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from durer.geometry.mesh import MeshMaterial, TriangleMesh
+from durer.io import load, save
+
+SETTINGS = settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+COORD = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False)
+UNIT = st.floats(0.0, 1.0, allow_nan=False)
+NAMES = st.text("abcdefghij_", min_size=1, max_size=6)
+
+
+@st.composite
+def meshes(draw, attributes=True, groups=False, alpha=True):
+    n = draw(st.integers(1, 10))
+    m = draw(st.integers(0, 14))
+    kw = {}
+    if attributes and draw(st.booleans()):
+        kw["normals"] = draw(arrays(np.float64, (n, 3), elements=COORD))
+    if attributes and draw(st.booleans()):
+        kw["uvs"] = draw(arrays(np.float64, (n, 2), elements=COORD))
+    if attributes and draw(st.booleans()):
+        kw["colors"] = draw(arrays(np.float64, (n, draw(st.sampled_from([3, 4] if alpha else [3]))),
+                                   elements=UNIT))
+    if groups:
+        k = draw(st.integers(1, 3))
+        names = draw(st.lists(NAMES, min_size=k, max_size=k, unique=True))
+        kw["face_groups"] = draw(arrays(np.int32, (m,), elements=st.integers(0, k - 1)))
+        kw["group_names"] = names
+        kw["materials"] = [MeshMaterial(name=f"m_{x}", kd=tuple(draw(arrays(
+            np.float64, 3, elements=UNIT)).tolist()), ns=float(draw(st.integers(0, 128))))
+            for x in names]
+    return TriangleMesh(draw(arrays(np.float64, (n, 3), elements=COORD)),
+                        draw(arrays(np.int64, (m, 3), elements=st.integers(0, n - 1))),
+                        name=draw(NAMES), **kw)
+
+
+def _round_trip(mesh, name, **options):
+    with tempfile.TemporaryDirectory() as d:
+        p = Path(d) / name
+        save(mesh, p, **options)
+        return load(p)
+
+
+def _f32(a):
+    return np.asarray(a, np.float32).astype(np.float64)
+
+
+def _per_face(mesh, values):
+    return [values[g] for g in mesh.face_groups] if mesh.face_groups is not None else []
+
+
+@SETTINGS
+@given(meshes(groups=True))
+def test_obj(mesh):
+    back = _round_trip(mesh, "m.obj")
+    np.testing.assert_array_equal(back.vertices, mesh.vertices)
+    np.testing.assert_array_equal(back.faces, mesh.faces)
+    used = np.unique(mesh.faces)  # OBJ ties uv and normal to a position only through faces
+    for f in ("normals", "uvs"):
+        a, b = getattr(mesh, f), getattr(back, f)
+        assert (a is None) == (b is None) or len(used) == 0
+        if a is not None and b is not None:
+            np.testing.assert_array_equal(b[used], a[used])
+    if mesh.colors is not None:
+        np.testing.assert_array_equal(back.colors, mesh.colors)
+    if len(mesh.faces):
+        assert _per_face(back, back.group_names) == _per_face(mesh, mesh.group_names)
+        mats = _per_face(back, back.materials)
+        assert [(x.name, x.kd, x.ns) for x in mats] == [
+            (x.name, x.kd, x.ns) for x in _per_face(mesh, mesh.materials)]
+
+
+@SETTINGS
+@given(meshes())
+def test_off(mesh):
+    back = _round_trip(mesh, "m.off")
+    for f in ("vertices", "faces", "normals", "uvs", "colors"):
+        a, b = getattr(mesh, f), getattr(back, f)
+        assert (a is None) == (b is None)
+        if a is not None:
+            np.testing.assert_array_equal(b, a)
+
+
+@SETTINGS
+@given(meshes(attributes=False), st.booleans())
+def test_stl(mesh, ascii):
+    back = _round_trip(mesh, "m.stl", ascii=ascii)
+    want = mesh.vertices[mesh.faces]
+    np.testing.assert_array_equal(back.vertices[back.faces], want if ascii else _f32(want))
+    # welded: no two vertices at the same place
+    assert len(np.unique(back.vertices, axis=0)) == back.n_vertices
+
+
+@SETTINGS
+@given(meshes(), st.booleans())
+def test_ply(mesh, ascii):
+    back = _round_trip(mesh, "m.ply", ascii=ascii)
+    exact = (lambda a: a) if ascii else _f32
+    np.testing.assert_array_equal(back.vertices, exact(mesh.vertices))
+    np.testing.assert_array_equal(back.faces, mesh.faces)
+    for f in ("normals", "uvs"):
+        a, b = getattr(mesh, f), getattr(back, f)
+        assert (a is None) == (b is None)
+        if a is not None:
+            np.testing.assert_array_equal(b, exact(a))
+    if mesh.colors is not None:
+        np.testing.assert_allclose(back.colors, mesh.colors, atol=0.5 / 255 + 1e-12)
+
+
+@SETTINGS
+@given(meshes(groups=True, alpha=False))
+def test_vrml(mesh):
+    back = _round_trip(mesh, "m.wrl")
+    assert back.n_faces == mesh.n_faces
+    for g, name in enumerate(mesh.group_names):
+        mine = mesh.face_groups == g
+        if not mine.any():
+            continue
+        j = back.group_names.index(name)
+        theirs = back.face_groups == j
+        np.testing.assert_array_equal(back.vertices[back.faces[theirs]],
+                                      mesh.vertices[mesh.faces[mine]])
+        for f in ("normals", "uvs", "colors"):
+            a, b = getattr(mesh, f), getattr(back, f)
+            if a is not None:
+                np.testing.assert_array_equal(b[back.faces[theirs]], a[mesh.faces[mine]])
+        assert back.materials[j].kd == mesh.materials[g].kd
+
+
+@SETTINGS
+@given(meshes(alpha=False))
+def test_vrml_without_groups_keeps_every_vertex(mesh):
+    back = _round_trip(mesh, "m.wrl")
+    np.testing.assert_array_equal(back.vertices, mesh.vertices)
+    np.testing.assert_array_equal(back.faces, mesh.faces)
+    for f in ("normals", "uvs", "colors"):
+        a, b = getattr(mesh, f), getattr(back, f)
+        if a is not None:
+            used = np.unique(mesh.faces)
+            np.testing.assert_array_equal(b[used], a[used])
