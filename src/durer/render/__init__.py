@@ -1,0 +1,1 @@
+"""Renderers: orchestration in Python, hot loops in durer.kernels."""
