@@ -1,0 +1,143 @@
+"""The short way in: load a mesh, render it, save the pictures.
+
+    import durer
+    fb = durer.render("bunny.obj", width=640, height=480)   # framed automatically
+    durer.save_image(fb, "bunny.png")                        # sRGB 8-bit PNG
+    durer.save_image(fb, "bunny_depth.npy", "depth")         # metric depth, float32
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import numpy as np
+
+from durer.errors import DurerError, RenderError
+from durer.geometry.mesh import TriangleMesh
+from durer.io import load, save, write_npy, write_png
+from durer.render.framebuffer import Framebuffer
+from durer.render.raster import render_raster
+from durer.render.settings import RasterSettings
+from durer.scene.camera import Camera, frame_bounds
+from durer.scene.light import AmbientLight, DirectionalLight
+from durer.scene.material import Material
+from durer.scene.flatten import flatten
+from durer.scene.graph import Scene
+from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
+
+__all__ = ["load", "save", "load_scene", "render", "prepare", "save_image", "default_lights", "SCENE_SUFFIXES"]
+
+_CHANNELS = ("color", "depth", "normal", "alpha", "object_id")
+
+
+def default_lights():
+    """An ambient light and a white key light from the upper left, in front (the benchmarks' light)."""
+    return [AmbientLight(intensity=1.0), DirectionalLight(direction=(-1.0, -1.0, -1.0), intensity=1.0)]
+
+
+#: File extensions read as whole scenes (nodes, lights, cameras) rather than as one mesh.
+SCENE_SUFFIXES = (".yaml", ".yml", ".gltf", ".glb", ".wrl")
+
+
+def load_scene(path):
+    """A scene graph (``durer.scene.graph.Scene``) from a YAML, glTF or VRML file."""
+    from durer.scene.build import load_scene as _load
+
+    return _load(path)
+
+
+def _as_scene(what, material, lights):
+    """A RenderScene or a scene graph from whatever ``render`` was given."""
+    if isinstance(what, (RenderScene, Scene)):
+        return what
+    if isinstance(what, (str, os.PathLike)):
+        if Path(what).suffix.lower() in SCENE_SUFFIXES:
+            return load_scene(what)
+        what = load(what)
+    if isinstance(what, (TriangleMesh, Instance, ShapeInstance)):
+        what = [what]
+    if not isinstance(what, (list, tuple)):
+        raise DurerError(f"cannot render a {type(what).__name__}: give a path, a mesh, a Scene or a RenderScene")
+    items = [Instance(w, material) if isinstance(w, TriangleMesh) else w for w in what]
+    return RenderScene.from_instances(items, lights=default_lights() if lights is None else lights)
+
+
+def prepare(what, *, camera=None, material=None, lights=None, width=800, height=600, fov_y_deg=40.0):
+    """(RenderScene, Camera) for ``what``: a path (mesh or scene file), a mesh, a list of meshes
+    or Instances, a scene graph or a RenderScene; None is the showcase scene.
+
+    The camera is, in order: the one given, the scene's own (files with a camera), or one that
+    frames the scene's bounding box (see ``frame_bounds``). Scene graphs are flattened for that
+    camera and image size (LOD choice, frustum culling).
+    """
+    if what is None:
+        from durer.scene.showcase import showcase
+
+        scene, own = showcase()
+        return scene, camera or own
+    scene = _as_scene(what, material, lights)
+    if isinstance(scene, Scene):
+        if camera is None:
+            camera = scene.camera() if scene.active_camera is not None else frame_bounds(
+                scene.bounds(), fov_y_deg=fov_y_deg)
+        return flatten(scene, camera, width, height), camera
+    return scene, camera or frame_bounds(scene.bounds, fov_y_deg=fov_y_deg)
+
+
+def render(what=None, *, camera: Camera | None = None, material: Material | None = None,
+           lights=None, renderer: str = "raster", settings=None, **options) -> Framebuffer:
+    """Render a mesh, a file, a list of meshes, a scene graph or a RenderScene.
+
+    None renders the showcase scene. Without a camera the scene's own is used, else one framing
+    its bounding box. renderer : "raster" (options are RasterSettings fields: width, height,
+    shading, cull, wireframe, ssaa, ...) or "raytrace" (RaytraceSettings fields).
+    """
+    if renderer not in ("raster", "raytrace"):
+        raise DurerError(f"renderer must be 'raster' or 'raytrace', got {renderer!r}")
+    size = dict(width=options.get("width", getattr(settings, "width", 800)),
+                height=options.get("height", getattr(settings, "height", 600)))
+    scene, camera = prepare(what, camera=camera, material=material, lights=lights, **size)
+    if renderer == "raytrace":
+        from durer.render.raytrace import render_raytrace
+
+        return render_raytrace(scene, camera, settings, **options)
+    return render_raster(scene, camera, settings, **options)
+
+
+def save_image(fb: Framebuffer, path, channel: str = "color", *, bits: int = 8, srgb: bool = True) -> Path:
+    """Write one channel of a framebuffer: PNG (8 or 16 bits) or .npy (the float array itself).
+
+    color: sRGB (unless srgb=False), RGBA when the background is transparent; depth: 16-bit PNG
+    scaled between the nearest and farthest covered depths (65535 where nothing), or metric
+    float32 in .npy (inf where nothing); normal: 0.5 (n + 1) as colour; alpha; object_id.
+    """
+    if channel not in _CHANNELS:
+        raise DurerError(f"unknown channel {channel!r}: choose from {', '.join(_CHANNELS)}")
+    path = Path(path)
+    ext = path.suffix.lower()
+    if ext not in (".png", ".npy"):
+        raise DurerError(f"{path}: images are written as .png or .npy, not {ext or 'no extension'!r}")
+    data = {"color": fb.color, "depth": fb.depth, "normal": fb.normal, "alpha": fb.alpha,
+            "object_id": fb.object_id}[channel]
+    if data is None:
+        raise RenderError(f"this framebuffer has no {channel} buffer (see RasterSettings.aovs)")
+    if ext == ".npy":
+        write_npy(path, data)
+        return path
+    if bits not in (8, 16):
+        raise DurerError(f"PNG images have 8 or 16 bits per channel, not {bits}")
+    if channel == "color":
+        img = fb.to_uint8(srgb) if bits == 8 else fb.to_uint16(srgb)
+    elif channel == "depth":
+        img = fb.depth_uint16() if bits == 16 else (fb.depth_uint16() >> 8).astype(np.uint8)
+    elif channel == "normal":
+        img = fb.normal_uint8()
+    elif channel == "alpha":
+        img = np.rint(np.clip(fb.alpha, 0, 1) * (255 if bits == 8 else 65535)).astype(
+            np.uint8 if bits == 8 else np.uint16)
+    else:
+        ids = fb.object_id
+        img = np.where(ids < 0, 0, ids + 1).astype(np.uint16 if bits == 16 else np.uint8)
+    write_png(path, img)
+    return path

@@ -1,0 +1,162 @@
+"""The rasterizer: a RenderScene and a camera through the graphics pipeline to a Framebuffer.
+
+The stages, in order (each lives in its own module and is tested on its own):
+
+1. vertex processing (``pipeline.vertex_processing``; Gouraud lighting per vertex here),
+2. clipping in homogeneous clip space (``pipeline.clip_triangles``),
+3. perspective division and the viewport transform,
+4. back-face culling,
+5. rasterization with the top-left rule and perspective-correct barycentrics, with the
+   z-buffer test (early: each pixel keeps its nearest fragment, so each is shaded once),
+6. fragment processing (``shading.shade_fragments``, or a user's numpy fragment shader),
+7. output merging: opaque fragments replace, transparent ones are blended back to front,
+   then edges for wireframe modes, then the supersampling resolve.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from durer.errors import RenderError
+from durer.kernels import merge, resample
+from durer.kernels._jit import get_num_threads, set_num_threads
+from durer.render import pipeline, shading
+from durer.render.framebuffer import BACKGROUND_DEPTH, Framebuffer
+from durer.render.programmable import run_fragment_shader
+from durer.render.settings import RasterSettings
+from durer.render.tables import scene_tables
+from durer.scene.camera import Camera
+from durer.scene.render_scene import RenderScene
+
+__all__ = ["render_raster", "RasterSettings"]
+
+
+def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings | None = None,
+                  **overrides) -> Framebuffer:
+    """Rasterize ``scene`` as seen by ``camera``; keyword arguments override ``settings``."""
+    if not isinstance(scene, RenderScene):
+        raise RenderError(f"render_raster needs a RenderScene, got {type(scene).__name__}")
+    if not isinstance(camera, Camera):
+        raise RenderError(f"render_raster needs a Camera, got {type(camera).__name__}")
+    settings = settings or RasterSettings()
+    if overrides:
+        settings = settings.replace(**overrides)
+    if scene.n_faces == 0:
+        raise RenderError("nothing to render: the scene has no faces")
+    previous = get_num_threads()
+    if settings.threads is not None:
+        set_num_threads(min(settings.threads, previous))
+    try:
+        return _render(scene, camera, settings)
+    finally:
+        set_num_threads(previous)
+
+
+def _render(scene, camera, st):
+    s = st.ssaa
+    W, H = st.width * s, st.height * s
+    clip_from_world = camera.clip_from_world(st.width / st.height)
+    tables = scene_tables(scene, st.shading)
+    opaque = tables.opaque
+    all_opaque = opaque is None
+    faces = scene.faces if all_opaque else scene.faces[opaque]
+    order = None
+    compare = st.depth_compare
+    if st.hidden_surface == "painter":
+        order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
+        compare = "always"
+    frags, zbuf = pipeline.rasterize(scene.positions, faces, clip_from_world, W, H, cull=st.cull,
+                                     depth_compare=compare, order=order,
+                                     derivatives=tables.derivatives)
+    face_ids = frags.face if all_opaque else np.flatnonzero(opaque).astype(np.int32)[frags.face]
+
+    color = np.empty((H * W, 3), np.float32)
+    alpha = np.empty(H * W, np.float32)
+    want_depth = "depth" in st.aovs or s > 1
+    depth = np.empty(H * W if want_depth else 0, np.float32)
+    merge.clear(color, alpha, np.asarray(st.background, np.float32), depth, np.float32(BACKGROUND_DEPTH))
+    hit_only_lines = st.wireframe in ("only", "hidden-line")
+    if not hit_only_lines:
+        rgba = _shade(scene, camera, st, tables, face_ids, frags)
+        merge.write_opaque(frags.pixel, rgba, color, alpha)
+        if not all_opaque:
+            _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, ~opaque, color, alpha, W, H)
+    if st.wireframe != "none":
+        _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H)
+
+    if want_depth:
+        merge.view_depth_from_window(frags.pixel, frags.depth, camera.near, camera.far,
+                                     camera.kind != "orthographic", depth)
+    normal = object_id = None
+    if "normal" in st.aovs:
+        normal = np.zeros((H * W, 3), np.float32)
+        n = shading.world_normals(face_ids, frags.bary, positions=scene.positions, normals=scene.normals,
+                                   faces=scene.faces)
+        merge.scatter_rows(frags.pixel, n.astype(np.float32), normal)
+    if "object_id" in st.aovs:
+        object_id = np.full(H * W, -1, np.int32)
+        merge.scatter_ints(frags.pixel, scene.face_object[face_ids], object_id)
+    fb = Framebuffer(color.reshape(H, W, 3), alpha.reshape(H, W), depth.reshape(H, W) if want_depth else None,
+                     None if normal is None else normal.reshape(H, W, 3),
+                     None if object_id is None else object_id.reshape(H, W),
+                     st.transparent_background)
+    if s > 1:
+        fb = _resolve_supersampling(fb, s, st.ssaa_filter)
+    if "depth" not in st.aovs:
+        fb.depth = None
+    return fb
+
+
+def _shade_inputs(scene, camera, tables):
+    return dict(positions=scene.positions, normals=scene.normals, uvs=scene.uvs, colors=scene.colors,
+                faces=scene.faces, face_material=scene.face_material, materials=tables.materials,
+                lights=tables.lights, texels=tables.texels, levels=tables.levels,
+                textures=tables.textures, eye=camera.eye, view_from_world=camera.view_from_world,
+                near=camera.near, far=camera.far)
+
+
+def _shade(scene, camera, st, tables, face_ids, frags):
+    """Fragment processing: built-in shading models, or the user's numpy fragment shader."""
+    if st.fragment_shader is not None:
+        return run_fragment_shader(st.fragment_shader, scene, camera, face_ids, frags, st.width * st.ssaa)
+    inputs = _shade_inputs(scene, camera, tables)
+    # Gouraud materials get their per-vertex lighting (vertex processing) inside shade_fragments
+    return shading.shade_fragments(face_ids, frags.bary, frags.dbdx, frags.dbdy, validate=False, **inputs)
+
+
+def _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, mask, color, alpha, W, H):
+    """Transparent faces, sorted back to front, blended over the opaque image (depth-tested, not written)."""
+    idx = np.flatnonzero(mask).astype(np.int32)
+    faces = scene.faces[idx]
+    order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
+    frags = pipeline.rasterize_fragments(scene.positions, faces, clip_from_world, W, H,
+                                         cull=st.cull, depth_buffer=zbuf,
+                                         depth_compare=st.depth_compare, order=order)
+    if len(frags.pixel) == 0:
+        return
+    face_ids = idx[frags.face]
+    rgba = _shade(scene, camera, st, tables, face_ids, frags)
+    merge.blend_over(frags.pixel, rgba, color, alpha)
+
+
+def _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H):
+    depth_tested = st.wireframe in ("visible", "hidden-line")
+    img = color.reshape(H, W, 3)
+    pipeline.draw_mesh_edges(scene.positions, scene.faces, clip_from_world, W, H,
+                             np.asarray(st.line_color, np.float32), img,
+                             depth_buffer=zbuf if depth_tested else None, coverage=alpha.reshape(H, W))
+
+
+def _resolve_supersampling(fb: Framebuffer, s: int, kind: str) -> Framebuffer:
+    h, w = fb.height // s, fb.width // s
+    src = np.dstack([fb.color, fb.alpha[..., None]]).astype(np.float32)
+    out = np.empty((h, w, 4), np.float32)
+    (resample.downsample_box if kind == "box" else resample.downsample_tent)(src, s, out)
+    nearest = np.empty((h, w), np.int64)
+    resample.nearest_sample(fb.depth, s, nearest)
+    pick = nearest.ravel()
+    depth = fb.depth.ravel()[pick].reshape(h, w)
+    normal = None if fb.normal is None else fb.normal.reshape(-1, 3)[pick].reshape(h, w, 3)
+    obj = None if fb.object_id is None else fb.object_id.ravel()[pick].reshape(h, w)
+    return Framebuffer(np.ascontiguousarray(out[..., :3]), np.ascontiguousarray(out[..., 3]), depth,
+                       normal, obj, fb.transparent_background)
