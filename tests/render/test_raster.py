@@ -138,3 +138,33 @@ def test_threads_do_not_change_the_image():
     a = render_raster(scene, cam, width=80, height=60, threads=1)
     b = render_raster(scene, cam, width=80, height=60)
     np.testing.assert_array_equal(a.color, b.color)
+
+
+def test_painter_fails_on_cyclic_overlap_where_the_zbuffer_does_not():
+    from durer.scene.showcase import cyclic_overlap
+
+    scene, camera = cyclic_overlap()
+    w = h = 96
+    zb = render_raster(scene, camera, width=w, height=h, cull="none")
+    painter = render_raster(scene, camera, width=w, height=h, cull="none", hidden_surface="painter")
+    # oracle: the nearest triangle per pixel centre by ray casting (ray-plane and inside tests)
+    eye = camera.eye
+    j, i = np.meshgrid(np.arange(w) + 0.5, np.arange(h) + 0.5)
+    t = np.tan(np.radians(camera.fov_y_deg) / 2)
+    d = np.stack([(2 * j / w - 1) * t, (1 - 2 * i / h) * t, -np.ones_like(j)], -1).reshape(-1, 3)
+    best = np.full(len(d), np.inf)
+    owner = np.full(len(d), -1)
+    for k in range(scene.n_faces):
+        a, b, c = scene.positions[scene.faces[k]]
+        n = np.cross(b - a, c - a)
+        s = ((a - eye) @ n) / (d @ n)
+        p = eye + s[:, None] * d
+        inside = np.ones(len(d), bool)
+        for u, v in ((a, b), (b, c), (c, a)):
+            inside &= np.cross(v - u, p - u) @ n >= 0
+        hit = inside & (s > 0) & (s < best)
+        best[hit], owner[hit] = s[hit], k
+    owner = owner.reshape(h, w)
+    assert np.mean(zb.object_id == owner) > 0.995  # only pixels on edges may differ
+    wrong = (painter.object_id != owner) & (zb.object_id == owner)
+    assert wrong.sum() > 30  # a whole crossing drawn in the wrong order, not just edge pixels

@@ -91,3 +91,28 @@ def _scaled_uvs(mesh, k):
     from durer.geometry.mesh import TriangleMesh
 
     return TriangleMesh(mesh.vertices, mesh.faces, normals=mesh.normals, uvs=mesh.uvs * k, name=mesh.name)
+
+
+def cyclic_overlap():
+    """Three long triangles that overlap cyclically, each over the next at one crossing.
+
+    No back-to-front order of the three faces is right everywhere, so the painter's algorithm
+    draws one crossing wrongly while the z-buffer, which decides per pixel, does not.
+    Returns (RenderScene, Camera looking down -Z at them).
+    """
+    from durer.geometry.mesh import TriangleMesh
+
+    colours = ((0.9, 0.2, 0.15), (0.15, 0.7, 0.25), (0.2, 0.35, 0.9))
+    objects = []
+    for i, colour in enumerate(colours):
+        a = 2.0 * math.pi * i / 3.0
+        d = np.array([math.cos(a), math.sin(a)])  # the triangle's long axis
+        n = np.array([-d[1], d[0]])
+        c = 0.45 * n  # the three axes pass 0.45 from the centre, so they cross pairwise
+        base, tip = c - 1.6 * d, c + 1.6 * d
+        corners = [(*(base + 0.3 * n), -0.8), (*(base - 0.3 * n), -0.8), (*tip, 0.8)]  # rising to the tip
+        mesh = TriangleMesh(np.array(corners), [[0, 1, 2]], name=f"triangle{i}")
+        objects.append(Instance(mesh, Material(color=colour, shading="unlit"), name=mesh.name))
+    scene = RenderScene.from_instances(objects)
+    camera = Camera.look_at((0.0, 0.0, 5.0), (0.0, 0.0, 0.0), fov_y_deg=45.0, near=0.1, far=20.0)
+    return scene, camera
