@@ -122,7 +122,7 @@ def _cmd_render(a):
     if what is not None and Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what)
         file_settings = dict(getattr(what, "render_settings", None) or {})
-    width, height = a.size or (file_settings.get("width", 800), file_settings.get("height", 600))
+    width, height = a.size or (int(file_settings.get("width", 800)), int(file_settings.get("height", 600)))
     ssaa = a.ssaa if a.ssaa != 1 else int(file_settings.get("ssaa", 1))
     background = a.background if a.background is not None else tuple(file_settings.get("background", (0, 0, 0)))
     if not _kernels_compiled():

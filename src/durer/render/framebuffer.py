@@ -15,7 +15,6 @@ Row 0 is the top of the image. Colour is linear RGB; it becomes sRGB only when c
 from __future__ import annotations
 
 import io
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -37,23 +36,60 @@ def _srgb_table():
     return _TABLE[0]
 
 
-@dataclass
+def _uniform(background) -> bool:
+    """Whether every channel of the background is the same (then its bytes are one memset)."""
+    return bool(background[0] == background[1] == background[2])
+
+
+_NAMES = ("color", "alpha", "depth", "normal", "object_id")
+
+
 class Framebuffer:
-    color: np.ndarray
-    alpha: np.ndarray
-    depth: np.ndarray
-    normal: np.ndarray | None = None
-    object_id: np.ndarray | None = None
-    transparent_background: bool = False
-    stats: dict | None = None  # what the renderer counted (rays traced, pixels supersampled, ...)
+    """The arrays of a rendered image (see the module docstring for their shapes and meaning).
+
+    A renderer may hand over some buffers as functions that compute them: each is computed on
+    first access and kept. So a render pays for depth, normals and ids only when they are read,
+    and ``to_uint8`` encodes an image of opaque fragments over a plain background directly from
+    the fragments (``sparse``), without the float colour buffer.
+    """
+
+    def __init__(self, color=None, alpha=None, depth=None, normal=None, object_id=None,
+                 transparent_background: bool = False, *, size=None, lazy=None, sparse=None):
+        self._buffers = {k: v for k, v in zip(_NAMES, (color, alpha, depth, normal, object_id)) if v is not None}
+        self._lazy = dict(lazy or {})
+        self._sparse = sparse  # (pixel (n,) int64, rgb (n, >=3) float32, background (3,) float32)
+        self.transparent_background = transparent_background
+        if size is None:
+            if color is None:
+                raise ValueError("a Framebuffer needs its colour buffer or its size")
+            size = color.shape[:2]
+        self._size = (int(size[0]), int(size[1]))
+
+    def _get(self, name):
+        if name not in self._buffers:
+            make = self._lazy.pop(name, None)
+            self._buffers[name] = None if make is None else make()
+        return self._buffers[name]
+
+    def _set(self, name, value):
+        self._lazy.pop(name, None)
+        self._buffers[name] = value
+        if name == "color":
+            self._sparse = None
+
+    color = property(lambda self: self._get("color"), lambda self, v: self._set("color", v))
+    alpha = property(lambda self: self._get("alpha"), lambda self, v: self._set("alpha", v))
+    depth = property(lambda self: self._get("depth"), lambda self, v: self._set("depth", v))
+    normal = property(lambda self: self._get("normal"), lambda self, v: self._set("normal", v))
+    object_id = property(lambda self: self._get("object_id"), lambda self, v: self._set("object_id", v))
 
     @property
     def width(self) -> int:
-        return self.color.shape[1]
+        return self._size[1]
 
     @property
     def height(self) -> int:
-        return self.color.shape[0]
+        return self._size[0]
 
     @property
     def mask(self) -> np.ndarray:
@@ -69,6 +105,11 @@ class Framebuffer:
         with_alpha = bool(alpha if alpha is not None else self.transparent_background)
         h, w = self.height, self.width
         out = np.empty((h * w, 4 if with_alpha else 3), np.uint8)
+        if self._sparse is not None and "color" not in self._buffers:
+            pixel, rgb, background = self._sparse
+            encode.encode_sparse8(pixel, rgb, background, bool(srgb), _srgb_table(), with_alpha, out,
+                                  _uniform(background))
+            return out.reshape(h, w, -1)
         color = np.ascontiguousarray(self.color, dtype=np.float32).reshape(-1, 3)
         cover = np.ascontiguousarray(self.alpha, dtype=np.float32).reshape(-1)
         encode.encode_rgb8(color, cover, bool(srgb), _srgb_table(), with_alpha, out)

@@ -70,41 +70,66 @@ def _render(scene, camera, st):
                                      derivatives=tables.derivatives)
     face_ids = frags.face if all_opaque else np.flatnonzero(opaque).astype(np.int32)[frags.face]
 
-    color = np.empty((H * W, 3), np.float32)
-    alpha = np.empty(H * W, np.float32)
-    want_depth = "depth" in st.aovs or s > 1
-    depth = np.empty(H * W if want_depth else 0, np.float32)
-    merge.clear(color, alpha, np.asarray(st.background, np.float32), depth, np.float32(BACKGROUND_DEPTH))
-    hit_only_lines = st.wireframe in ("only", "hidden-line")
-    if not hit_only_lines:
-        rgba = _shade(scene, camera, st, tables, face_ids, frags)
-        merge.write_opaque(frags.pixel, rgba, color, alpha)
-        if not all_opaque:
-            _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, ~opaque, color, alpha, W, H)
+    lines_only = st.wireframe in ("only", "hidden-line")
+    rgba = None if lines_only else _shade(scene, camera, st, tables, face_ids, frags)
+    background = np.asarray(st.background, np.float32)
+    lazy = _aovs(scene, camera, st, frags, face_ids, W, H)
+    if s == 1 and all_opaque and st.wireframe == "none":
+        # only opaque fragments over the background: the dense colour is made on demand
+        def color():
+            c, a = _compose(frags, rgba, background, W, H)
+            fb.alpha = a.reshape(H, W)
+            return c.reshape(H, W, 3)
+
+        lazy["color"] = color
+        lazy["alpha"] = lambda: _compose(frags, rgba, background, W, H)[1].reshape(H, W)
+        fb = Framebuffer(size=(H, W), lazy=lazy, sparse=(frags.pixel, rgba, background),
+                         transparent_background=st.transparent_background)
+        return fb
+    color, alpha = _compose(frags, rgba, background, W, H)
+    if not lines_only and not all_opaque:
+        _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, ~opaque, color, alpha, W, H)
     if st.wireframe != "none":
         _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H)
+    fb = Framebuffer(color.reshape(H, W, 3), alpha.reshape(H, W), size=(H, W), lazy=lazy,
+                     transparent_background=st.transparent_background)
+    return _resolve_supersampling(fb, s, st.ssaa_filter, st.aovs) if s > 1 else fb
 
-    if want_depth:
+
+def _compose(frags, rgba, background, W, H):
+    """Output merging of the opaque pass: background, then each pixel's visible fragment."""
+    color = np.empty((H * W, 3), np.float32)
+    alpha = np.empty(H * W, np.float32)
+    merge.clear(color, alpha, background, np.empty(0, np.float32), np.float32(0))
+    if rgba is not None:
+        merge.write_opaque(frags.pixel, rgba, color, alpha)
+    return color, alpha
+
+
+def _aovs(scene, camera, st, frags, face_ids, W, H):
+    """The extra buffers asked for, each as a function computing it when first read."""
+
+    def depth():
+        d = np.full(H * W, BACKGROUND_DEPTH, np.float32)
         merge.view_depth_from_window(frags.pixel, frags.depth, camera.near, camera.far,
-                                     camera.kind != "orthographic", depth)
-    normal = object_id = None
-    if "normal" in st.aovs:
-        normal = np.zeros((H * W, 3), np.float32)
+                                     camera.kind != "orthographic", d)
+        return d.reshape(H, W)
+
+    def normal():
+        out = np.zeros((H * W, 3), np.float32)
         n = shading.world_normals(face_ids, frags.bary, positions=scene.positions, normals=scene.normals,
-                                   faces=scene.faces)
-        merge.scatter_rows(frags.pixel, n.astype(np.float32), normal)
-    if "object_id" in st.aovs:
-        object_id = np.full(H * W, -1, np.int32)
-        merge.scatter_ints(frags.pixel, scene.face_object[face_ids], object_id)
-    fb = Framebuffer(color.reshape(H, W, 3), alpha.reshape(H, W), depth.reshape(H, W) if want_depth else None,
-                     None if normal is None else normal.reshape(H, W, 3),
-                     None if object_id is None else object_id.reshape(H, W),
-                     st.transparent_background)
-    if s > 1:
-        fb = _resolve_supersampling(fb, s, st.ssaa_filter)
-    if "depth" not in st.aovs:
-        fb.depth = None
-    return fb
+                                  faces=scene.faces)
+        merge.scatter_rows(frags.pixel, n, out)
+        return out.reshape(H, W, 3)
+
+    def object_id():
+        out = np.full(H * W, -1, np.int32)
+        merge.scatter_ints(frags.pixel, scene.face_object[face_ids], out)
+        return out.reshape(H, W)
+
+    makers = {"depth": depth, "normal": normal, "object_id": object_id}
+    # supersampling picks each pixel's nearest sample, so it needs the depth
+    return {k: f for k, f in makers.items() if k in st.aovs or (k == "depth" and st.ssaa > 1)}
 
 
 def _shade_inputs(scene, camera, tables):
@@ -147,16 +172,21 @@ def _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H):
                              depth_buffer=zbuf if depth_tested else None, coverage=alpha.reshape(H, W))
 
 
-def _resolve_supersampling(fb: Framebuffer, s: int, kind: str) -> Framebuffer:
+def _resolve_supersampling(fb: Framebuffer, s: int, kind: str, aovs) -> Framebuffer:
+    """s x s samples per pixel -> one: colour and coverage filtered, the nearest sample's AOVs."""
     h, w = fb.height // s, fb.width // s
     src = np.dstack([fb.color, fb.alpha[..., None]]).astype(np.float32)
     out = np.empty((h, w, 4), np.float32)
     (resample.downsample_box if kind == "box" else resample.downsample_tent)(src, s, out)
-    nearest = np.empty((h, w), np.int64)
-    resample.nearest_sample(fb.depth, s, nearest)
-    pick = nearest.ravel()
-    depth = fb.depth.ravel()[pick].reshape(h, w)
-    normal = None if fb.normal is None else fb.normal.reshape(-1, 3)[pick].reshape(h, w, 3)
-    obj = None if fb.object_id is None else fb.object_id.ravel()[pick].reshape(h, w)
-    return Framebuffer(np.ascontiguousarray(out[..., :3]), np.ascontiguousarray(out[..., 3]), depth,
-                       normal, obj, fb.transparent_background)
+    lazy = {}
+    if aovs:
+        nearest = np.empty((h, w), np.int64)
+        resample.nearest_sample(fb.depth if fb.depth is not None else np.zeros((fb.height, fb.width), np.float32),
+                                s, nearest)
+        pick = nearest.ravel()
+        for name in aovs:
+            full = getattr(fb, name)
+            lazy[name] = (lambda a: lambda: a.reshape(fb.height * fb.width, -1)[pick].reshape(
+                (h, w) + a.shape[2:]))(full)
+    return Framebuffer(np.ascontiguousarray(out[..., :3]), np.ascontiguousarray(out[..., 3]), size=(h, w),
+                       lazy=lazy, transparent_background=fb.transparent_background)
