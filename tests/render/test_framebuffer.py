@@ -42,3 +42,21 @@ def test_depth_uint16_scales_covered_pixels_and_marks_the_background():
     order = np.argsort(fb.depth[hit])
     assert np.all(np.diff(d16[hit][order].astype(int)) >= 0)  # monotone in depth
     assert fb.mask.sum() == fb.alpha.size - 1
+
+
+def test_encoding_from_fragments_equals_encoding_the_dense_buffer():
+    from durer.geometry.primitives import torus
+    from durer.render.raster import render_raster
+    from durer.scene.camera import Camera
+    from durer.scene.light import AmbientLight, DirectionalLight
+    from durer.scene.render_scene import RenderScene
+
+    scene = RenderScene.from_instances([torus(1.0, 0.4, 32, 16)], [AmbientLight(), DirectionalLight()])
+    cam = Camera.look_at((0, 3, 3), (0, 0, 0), fov_y_deg=50)
+    for bg, transparent in (((0.0, 0.0, 0.0), False), ((0.2, 0.5, 0.1), True)):
+        fb = render_raster(scene, cam, width=48, height=40, background=bg, transparent_background=transparent)
+        sparse = fb.to_uint8()  # straight from the fragments
+        dense = Framebuffer(fb.color, fb.alpha, transparent_background=transparent)
+        np.testing.assert_array_equal(sparse, dense.to_uint8())
+        np.testing.assert_array_equal(fb.to_uint8(srgb=False), dense.to_uint8(srgb=False))
+        assert 0 < fb.mask.mean() < 1
