@@ -103,9 +103,10 @@ def _kernels_compiled() -> bool:
 
     import durer.kernels
 
-    places = [Path(durer.kernels.__file__).parent / "__pycache__"]
-    if numba.config.CACHE_DIR:
-        places.append(Path(numba.config.CACHE_DIR))
+    if numba.config.CACHE_DIR:  # numba keeps its cache there instead of beside the sources
+        places = [Path(numba.config.CACHE_DIR)]
+    else:
+        places = [Path(durer.kernels.__file__).parent / "__pycache__"]
     return any(any(p.rglob("raster*.nbi")) for p in places if p.is_dir())
 
 
