@@ -128,6 +128,8 @@ def _vertex_columns(vertex: dict, path, where, elem):
 
 
 def _check_indices(values, lengths, row_starts, nv, where, path, what):
+    if values.dtype.kind in "iu" and (len(values) == 0 or (values.min() >= 0 and values.max() < nv)):
+        return values  # the common case: two reductions, no temporary arrays
     ints = values.astype(np.int64) if values.dtype.kind == "f" else values
     bad = (ints < 0) | (ints >= nv)
     if values.dtype.kind == "f":
