@@ -1,0 +1,299 @@
+"""The recursive (Whitted) ray tracer: a RenderScene and a camera to a Framebuffer.
+
+Orchestration only; the tracing loop is :mod:`durer.kernels.whitted`, the BVH
+:mod:`durer.kernels.bvh`, the intersection tests :mod:`durer.kernels.intersect`. Triangles
+are traced through a BVH; the faces that tessellate an analytic shape are skipped and the
+exact shape is intersected instead. Local lighting is the rasterizer's equation
+(:mod:`durer.kernels.shade`) with a shadow ray per light.
+
+| setting | default | meaning |
+|---|---|---|
+| width, height | 800, 600 | image size in pixels |
+| max_depth | 5 | rays per path, the camera ray included (POV-Ray's max_trace_level); 1..64 |
+| cutoff | 1/255 | a ray whose accumulated weight is below this is not traced (adc_bailout) |
+| shadows | True | cast a shadow ray towards every light that can light a point |
+| transparent_shadows | False | an occluder lets (1 - opacity) + opacity kt of the light through instead of blocking it |
+| fresnel | False | split kt by Schlick's reflectance instead of using kr and kt as they are |
+| samples | 1 | supersampling: samples x samples rays per pixel, box-filtered |
+| sampling | "grid" | "grid" (cell centres) or "jittered" (one random point per cell) |
+| seed | 0 | seed of the jitter: the same seed gives the same image on any number of threads |
+| adaptive | False | POV-Ray's adaptive anti-aliasing (method 1): after the first pass, every pixel whose colour differs from its left or upper neighbour by more than adaptive_threshold (summed over RGB) is traced again with adaptive_n x adaptive_n jittered samples |
+| adaptive_threshold | 0.3 | |
+| adaptive_n | 3 | |
+| background | (0, 0, 0) | linear RGB of rays that hit nothing |
+| threads | None | threads for the parallel kernels (None: all) |
+
+The framebuffer's ``stats`` counts the rays traced (camera, secondary, shadow) and the pixels
+that adaptive anti-aliasing supersampled. Depth, normal and object id come from the ray through
+each pixel's centre.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from durer.config import MAX_PIXELS, MAX_SIDE
+from durer.errors import RenderError
+from durer.kernels import layout as L
+from durer.kernels import whitted as kw
+from durer.kernels._jit import get_num_threads, set_num_threads
+from durer.render.bvh import build_bvh
+from durer.render.framebuffer import Framebuffer
+from durer.render.rays import camera_table
+from durer.render.shading import face_tangents, split_lights
+from durer.render.tables import scene_tables
+from durer.scene.camera import Camera
+from durer.scene.render_scene import RenderScene
+
+__all__ = ["RaytraceSettings", "render_raytrace", "MAX_DEPTH"]
+
+MAX_DEPTH = 64  # deeper recursion buys nothing visible and only risks runaway renders
+_SAMPLINGS = ("grid", "jittered")
+
+
+def _positive_int(name, v, top=None):
+    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+        raise RenderError(f"{name} must be a positive integer, got {v!r}")
+    if top is not None and v > top:
+        raise RenderError(f"{name} must be at most {top}, got {v}")
+    return int(v)
+
+
+@dataclass
+class RaytraceSettings:
+    width: int = 800
+    height: int = 600
+    max_depth: int = 5
+    cutoff: float = 1.0 / 255.0
+    shadows: bool = True
+    transparent_shadows: bool = False
+    fresnel: bool = False
+    samples: int = 1
+    sampling: str = "grid"
+    seed: int = 0
+    adaptive: bool = False
+    adaptive_threshold: float = 0.3
+    adaptive_n: int = 3
+    background: tuple = (0.0, 0.0, 0.0)
+    threads: int | None = None
+
+    def __post_init__(self):
+        self.width, self.height = (_positive_int(n, getattr(self, n)) for n in ("width", "height"))
+        self.max_depth = _positive_int("max_depth", self.max_depth, MAX_DEPTH)
+        self.samples = _positive_int("samples", self.samples, 16)
+        self.adaptive_n = _positive_int("adaptive_n", self.adaptive_n, 16)
+        s = max(self.samples, self.adaptive_n if self.adaptive else 1)
+        if max(self.width, self.height) > MAX_SIDE or self.width * self.height * s * s > MAX_PIXELS:
+            raise RenderError(f"image of {self.width}x{self.height} with {s}x{s} samples is too "
+                              f"large: at most {MAX_SIDE} pixels a side and {MAX_PIXELS} samples")
+        for name in ("cutoff", "adaptive_threshold"):
+            v = float(getattr(self, name))
+            if not (math.isfinite(v) and v >= 0.0):
+                raise RenderError(f"{name} must be a finite number >= 0, got {getattr(self, name)!r}")
+            setattr(self, name, v)
+        if self.cutoff >= 1.0:
+            raise RenderError(f"cutoff must be below 1 (else not even the camera ray is traced), got {self.cutoff}")
+        if self.sampling not in _SAMPLINGS:
+            raise RenderError(f"sampling must be one of {', '.join(_SAMPLINGS)}, got {self.sampling!r}")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed < 2**32:
+            raise RenderError(f"seed must be an integer in [0, 2**32), got {self.seed!r}")
+        bg = np.asarray(self.background, dtype=np.float64)
+        if bg.shape != (3,) or not np.isfinite(bg).all() or (bg < 0).any():
+            raise RenderError(f"background must be 3 non-negative numbers, got {self.background!r}")
+        self.background = tuple(float(x) for x in bg)
+        if self.threads is not None:
+            self.threads = _positive_int("threads", self.threads)
+
+    def replace(self, **changes) -> "RaytraceSettings":
+        unknown = set(changes) - {f.name for f in fields(self)}
+        if unknown:
+            raise RenderError(f"unknown ray tracing settings: {', '.join(sorted(unknown))}")
+        values = {f.name: getattr(self, f.name) for f in fields(self)}
+        values.update(changes)
+        return RaytraceSettings(**values)
+
+
+def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettings | None = None,
+                    **overrides) -> Framebuffer:
+    """Ray trace ``scene`` as seen by ``camera``; keyword arguments override ``settings``."""
+    if not isinstance(scene, RenderScene):
+        raise RenderError(f"render_raytrace needs a RenderScene, got {type(scene).__name__}")
+    if not isinstance(camera, Camera):
+        raise RenderError(f"render_raytrace needs a Camera, got {type(camera).__name__}")
+    settings = settings or RaytraceSettings()
+    if overrides:
+        settings = settings.replace(**overrides)
+    previous = get_num_threads()
+    if settings.threads is not None:
+        set_num_threads(min(settings.threads, previous))
+    try:
+        return _render(scene, camera, settings)
+    finally:
+        set_num_threads(previous)
+
+
+def scene_bvh(scene: RenderScene):
+    """The BVH over the scene's triangles that stand for no analytic shape (cached)."""
+    if "raytrace_bvh" not in scene._cache:
+        mine = np.ones(scene.n_faces, bool) if scene.face_shape is None else scene.face_shape < 0
+        ids = np.flatnonzero(mine).astype(np.int32)
+        scene._cache["raytrace_bvh"] = build_bvh(scene.positions, scene.faces[ids], ids=ids)
+    return scene._cache["raytrace_bvh"]
+
+
+_CORNERS = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
+
+
+def _shapes(scene):
+    """Shape arrays for the kernel: types, object_from_world (s, 4, 4), materials, objects,
+    a world bounding ball (centre, radius; radius -1 for the unbounded plane) and the world
+    forms of round spheres and planes (see durer.kernels.whitted.FAST_SPHERE)."""
+    if scene.shape_type is None or len(scene.shape_type) == 0:
+        return (np.zeros(0, np.int32), np.zeros((0, 4, 4)), np.zeros(0, np.int32),
+                np.zeros(0, np.int32), np.zeros((0, 4)), np.zeros((0, 6)))
+    xf = np.asarray(scene.shape_world_from_object, np.float64)
+    if (np.abs(np.linalg.det(xf[:, :3, :3])) < 1e-300).any():
+        raise RenderError("an analytic shape has a singular world_from_object matrix")
+    kind = np.asarray(scene.shape_type, np.int32)
+    bound = np.empty((len(kind), 4))
+    bound[:, :3] = xf[:, :3, 3]
+    reach = np.linalg.norm(_CORNERS @ np.transpose(xf[:, :3, :3], (0, 2, 1)), axis=2).max(axis=1)
+    sphere_reach = np.linalg.norm(xf[:, :3, :3], ord=2, axis=(1, 2))  # largest stretch
+    bound[:, 3] = np.where(kind == L.SHAPE_SPHERE, sphere_reach, reach) * (1 + 1e-9) + 1e-12
+    bound[kind == L.SHAPE_PLANE, 3] = -1.0
+    inv = np.linalg.inv(xf)
+    return (kind, inv, np.ascontiguousarray(scene.shape_material, np.int32),
+            np.ascontiguousarray(scene.shape_object, np.int32), bound, _fast_forms(kind, xf, inv))
+
+
+def _fast_forms(kind, xf, inv):
+    """(s, 6) rows: (FAST_SPHERE, centre, radius^2, 1 / radius) for a sphere placed by a
+    similarity (its world form is a round sphere), (FAST_PLANE, unit normal, n . origin, 0) for
+    every plane, else FAST_GENERAL (the object-space path)."""
+    fast = np.zeros((len(kind), 6))
+    for s, (k, m, mi) in enumerate(zip(kind, xf, inv)):
+        lin = m[:3, :3]
+        gram = lin.T @ lin
+        r2 = np.trace(gram) / 3.0
+        if k == L.SHAPE_SPHERE and np.abs(gram - r2 * np.eye(3)).max() <= 1e-12 * r2:
+            fast[s] = (kw.FAST_SPHERE, *m[:3, 3], r2, 1.0 / np.sqrt(r2))
+        elif k == L.SHAPE_PLANE:
+            n = mi[1, :3] / np.linalg.norm(mi[1, :3])  # the inverse transpose maps the normal
+            fast[s] = (kw.FAST_PLANE, *n, float(n @ m[:3, 3]), 0.0)
+    return fast
+
+
+def _check_materials(materials):
+    """The tracer's own checks of the material table (the Material class checks too)."""
+    m = materials
+    for col, name in ((L.M_KR, "kr"), (L.M_KT, "kt")):
+        bad = ~(np.isfinite(m[:, col]) & (m[:, col] >= 0))
+        if bad.any():
+            raise RenderError(f"material {int(np.argmax(bad))}: {name} must be >= 0, got {m[bad, col][0]}")
+    bad = (m[:, L.M_KT] > 0) & ~(np.isfinite(m[:, L.M_IOR]) & (m[:, L.M_IOR] > 0))  # Snell divides by it
+    if bad.any():
+        raise RenderError(f"material {int(np.argmax(bad))}: ior must be > 0, got {m[bad, L.M_IOR][0]}")
+
+
+def _offset(scene, camera, bvh):
+    """How far new rays start off a surface: small against the scene's size, large against
+    the rounding error of a hit point."""
+    sizes = [float(np.abs(camera.eye).max()), 1e-6]
+    if bvh.n_triangles:
+        sizes.append(float(np.abs(bvh.bounds).max()))
+    if scene.shape_world_from_object is not None and len(scene.shape_world_from_object):
+        sizes.append(float(np.abs(scene.shape_world_from_object[:, :3, :]).max()))
+    return 1e-8 * max(sizes)
+
+
+def _kernel_inputs(scene, camera, st):
+    tables = scene_tables(scene)
+    _check_materials(tables.materials)
+    ambient, lights = split_lights(tables.lights)
+    bvh = scene_bvh(scene)
+    if np.any(tables.materials[:, L.M_NORMAL_TEX] >= 0):
+        tangents, bitangents = face_tangents(scene.positions, scene.uvs, scene.faces)
+    else:
+        tangents = bitangents = np.zeros((0, 3))
+    params = np.zeros(kw.P_FIELDS)
+    params[[kw.P_MAX_DEPTH, kw.P_CUTOFF, kw.P_SHADOWS, kw.P_TRANSPARENT, kw.P_FRESNEL]] = (
+        st.max_depth, st.cutoff, st.shadows, st.transparent_shadows, st.fresnel)
+    params[kw.P_EPS] = _offset(scene, camera, bvh)
+    params[kw.P_BACKGROUND:kw.P_BACKGROUND + 3] = st.background
+    params[kw.P_NEAR], params[kw.P_FAR] = camera.near, camera.far
+    geometry = (scene.positions, scene.normals, scene.uvs, scene.colors, scene.faces,
+                scene.face_material, scene.face_object, tangents, bitangents)
+    accel = (bvh.boxes, bvh.links, bvh.triangles, bvh.sphere, bvh.prim, bvh.depth)
+    table_args = (tables.materials, lights, ambient, tables.texels, tables.levels, tables.textures)
+    view = (camera_table(camera, st.width, st.height),
+            np.ascontiguousarray(camera.view_from_world[2]), params)
+    return tuple(_frozen(a) for a in geometry + accel + _shapes(scene) + table_args + view)
+
+
+_DTYPES = {"f": np.float64, "i": np.int32}
+
+
+def _frozen(a):
+    """A C-contiguous read-only view with a canonical dtype (float64, int32; float32 texels and
+    int64 texture indices kept): the kernel then compiles for one signature only."""
+    if not isinstance(a, np.ndarray):
+        return a
+    dtype = a.dtype if a.dtype in (np.float32, np.int64) else _DTYPES[a.dtype.kind]
+    out = np.ascontiguousarray(a, dtype=dtype).view()
+    out.flags.writeable = False
+    return out
+
+
+def _trace(pixels, n, jitter, mode, st, inputs, out):
+    chunks = (len(pixels) + kw.CHUNK - 1) // kw.CHUNK
+    counts = np.zeros((max(chunks, 1), 3), np.int64)
+    if len(pixels):
+        kw.render_kernel(pixels, st.width, st.height, n, jitter, st.seed, mode, *inputs, *out,
+                         counts)
+    return counts.sum(axis=0)
+
+
+def _lazy_aovs(st, inputs, n_pixels):
+    """Depth, normal and object id from one more pass of pixel-centre rays, run the first time
+    any of them is read: a render that only wants colour does not write them."""
+    done = {}
+
+    def compute():
+        if not done:
+            w, h = st.width, st.height
+            depth = np.full(n_pixels, np.inf, np.float32)
+            normal = np.zeros((n_pixels, 3), np.float32)
+            object_id = np.full(n_pixels, -1, np.int32)
+            none = np.zeros((0, 3), np.float32), np.zeros(0, np.float32)
+            _trace(np.arange(n_pixels, dtype=np.int64), 1, False, kw.MODE_AOV, st, inputs,
+                   (*none, depth, normal, object_id))
+            done.update(depth=depth.reshape(h, w), normal=normal.reshape(h, w, 3),
+                        object_id=object_id.reshape(h, w))
+        return done
+
+    return {name: (lambda name=name: compute()[name]) for name in ("depth", "normal", "object_id")}
+
+
+def _render(scene, camera, st):
+    w, h = st.width, st.height
+    inputs = _kernel_inputs(scene, camera, st)
+    color = np.empty((h * w, 3), np.float32)  # every pixel is written
+    alpha = np.empty(h * w, np.float32)
+    nothing = np.zeros(0, np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
+    out = (color, alpha, *nothing)
+    counts = _trace(np.arange(h * w, dtype=np.int64), st.samples, st.sampling == "jittered",
+                    kw.MODE_COLOR, st, inputs, out)
+    refined = 0
+    if st.adaptive:
+        edges = kw.edge_pixels(color, w, h, st.adaptive_threshold)
+        refined = len(edges)
+        counts = counts + _trace(edges, st.adaptive_n, True, kw.MODE_COLOR, st, inputs, out)
+    stats = {"camera_rays": int(counts[0]), "secondary_rays": int(counts[1]),
+             "shadow_rays": int(counts[2]), "rays": int(counts.sum()),
+             "supersampled_pixels": refined}
+    fb = Framebuffer(color.reshape(h, w, 3), alpha.reshape(h, w), lazy=_lazy_aovs(st, inputs, h * w))
+    fb.stats = stats  # the renderer's counts, beside the buffers
+    return fb

@@ -1,0 +1,111 @@
+"""The tracer's building blocks: Snell's law, reflection, Fresnel, the sample hash, camera rays,
+and the adaptive anti-aliasing edge test."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from durer.kernels import whitted as kw
+from durer.render.rays import camera_table, primary_rays
+from durer.scene.camera import Camera
+
+
+def unit(v):
+    v = np.asarray(v, float)
+    return v / np.linalg.norm(v)
+
+
+@settings(max_examples=60, deadline=None)
+@given(theta=st.floats(0.0, 1.5), phi=st.floats(0.0, 6.28), n1=st.floats(1.0, 2.5),
+       n2=st.floats(1.0, 2.5))
+def test_refraction_obeys_snell_or_reflects_totally(theta, phi, n1, n2):
+    n = np.array([0.0, 0.0, 1.0])  # the surface faces the incoming ray
+    d = np.array([math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi), -math.cos(theta)])
+    tx, ty, tz, cos_t, ok = kw.refract(*d, *n, n1 / n2)
+    sin_t = n1 / n2 * math.sin(theta)
+    assert ok == (sin_t <= 1.0) or abs(sin_t - 1.0) < 1e-12
+    if ok:
+        t = np.array([tx, ty, tz])
+        assert np.linalg.norm(t) == pytest.approx(1.0, abs=1e-12)
+        assert n1 * math.sin(theta) == pytest.approx(n2 * np.linalg.norm(t[:2]), abs=1e-12)
+        assert tz < 0 and cos_t == pytest.approx(-tz, abs=1e-12)  # it goes on through
+        assert abs(np.cross(d, n) @ t) < 1e-12  # in the plane of incidence
+
+
+def test_the_critical_angle_separates_refraction_from_total_internal_reflection():
+    n1, n2 = 1.5, 1.0
+    crit = math.asin(n2 / n1)
+    for theta, expected in ((crit - 1e-9, True), (crit + 1e-9, False)):
+        d = (math.sin(theta), 0.0, -math.cos(theta))
+        assert kw.refract(*d, 0.0, 0.0, 1.0, n1 / n2)[4] is expected
+    # just below the critical angle the ray leaves grazing the surface
+    tx, ty, tz, _, _ = kw.refract(math.sin(crit - 1e-9), 0.0, -math.cos(crit - 1e-9), 0, 0, 1, 1.5)
+    assert tx == pytest.approx(1.0, abs=1e-4) and abs(tz) < 1e-3
+
+
+def test_reflection_mirrors_about_the_normal():
+    rng = np.random.default_rng(0)
+    for _ in range(20):
+        d, n = unit(rng.normal(size=3)), unit(rng.normal(size=3))
+        r = np.array(kw.reflect(*d, *n))
+        assert np.linalg.norm(r) == pytest.approx(1.0)
+        assert r @ n == pytest.approx(-(d @ n))  # normal component flipped
+        np.testing.assert_allclose(r - (r @ n) * n, d - (d @ n) * n, atol=1e-12)  # tangent kept
+
+
+def test_schlick():
+    r0 = ((1.0 - 1.5) / 2.5) ** 2
+    assert kw.schlick(1.0, 1.0, 1.0, 1.5) == pytest.approx(r0)  # normal incidence: 4 %
+    assert kw.schlick(0.0, 0.5, 1.0, 1.5) == pytest.approx(1.0)  # grazing: a mirror
+    # leaving glass, the cosine on the air side counts: the same reflectance both ways
+    assert kw.schlick(0.9, 0.3, 1.5, 1.0) == pytest.approx(kw.schlick(0.3, 0.9, 1.0, 1.5))
+
+
+def test_the_sample_hash_is_deterministic_and_uniform():
+    n = 20000
+    u = np.array([kw.hash_uniform(7, p, k) for p in range(n // 4) for k in range(4)])
+    again = np.array([kw.hash_uniform(7, p, k) for p in range(n // 4) for k in range(4)])
+    np.testing.assert_array_equal(u, again)
+    assert u.min() >= 0.0 and u.max() < 1.0
+    counts = np.histogram(u, bins=20, range=(0, 1))[0]
+    chi2 = ((counts - n / 20) ** 2 / (n / 20)).sum()
+    assert chi2 < 45  # 19 degrees of freedom: p < 0.001 above 43.8
+    other = np.array([kw.hash_uniform(8, p, k) for p in range(n // 4) for k in range(4)])
+    assert abs(np.corrcoef(u, other)[0, 1]) < 0.05  # seeds give unrelated streams
+    assert kw.hash_uniform(1, 2**40 + 5, 0) != kw.hash_uniform(1, 5, 0)  # high bits count
+
+
+@pytest.mark.parametrize("camera", [
+    Camera.look_at((1, 2, 5), (0, 0, 0), fov_y_deg=50, near=0.1, far=50),
+    Camera.look_at((0, 0, 3), (0, 0, 0), kind="frustum", left=-0.1, right=0.05, bottom=-0.04,
+                   top=0.06, near=0.1, far=10),
+    Camera.look_at((0, 0, 3), (1, 0, 0), kind="orthographic", left=-2, right=2, bottom=-1, top=1,
+                   near=-1, far=10),
+])
+def test_kernel_camera_rays_are_the_public_primary_rays(camera):
+    w, h = 7, 5
+    o, d, far = primary_rays(camera, w, h, return_far=True)
+    m = camera_table(camera, w, h)
+    for pix in range(w * h):
+        i, j = divmod(pix, w)
+        r = kw.camera_ray(m, j + 0.5, i + 0.5)
+        np.testing.assert_allclose(r[:3], o[pix], atol=1e-12)
+        np.testing.assert_allclose(r[3:6], d[pix], atol=1e-12)
+        assert r[6] == pytest.approx(far[pix])
+
+
+def test_edge_pixels_follow_povray_method_1():
+    rng = np.random.default_rng(3)
+    w, h = 9, 7
+    img = rng.choice([0.0, 0.12, 0.4, 1.4], size=(h, w, 3)).astype(np.float32)
+    ids = kw.edge_pixels(img.reshape(-1, 3), w, h, 0.3)
+    c = np.clip(img, 0, 1)
+    left = np.zeros((h, w), bool)
+    up = np.zeros((h, w), bool)
+    left[:, 1:] = np.abs(c[:, 1:] - c[:, :-1]).sum(axis=2) > 0.3
+    up[1:] = np.abs(c[1:] - c[:-1]).sum(axis=2) > 0.3
+    np.testing.assert_array_equal(ids, np.flatnonzero((left | up).ravel()))
+    flat = np.full((h * w, 3), 0.5, np.float32)
+    assert len(kw.edge_pixels(flat, w, h, 0.3)) == 0
