@@ -71,6 +71,9 @@ def _parser():
     r.add_argument("--depth", metavar="PATH", help="also write depth: .npy (metric, float32) or .png (16-bit)")
     r.add_argument("--normals", metavar="PATH", help="also write world normals as a .png or .npy")
     r.add_argument("--threads", type=int, help="threads for the kernels (default: all cores)")
+    r.add_argument("--adaptive", action="store_true",
+                   help="ray tracer: adaptive anti-aliasing (3 x 3 jittered samples where neighbours differ)")
+    r.add_argument("--max-depth", type=int, default=5, help="ray tracer: recursion depth (default 5)")
 
     an = sub.add_parser("animate", help="render an animated scene to a video, a GIF or PNG frames",
                         description="Render frames of an animated scene file (YAML or glTF) to out.mp4, "
@@ -134,7 +137,7 @@ def _cmd_render(a):
         from durer.render.raytrace import render_raytrace
 
         fb = render_raytrace(scene, camera, width=width, height=height, background=background,
-                             samples=ssaa, threads=a.threads)
+                             samples=ssaa, threads=a.threads, adaptive=a.adaptive, max_depth=a.max_depth)
     else:
         fb = render(scene, camera=camera, width=width, height=height, shading=a.shading, cull=a.cull,
                     wireframe=a.wireframe, hidden_surface=a.hidden_surface, ssaa=ssaa,
