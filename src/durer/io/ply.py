@@ -105,10 +105,11 @@ def _vertex_columns(vertex: dict, path, where, elem):
         raise MeshFormatError(f"the vertex element has no property {missing[0]!r}", path)
     if any(isinstance(vertex[n], PlyList) for n in "xyz"):
         raise MeshFormatError("vertex x / y / z must be scalar properties", path)
-    pos = np.stack([np.asarray(vertex[n], np.float64) for n in "xyz"], axis=1)
-    finite = np.all(np.isfinite(pos), axis=1)
-    if not np.all(finite):
-        row = int(np.argmax(~finite))
+    pos = np.empty((len(vertex["x"]), 3), np.float64)
+    for k, n in enumerate("xyz"):
+        pos[:, k] = vertex[n]  # one strided copy per column, converted on the way
+    if not np.isfinite(pos).all():
+        row = int(np.argmax(~np.all(np.isfinite(pos), axis=1)))
         _raise_at(where, _row_start(where, elem, row), f"vertex {row} has a non-finite "
                   "position", path)
     normals = uvs = colours = None
@@ -148,7 +149,7 @@ def _faces(elements, where, pos, path):
     face = elements.get("face", {})
     lst = face.get("vertex_indices", face.get("vertex_index"))
     if isinstance(lst, PlyList) and len(lst.lengths):
-        short = lst.lengths < 3
+        short = lst.lengths < 3 if lst.same_length is None else np.full(1, lst.same_length < 3)
         if np.any(short):
             row = int(np.argmax(short))
             _raise_at(where["face"], lst.row_starts[row],

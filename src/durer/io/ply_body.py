@@ -25,13 +25,27 @@ class PlyList:
 
     values: np.ndarray
     lengths: np.ndarray
-    row_starts: np.ndarray  # (n,) where each row starts: byte offset, or ASCII token index
+    row_starts: object  # (n,) where each row starts: byte offset, or ASCII token index
+    same_length: int | None = None  # every row has this length (known when read as one block)
 
     def uniform(self) -> int | None:
         """The common row length, if every row has the same one."""
+        if self.same_length is not None:
+            return self.same_length
         if len(self.lengths) and np.all(self.lengths == self.lengths[0]):
             return int(self.lengths[0])
         return None
+
+
+@dataclass(frozen=True)
+class RowStarts:
+    """Where row i of a block of equal rows starts: offset + i * stride, computed when asked."""
+
+    offset: int
+    stride: int
+
+    def __getitem__(self, i):
+        return self.offset + int(i) * self.stride
 
 
 def _truncated(elem: PlyElement, path, at: int, need: int, have: int):
@@ -120,12 +134,12 @@ def read_binary_element(data: bytes, elem: PlyElement, offset: int, path):
                    enumerate(zip(elem.properties, lengths or []))
                    if p.count is not None)
         if same:
-            starts = offset + dt.itemsize * np.arange(elem.size)
+            starts = RowStarts(offset, dt.itemsize)  # only error messages ask for one
             out = {}
             for j, p in enumerate(elem.properties):
                 col = rows[f"p{j}"]  # a read-only view into the file's bytes
                 out[p.name] = col if p.count is None else PlyList(
-                    col.reshape(-1), np.full(elem.size, lengths[j], np.int64), starts)
+                    col.reshape(-1), np.full(elem.size, lengths[j], np.int64), starts, lengths[j])
             return out, offset + need
     return _binary_walk(data, elem, offset, path)
 
