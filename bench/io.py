@@ -17,6 +17,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -60,18 +61,35 @@ def main(argv=None) -> int:
     ap.add_argument("--repeat", type=int, default=15, help="timed loads per library")
     args = ap.parse_args(argv)
     print(f"{'model':20} {'durer':>10} {'trimesh':>10} {'ratio':>7}   counts (durer | trimesh)")
-    for name in MODELS:
-        path = find(name)
-        if path is None:
-            print(f"{name:20} not found in {', '.join(map(str, SEARCH))}")
-            continue
-        r = bench(path, args.repeat)
-        (td, md), (tt, mt) = r["durer"], r["trimesh"]
-        note = "" if getattr(mt, "faces", None) is not None else "  (trimesh: no faces)"
-        print(f"{name:20} {td * 1e3:8.1f}ms {tt * 1e3:8.1f}ms {tt / td:6.2f}x   "
-              f"{counts(md)} | {counts(mt)}{note}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, path in _paths(Path(tmp)):
+            if path is None:
+                print(f"{name:20} not found in {', '.join(map(str, SEARCH))}")
+                continue
+            _row(name, bench(path, args.repeat))
     print("ratio = trimesh time / durer time (above 1: durer is faster)")
     return 0
+
+
+def _paths(tmp: Path):
+    """The models, then igea's triangles as a plain binary face-list PLY, which trimesh decodes
+    too (it cannot read igea's tristrips), so that both libraries parse the same triangles."""
+    for name in MODELS:
+        yield name, find(name)
+    igea = find("igea.ply")
+    if igea is not None:
+        from durer.io import load, save
+
+        faces = tmp / "igea-faces.ply"
+        save(load(igea), faces)
+        yield "igea as face list", faces
+
+
+def _row(name, r):
+    (td, md), (tt, mt) = r["durer"], r["trimesh"]
+    note = "" if getattr(mt, "faces", None) is not None else "  (trimesh: no faces)"
+    print(f"{name:20} {td * 1e3:8.1f}ms {tt * 1e3:8.1f}ms {tt / td:6.2f}x   "
+          f"{counts(md)} | {counts(mt)}{note}")
 
 
 if __name__ == "__main__":
