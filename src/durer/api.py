@@ -18,7 +18,6 @@ from durer.geometry.mesh import TriangleMesh
 from durer.io import load, save, write_npy, write_png
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
-from durer.render.settings import RasterSettings
 from durer.scene.camera import Camera, frame_bounds
 from durer.scene.light import AmbientLight, DirectionalLight
 from durer.scene.material import Material

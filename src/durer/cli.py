@@ -114,12 +114,11 @@ def _kernels_compiled() -> bool:
 
 
 def _cmd_render(a):
-    from durer.api import render, save_image
+    from durer.api import SCENE_SUFFIXES, load_scene, prepare, render, save_image
 
     out = Path(a.output)
     if out.suffix.lower() not in (".png", ".npy"):
         raise _UserError(f"{out}: the output must be a .png or .npy file")
-    from durer.api import SCENE_SUFFIXES, load_scene, prepare
 
     what = a.input
     file_settings = {}
