@@ -31,14 +31,14 @@ import numpy as np
 if __package__ in (None, ""):
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "src"))
-from bench import scenes  # noqa: E402
-from durer.kernels._jit import get_num_threads, set_num_threads  # noqa: E402
-from durer.render.bvh import build_bvh, intersect_any, intersect_first  # noqa: E402
-from durer.render.raytrace import RaytraceSettings, render_raytrace  # noqa: E402
-from durer.scene.camera import Camera  # noqa: E402
-from durer.scene.light import AmbientLight, DirectionalLight, PointLight  # noqa: E402
-from durer.scene.material import Material  # noqa: E402
-from durer.scene.render_scene import Instance, RenderScene, ShapeInstance  # noqa: E402
+from bench import scenes
+from durer.kernels._jit import get_num_threads, set_num_threads
+from durer.render.bvh import build_bvh, intersect_any, intersect_first
+from durer.render.raytrace import RaytraceSettings, render_raytrace
+from durer.scene.camera import Camera
+from durer.scene.light import AmbientLight, DirectionalLight, PointLight
+from durer.scene.material import Material
+from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 
 try:  # the peers are optional: missing ones are reported and skipped
     from bench import peers
@@ -48,13 +48,13 @@ else:
     PEERS_ERROR = None
 
 
-def medians(fn, repeats):
-    """(last result, median seconds) of ``repeats`` calls after one warm-up call."""
-    out = fn()
+def medians(fn, repeats, *args, **kwargs):
+    """(last result, median seconds) of ``repeats`` calls fn(*args, **kwargs) after a warm-up."""
+    out = fn(*args, **kwargs)
     times = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        out = fn()
+        out = fn(*args, **kwargs)
         times.append(time.perf_counter() - t0)
     return out, float(np.median(times))
 
@@ -65,22 +65,29 @@ def durer_camera(cam: scenes.BenchCamera) -> Camera:
 
 
 def bunny_rt(threads, repeats) -> list[dict]:
+    """BUNNY-RT per thread count. Each cast writes new result arrays, as Embree's does; the
+    "reused" figures fill the previous cast's arrays instead (``out=``), which saves the page
+    faults of fresh memory (t, face and barycentrics: 58 MB at 1920x1080)."""
     mesh, cam = scenes.load_scene("bunny")
     origins, dirs = scenes.primary_rays(cam)
     diag = float(np.linalg.norm(np.ptp(mesh.vertices, axis=0)))
     rows = []
     for t in threads:
         set_num_threads(t)
-        bvh, build = medians(lambda: build_bvh(mesh.vertices, mesh.faces), repeats)
-        hits, prim = medians(lambda: intersect_first(bvh, origins, dirs), repeats)
+        bvh, build = medians(build_bvh, repeats, mesh.vertices, mesh.faces)
+        hits, prim = medians(intersect_first, repeats, bvh, origins, dirs)
+        _, prim_reused = medians(intersect_first, repeats, bvh, origins, dirs, out=hits)
         hit = hits.hit
         p = origins[hit] + hits.t[hit, None] * dirs[hit] + 1e-4 * diag * scenes.TO_LIGHT
-        light = np.broadcast_to(scenes.TO_LIGHT, p.shape)
-        occluded, shadow = medians(lambda: intersect_any(bvh, p, light), repeats)
+        light = np.ascontiguousarray(np.broadcast_to(scenes.TO_LIGHT, p.shape))
+        occluded, shadow = medians(intersect_any, repeats, bvh, p, light)
+        _, shadow_reused = medians(intersect_any, repeats, bvh, p, light, out=occluded)
         n, k = len(origins), len(p)
         rows.append({"threads": t, "build_ms": 1e3 * build, "primary_ms": 1e3 * prim,
                      "shadow_ms": 1e3 * shadow, "mrays_primary": n / prim / 1e6,
                      "mrays_primary_shadow": (n + k) / (prim + shadow) / 1e6,
+                     "mrays_primary_reused": n / prim_reused / 1e6,
+                     "mrays_primary_shadow_reused": (n + k) / (prim_reused + shadow_reused) / 1e6,
                      "hit_fraction": float(hit.mean()), "occluded_fraction": float(occluded.mean()),
                      "nodes": 2 * len(bvh.boxes), "depth": bvh.depth})
     return rows
@@ -100,7 +107,7 @@ def bunny_frame(threads, repeats) -> list[dict]:
     st = RaytraceSettings(cam.width, cam.height, max_depth=1)
     rows = []
     for t in threads:
-        fb, sec = medians(lambda: render_raytrace(scene, durer_camera(cam), st, threads=t), repeats)
+        fb, sec = medians(render_raytrace, repeats, scene, durer_camera(cam), st, threads=t)
         rows.append({"threads": t, "frame_ms": 1e3 * sec, "rays": fb.stats["rays"],
                      "mrays": fb.stats["rays"] / sec / 1e6})
     return rows
@@ -136,7 +143,7 @@ def whitted(threads, repeats, out_dir) -> list[dict]:
     for t in threads:
         row = {"threads": t}
         for name, st in variants.items():
-            fb, sec = medians(lambda: render_raytrace(scene, cam, st, threads=t), repeats)
+            fb, sec = medians(render_raytrace, repeats, scene, cam, st, threads=t)
             row[name] = {"frame_ms": 1e3 * sec, **fb.stats}
             if out_dir is not None:
                 from PIL import Image
@@ -178,14 +185,17 @@ def print_report(rt, frame, wh, peer) -> None:
     pov = {r.get("threads"): r for r in peer.get("povray", []) if "error" not in r}
     print(f"BUNNY-RT {scenes.RASTER_SIZE[0]}x{scenes.RASTER_SIZE[1]} (medians)")
     print(f"{'thr':>3} {'BVH build':>10} {'primary':>10} {'Mrays/s':>8} {'shadow':>9} "
-          f"{'prim+shadow Mrays/s':>20}   vs Embree (primary, prim+shadow)")
+          f"{'prim+shadow Mrays/s':>20} {'(outputs reused)':>17}   vs Embree (primary, prim+shadow)")
     for r in rt:
         e = emb.get(r["threads"])
         ratio = (f"{r['mrays_primary'] / e['mrays_primary']:.2f}x, "
                  f"{r['mrays_primary_shadow'] / e['mrays_primary_shadow']:.2f}x") if e else "n/a"
         print(f"{r['threads']:>3} {r['build_ms']:7.1f} ms {r['primary_ms']:7.1f} ms "
               f"{r['mrays_primary']:8.1f} {r['shadow_ms']:6.1f} ms {r['mrays_primary_shadow']:20.1f}"
-              f"   {ratio}")
+              f" {r['mrays_primary_reused']:7.1f} / {r['mrays_primary_shadow_reused']:5.1f}   {ratio}")
+        if e:
+            print(f"    Embree {r['threads']} thr: build {e['build_ms']:.1f} ms, primary "
+                  f"{e['mrays_primary']:.1f} Mrays/s, prim+shadow {e['mrays_primary_shadow']:.1f}")
     print(f"    hits {100 * rt[0]['hit_fraction']:.1f} % of the rays, {rt[0]['nodes']} nodes, "
           f"depth {rt[0]['depth']}")
     for r in frame:

@@ -4,16 +4,16 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
+from durer.errors import RenderError
 from durer.geometry.primitives import icosphere
 from durer.kernels import intersect as ki
 from durer.kernels.layout import SHAPE_BOX, SHAPE_PLANE, SHAPE_SPHERE
 from durer.render.bvh import build_bvh, intersect_any, intersect_first
-
 from tests.kernels.oracles_rt import brute_any, brute_first, ellipsoid_hit
-
 
 BUNNY = Path(__file__).resolve().parents[1] / "data" / "stanford-bunny.obj"
 
@@ -87,6 +87,21 @@ def test_t_min_and_t_max_bound_the_closest_hit():
     assert not intersect_any(bvh, o, d, t_max=4.9)[0] and intersect_any(bvh, o, d, t_max=5.1)[0]
 
 
+def test_results_can_fill_the_callers_arrays():
+    mesh = icosphere(1.0, 2)
+    bvh = build_bvh(mesh.vertices, mesh.faces)
+    rng = np.random.default_rng(2)
+    o, d = random_rays(rng, 50)
+    first = intersect_first(bvh, o, d)
+    again = intersect_first(bvh, o, d, out=first)
+    assert again is first
+    np.testing.assert_array_equal(again.t, intersect_first(bvh, o, d).t)
+    mask = np.zeros(50, bool)
+    assert intersect_any(bvh, o, d, out=mask) is mask and mask.any()
+    with pytest.raises(RenderError, match="out does not fit"):
+        intersect_any(bvh, o, d, out=np.zeros(49, bool))
+
+
 def test_rays_that_miss_everything():
     mesh = icosphere(1.0, 2)
     bvh = build_bvh(mesh.vertices, mesh.faces)
@@ -95,6 +110,10 @@ def test_rays_that_miss_everything():
     hits = intersect_first(bvh, o, d)
     assert np.all(hits.face == -1) and np.all(np.isinf(hits.t))
     assert not intersect_any(bvh, o, d).any()
+    bad = np.array([[0, 0, 5.0], [np.nan, 0, 5.0], [0, 0, np.inf]])
+    towards = np.array([[0, 0, np.nan], [0, 0, -1.0], [0, 0, -1.0]])
+    assert np.all(intersect_first(bvh, bad, towards).face == -1)  # non-finite rays hit nothing
+    assert not intersect_any(bvh, bad, towards).any()
 
 
 def test_a_closed_mesh_has_no_cracks():

@@ -5,7 +5,8 @@ import math
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from durer.kernels import whitted as kw
 from durer.render.rays import camera_table, primary_rays
@@ -41,7 +42,7 @@ def test_the_critical_angle_separates_refraction_from_total_internal_reflection(
         d = (math.sin(theta), 0.0, -math.cos(theta))
         assert kw.refract(*d, 0.0, 0.0, 1.0, n1 / n2)[4] is expected
     # just below the critical angle the ray leaves grazing the surface
-    tx, ty, tz, _, _ = kw.refract(math.sin(crit - 1e-9), 0.0, -math.cos(crit - 1e-9), 0, 0, 1, 1.5)
+    tx, _, tz, _, _ = kw.refract(math.sin(crit - 1e-9), 0.0, -math.cos(crit - 1e-9), 0, 0, 1, 1.5)
     assert tx == pytest.approx(1.0, abs=1e-4) and abs(tz) < 1e-3
 
 
@@ -109,3 +110,33 @@ def test_edge_pixels_follow_povray_method_1():
     np.testing.assert_array_equal(ids, np.flatnonzero((left | up).ravel()))
     flat = np.full((h * w, 3), 0.5, np.float32)
     assert len(kw.edge_pixels(flat, w, h, 0.3)) == 0
+
+
+def test_local_lighting_is_the_rasterizers_equation():
+    """light_term, one light at a time, sums to durer.kernels.shade.lighting: the two
+    renderers light a point alike."""
+    from durer.kernels import layout as L
+    from durer.kernels.shade import lighting, material_flags
+    from tests.kernels.oracles_shade import light, material
+
+    rng = np.random.default_rng(5)
+    mats = np.array([material(ks=0.6, shininess=17.0), material(ks=0.4, shininess=2.5),
+                     material(ks=0.5, shininess=40.0, specular_model=L.SPEC_BLINN),
+                     material(ks=0.0, kd=0.9)])
+    flags = np.empty(len(mats), np.int64)
+    material_flags(mats, flags)
+    lights = np.array([
+        light(L.LIGHT_DIRECTIONAL, (0.9, 0.8, 0.7), direction=(-1, -2, -0.5)),
+        light(L.LIGHT_POINT, (1.0, 0.5, 0.2), position=(1, 2, 3), kc=0.5, kl=0.2, kq=0.1),
+        light(L.LIGHT_SPOT, (0.3, 0.9, 0.4), position=(0, 3, 0), direction=(0, -1, 0.2),
+              cos_cutoff=0.8, spot_exponent=6.0),
+        light(L.LIGHT_POINT, (0.6, 0.6, 0.6), position=(-2, 1, 1))])
+    for _ in range(200):
+        p = rng.normal(size=3)
+        n, v = unit(rng.normal(size=3)), unit(rng.normal(size=3))
+        m = int(rng.integers(len(mats)))
+        ref = lighting(*p, *n, *v, mats, m, flags[m], lights, np.zeros(3))
+        got = np.zeros(6)
+        for li in range(len(lights)):
+            got += np.array(kw.light_term(mats, m, lights, li, tuple(p), tuple(n), *v)[:6])
+        np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-14)

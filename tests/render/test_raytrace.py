@@ -16,7 +16,6 @@ from durer.scene.camera import Camera, frame_bounds
 from durer.scene.light import AmbientLight, DirectionalLight, PointLight
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
-
 from tests.kernels import oracles_rt as orc
 
 BUNNY = Path(__file__).resolve().parents[1] / "data" / "stanford-bunny.obj"
@@ -38,7 +37,7 @@ def unlit(color, **kw):
     return Material(color=color, shading="unlit", ka=0, kd=0, ks=0, **kw)
 
 
-GLASS = dict(color=(1, 1, 1), ka=0.0, kd=0.0, ks=0.0, kt=1.0)
+GLASS = {"color": (1, 1, 1), "ka": 0.0, "kd": 0.0, "ks": 0.0, "kt": 1.0}
 
 
 def project(camera, w, h, p):
@@ -224,7 +223,7 @@ def whitted_spec():
 
 
 def as_durer(m):
-    extra = dict(checker_color=m.checker, checker_scale=1.0) if m.checker else {}
+    extra = {"checker_color": m.checker, "checker_scale": 1.0} if m.checker else {}
     return Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess, kr=m.kr,
                     kt=m.kt, ior=m.ior, **extra)
 
@@ -257,7 +256,7 @@ def edge_scene():
 
 def test_the_same_seed_gives_the_same_image_on_one_and_two_threads():
     scene, cam = edge_scene()
-    opts = dict(width=40, height=30, samples=3, sampling="jittered", seed=12)
+    opts = {"width": 40, "height": 30, "samples": 3, "sampling": "jittered", "seed": 12}
     one = render_raytrace(scene, cam, threads=1, **opts)
     two = render_raytrace(scene, cam, threads=2, **opts)
     np.testing.assert_array_equal(one.color, two.color)
@@ -280,7 +279,7 @@ def test_adaptive_antialiasing_supersamples_exactly_the_pixels_that_differ_from_
     assert base.stats["supersampled_pixels"] == 0
     np.testing.assert_array_equal(ada.color[~flag], base.color[~flag])
     fine = render_raytrace(scene, cam, width=w, height=h, samples=16)  # the reference coverage
-    err = lambda fb: np.abs(fb.color[flag] - fine.color[flag]).mean()  # noqa: E731
+    err = lambda fb: np.abs(fb.color[flag] - fine.color[flag]).mean()
     assert err(ada) < 0.4 * err(base)
     np.testing.assert_allclose(ada.alpha[flag], fine.alpha[flag], atol=0.35)
     assert ada.stats["camera_rays"] == w * h + 16 * flag.sum()
@@ -316,8 +315,18 @@ def test_depth_normal_object_and_background():
     np.testing.assert_allclose(far.color[2, 2], [0, 0, 0.25])
 
 
-def test_the_cutoff_stops_rays_of_negligible_weight():
+def test_depth_normals_and_ids_are_traced_only_when_read():
     scene, cam = edge_scene()
+    fb = render_raytrace(scene, cam, width=21, height=21)
+    assert fb.stats["camera_rays"] == 441  # the colour pass alone
+    assert fb.object_id[10, 10] == 0 and fb.object_id[0, 0] == -1
+    assert fb.depth[10, 10] == pytest.approx(3.0, abs=1e-6)  # the ball's front, 4 - 1 away
+    np.testing.assert_allclose(fb.normal[10, 10], [0, 0, 1], atol=1e-6)
+    assert np.array_equal(fb.mask, fb.object_id >= 0)
+
+
+def test_the_cutoff_stops_rays_of_negligible_weight():
+    _, cam = edge_scene()
     dim = RenderScene.from_instances(
         [ShapeInstance("sphere", Material(kr=0.003), place((0, 0, 0), 1.0))], [AmbientLight()])
     assert render_raytrace(dim, cam, width=16, height=16).stats["secondary_rays"] == 0

@@ -32,8 +32,15 @@ import numpy as np
 
 from durer.kernels._jit import njit
 
-__all__ = ["N_BINS", "C_TRAV", "MAX_LEAF", "triangle_records", "build_kernel", "flatten_pairs",
-           "pack_triangles"]
+__all__ = [
+    "C_TRAV",
+    "MAX_LEAF",
+    "N_BINS",
+    "build_kernel",
+    "flatten_pairs",
+    "pack_triangles",
+    "triangle_records",
+]
 
 N_BINS = 16  # bins per axis: 16 is within a few % of a full sweep's quality (Wald 2007)
 C_TRAV = 1.0  # cost of visiting a node, in triangle tests
@@ -99,7 +106,7 @@ def _half_area(x0, y0, z0, x1, y1, z1):
 
 @njit
 def _bin_of(c, lo, scale, nb):
-    """Bin of a doubled centroid coordinate c (the same arithmetic when binning and partitioning)."""
+    """Bin of a doubled centroid coordinate c (the same arithmetic binning and partitioning)."""
     return min(max(int((c - lo) * scale), 0), nb - 1)
 
 
@@ -158,8 +165,9 @@ def _best_split(bins, counts, cbs, row, nb, right_area, right_n):
         n = 0
         for k in range(1, nb):  # split between bins k - 1 and k
             n += counts[a, k - 1]
-            x0, y0, z0 = min(x0, bins[a, k - 1, 0]), min(y0, bins[a, k - 1, 1]), min(z0, bins[a, k - 1, 2])
-            x1, y1, z1 = max(x1, bins[a, k - 1, 3]), max(y1, bins[a, k - 1, 4]), max(z1, bins[a, k - 1, 5])
+            j = k - 1
+            x0, y0, z0 = min(x0, bins[a, j, 0]), min(y0, bins[a, j, 1]), min(z0, bins[a, j, 2])
+            x1, y1, z1 = max(x1, bins[a, j, 3]), max(y1, bins[a, j, 4]), max(z1, bins[a, j, 5])
             if n > 0 and right_n[k] > 0:
                 cost = _half_area(x0, y0, z0, x1, y1, z1) * n + right_area[k] * right_n[k]
                 if cost < best:

@@ -29,9 +29,22 @@ from durer.kernels._jit import njit, pjit, prange
 from durer.kernels.layout import SHAPE_BOX, SHAPE_PLANE, SHAPE_SPHERE
 
 __all__ = [
-    "MISS", "BARY_TOL", "borrow", "outside_sphere", "ray_triangle", "ray_sphere", "ray_plane", "ray_box", "ray_shape",
-    "shape_normal_uv", "bvh_first", "bvh_any", "shapes_first", "shapes_any",
-    "intersect_first_kernel", "intersect_any_kernel",
+    "BARY_TOL",
+    "MISS",
+    "borrow",
+    "bvh_any",
+    "bvh_first",
+    "intersect_any_kernel",
+    "intersect_first_kernel",
+    "outside_sphere",
+    "ray_box",
+    "ray_plane",
+    "ray_shape",
+    "ray_sphere",
+    "ray_triangle",
+    "shape_normal_uv",
+    "shapes_any",
+    "shapes_first",
 ]
 
 MISS = 1e300  # the distance of no hit
@@ -144,8 +157,9 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
 
     boxes (k, 12) float64 and links (k, 4) int32: the pair records of :mod:`durer.kernels.bvh`;
     tri (m, 9) float64 packed triangles; sphere (4,) float64 a bounding sphere; stack (D,)
-    int32 and tstack (D,) float64 scratch of at least the tree depth. A hit leaf is intersected at once; of two hit interior children
-    the nearer is visited first, and a popped node farther than the best hit is skipped.
+    int32 and tstack (D,) float64 scratch of at least the tree depth. A hit leaf is
+    intersected at once; of two hit interior children the nearer is visited first, and a
+    popped node farther than the best hit is skipped.
     """
     best, bu, bv, bk = t_max, 0.0, 0.0, -1
     outside = outside_sphere(sphere[0], sphere[1], sphere[2], sphere[3], ox, oy, oz, dx, dy, dz,
@@ -157,8 +171,8 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
     while node >= 0:
         ta = _slab(boxes[node, sx], boxes[node, 1 + sy], boxes[node, 2 + sz], boxes[node, 3 - sx],
                    boxes[node, 4 - sy], boxes[node, 5 - sz], qx, qy, qz, ix, iy, iz, t_min, best)
-        tb = _slab(boxes[node, 6 + sx], boxes[node, 7 + sy], boxes[node, 8 + sz], boxes[node, 9 - sx],
-                   boxes[node, 10 - sy], boxes[node, 11 - sz], qx, qy, qz, ix, iy, iz, t_min, best)
+        tb = _slab(boxes[node, 6 + sx], boxes[node, 7 + sy], boxes[node, 8 + sz],
+                   boxes[node, 9 - sx], boxes[node, 10 - sy], boxes[node, 11 - sz], qx, qy, qz, ix, iy, iz, t_min, best)
         ia, ca, ib, cb = links[node, 0], links[node, 1], links[node, 2], links[node, 3]
         for side in range(2):
             first, count, hit = (ia, ca, ta < MISS) if side == 0 else (ib, cb, tb < MISS)
@@ -203,8 +217,8 @@ def bvh_any(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_m
     while node >= 0:
         ta = _slab(boxes[node, sx], boxes[node, 1 + sy], boxes[node, 2 + sz], boxes[node, 3 - sx],
                    boxes[node, 4 - sy], boxes[node, 5 - sz], qx, qy, qz, ix, iy, iz, t_min, t_max)
-        tb = _slab(boxes[node, 6 + sx], boxes[node, 7 + sy], boxes[node, 8 + sz], boxes[node, 9 - sx],
-                   boxes[node, 10 - sy], boxes[node, 11 - sz], qx, qy, qz, ix, iy, iz, t_min, t_max)
+        tb = _slab(boxes[node, 6 + sx], boxes[node, 7 + sy], boxes[node, 8 + sz],
+                   boxes[node, 9 - sx], boxes[node, 10 - sy], boxes[node, 11 - sz], qx, qy, qz, ix, iy, iz, t_min, t_max)
         ia, ca, ib, cb = links[node, 0], links[node, 1], links[node, 2], links[node, 3]
         for side in range(2):
             first, count, near = (ia, ca, ta < MISS) if side == 0 else (ib, cb, tb < MISS)

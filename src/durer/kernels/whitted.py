@@ -23,6 +23,9 @@ kr + kt F reflects and kt (1 - F) refracts.
 
 Shading normals face the incoming ray (a back face is lit from its own side); new rays start
 a small ``eps`` off the surface, on the side they travel to, so they do not hit it again.
+Shading models (M_SHADING): PHONG and GOURAUD light every hit with its interpolated normal,
+FLAT with the face's geometric normal (at the hit, not at the face's centroid), UNLIT, NORMALS
+and DEPTH give what the rasterizer gives. Textures are read at their finest level.
 """
 
 from __future__ import annotations
@@ -33,20 +36,66 @@ import numpy as np
 
 from durer.kernels._jit import njit, pjit, prange
 from durer.kernels.intersect import (
-    MISS, borrow, bvh_any, bvh_first, outside_sphere, ray_shape, ray_sphere, scheduled,
+    MISS,
+    borrow,
+    bvh_any,
+    bvh_first,
+    outside_sphere,
+    ray_shape,
+    ray_sphere,
+    scheduled,
     shape_normal_uv,
 )
 from durer.kernels.layout import (
-    L_COLOR, L_COS_CUTOFF, L_DIRECTION, L_KC, L_KL, L_KQ, L_POSITION, L_SHADOWS,
-    L_SPOT_EXPONENT, L_TYPE, LIGHT_DIRECTIONAL, LIGHT_SPOT,
-    M_CHECKER_COLOR, M_CHECKER_SCALE, M_COLOR, M_DIFFUSE_TEX, M_EMISSIVE, M_IOR, M_KA, M_KD,
-    M_KR, M_KS, M_KT, M_NORMAL_TEX, M_OPACITY, M_SHADING, M_SHININESS, M_SPECULAR_COLOR,
-    M_SPECULAR_MODEL, SHADE_DEPTH, SHADE_FLAT, SHADE_NORMALS, SHADE_UNLIT, SPEC_BLINN,
+    L_COLOR,
+    L_COS_CUTOFF,
+    L_DIRECTION,
+    L_KC,
+    L_KL,
+    L_KQ,
+    L_POSITION,
+    L_SHADOWS,
+    L_SPOT_EXPONENT,
+    L_TYPE,
+    LIGHT_DIRECTIONAL,
+    LIGHT_SPOT,
+    M_CHECKER_COLOR,
+    M_CHECKER_SCALE,
+    M_COLOR,
+    M_DIFFUSE_TEX,
+    M_EMISSIVE,
+    M_IOR,
+    M_KA,
+    M_KD,
+    M_KR,
+    M_KS,
+    M_KT,
+    M_NORMAL_TEX,
+    M_OPACITY,
+    M_SHADING,
+    M_SHININESS,
+    M_SPECULAR_COLOR,
+    M_SPECULAR_MODEL,
+    SHADE_DEPTH,
+    SHADE_FLAT,
+    SHADE_NORMALS,
+    SHADE_UNLIT,
+    SPEC_BLINN,
 )
 from durer.kernels.texture import material_normal, material_texture
 
-__all__ = ["RAY_FIELDS", "P_FIELDS", "hash_uniform", "camera_ray", "reflect", "refract",
-           "schlick", "trace_sample", "render_kernel", "edge_pixels"]
+__all__ = [
+    "P_FIELDS",
+    "RAY_FIELDS",
+    "camera_ray",
+    "edge_pixels",
+    "hash_uniform",
+    "reflect",
+    "refract",
+    "render_kernel",
+    "schlick",
+    "trace_sample",
+]
 
 # params (P_FIELDS,) float64: the scalar settings of a render, by column
 P_MAX_DEPTH, P_CUTOFF, P_SHADOWS, P_TRANSPARENT, P_FRESNEL, P_EPS = 0, 1, 2, 3, 4, 5
@@ -54,7 +103,6 @@ P_BACKGROUND = 6  # 6..8
 P_NEAR, P_FAR = 9, 10
 P_FIELDS = 11
 RAY_FIELDS = 10  # a stacked ray: origin (3), direction (3), t_max, weight, depth, medium ior
-_ZERO3 = np.zeros(3)
 inline = njit(inline="always")  # the per-ray steps: one flat loop, no calls passing arrays
 
 
@@ -71,7 +119,8 @@ def _mix32(x):
 @njit
 def hash_uniform(seed, pixel, k):
     """A uniform number in [0, 1) from (seed, pixel index, counter): the same on any thread."""
-    h = _mix32((seed & 0xFFFFFFFF) ^ _mix32((pixel & 0xFFFFFFFF) ^ _mix32((pixel >> 32) + 0x9E3779B9 * (k + 1) & 0xFFFFFFFF)))
+    c = ((pixel >> 32) + 0x9E3779B9 * (k + 1)) & 0xFFFFFFFF  # high bits and counter
+    h = _mix32((seed & 0xFFFFFFFF) ^ _mix32((pixel & 0xFFFFFFFF) ^ _mix32(c)))
     return (h >> 8) * (1.0 / 16777216.0)
 
 
@@ -155,8 +204,8 @@ def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack):
     boxes, links, tri, sphere, prim = acc
     t, k, u, v = MISS, -1, 0.0, 0.0
     if tri.shape[0] > 0:  # a scene of analytic shapes only skips the call
-        t, k, u, v = bvh_first(boxes, links, tri, sphere, bstack, tstack, ox, oy, oz, dx, dy, dz, 0.0,
-                               t_max)
+        t, k, u, v = bvh_first(boxes, links, tri, sphere, bstack, tstack, ox, oy, oz, dx, dy,
+                               dz, 0.0, t_max)
     kind, ident = (0, prim[k]) if k >= 0 else (-1, -1)
     for s in range(shp[0].shape[0]):
         ts = _shape_t(shp, s, ox, oy, oz, dx, dy, dz, min(t, t_max))
@@ -168,9 +217,9 @@ def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack):
 @inline
 def _blocked(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack):
     """Whether anything lies on the ray before t_max (an opaque shadow test)."""
-    boxes, links, tri, sphere, prim = acc
-    hit = tri.shape[0] > 0 and bvh_any(boxes, links, tri, sphere, bstack, ox, oy, oz, dx, dy, dz, 0.0,
-                                       t_max)
+    boxes, links, tri, sphere = acc[0], acc[1], acc[2], acc[3]
+    hit = tri.shape[0] > 0 and bvh_any(boxes, links, tri, sphere, bstack, ox, oy, oz, dx, dy,
+                                       dz, 0.0, t_max)
     for s in range(shp[0].shape[0]):
         hit = hit or _shape_t(shp, s, ox, oy, oz, dx, dy, dz, t_max) < MISS
     return hit
@@ -190,12 +239,14 @@ def _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz):
         if mode == FAST_PLANE:  # uv = (x, -z) in object space: two rows of object_from_world
             nx, ny, nz, u, v = fast[ident, 1], fast[ident, 2], fast[ident, 3], 0.0, 0.0
             if need_uv:
-                u = inv[ident, 0, 0] * px + inv[ident, 0, 1] * py + inv[ident, 0, 2] * pz + inv[ident, 0, 3]
-                v = -(inv[ident, 2, 0] * px + inv[ident, 2, 1] * py + inv[ident, 2, 2] * pz
-                      + inv[ident, 2, 3])
+                q = ident
+                u = inv[q, 0, 0] * px + inv[q, 0, 1] * py + inv[q, 0, 2] * pz + inv[q, 0, 3]
+                v = -(inv[q, 2, 0] * px + inv[q, 2, 1] * py + inv[q, 2, 2] * pz + inv[q, 2, 3])
         elif mode == FAST_SPHERE and not need_uv:
             k = fast[ident, 5]  # 1 / radius
-            nx, ny, nz = (px - fast[ident, 1]) * k, (py - fast[ident, 2]) * k, (pz - fast[ident, 3]) * k
+            nx = (px - fast[ident, 1]) * k
+            ny = (py - fast[ident, 2]) * k
+            nz = (pz - fast[ident, 3]) * k
             u = v = 0.0
         else:
             nx, ny, nz, u, v = shape_normal_uv(shp[0][ident], inv, ident, px, py, pz, need_uv)
@@ -240,8 +291,8 @@ def _base_color(tab, m, u, v):
     o = M_COLOR
     sc = materials[m, M_CHECKER_SCALE]
     if sc > 0.0:
-        k = math.floor(u * sc) + math.floor(v * sc)
-        if k - 2.0 * math.floor(0.5 * k) == 1.0:
+        k = np.floor(u * sc) + np.floor(v * sc)  # floats: math.floor would round-trip via int
+        if k - 2.0 * np.floor(0.5 * k) == 1.0:
             o = M_CHECKER_COLOR
     r, g, b, a = materials[m, o], materials[m, o + 1], materials[m, o + 2], materials[m, M_OPACITY]
     if materials[m, M_DIFFUSE_TEX] >= 0.0:
@@ -305,7 +356,9 @@ def light_term(materials, m, lights, li, p, n, vx, vy, vz):
     lx, ly, lz, dist, att = -lights[li, L_DIRECTION], -lights[li, L_DIRECTION + 1], \
         -lights[li, L_DIRECTION + 2], MISS, 1.0
     if int(lights[li, L_TYPE]) != LIGHT_DIRECTIONAL:
-        lx, ly, lz = lights[li, L_POSITION] - px, lights[li, L_POSITION + 1] - py, lights[li, L_POSITION + 2] - pz
+        lx = lights[li, L_POSITION] - px
+        ly = lights[li, L_POSITION + 1] - py
+        lz = lights[li, L_POSITION + 2] - pz
         dist = math.sqrt(lx * lx + ly * ly + lz * lz)
         if dist > 0.0:
             k = 1.0 / dist
@@ -319,7 +372,8 @@ def light_term(materials, m, lights, li, p, n, vx, vy, vz):
         if int(lights[li, L_TYPE]) == LIGHT_SPOT:
             cos_a = -(lx * lights[li, L_DIRECTION] + ly * lights[li, L_DIRECTION + 1]
                       + lz * lights[li, L_DIRECTION + 2])
-            att = 0.0 if cos_a < lights[li, L_COS_CUTOFF] else att * _power(cos_a, lights[li, L_SPOT_EXPONENT])
+            inside = cos_a >= lights[li, L_COS_CUTOFF]
+            att = att * _power(cos_a, lights[li, L_SPOT_EXPONENT]) if inside else 0.0
     ndl = nx * lx + ny * ly + nz * lz
     d = s = 0.0
     if ndl > 0.0 and att != 0.0:
@@ -352,7 +406,7 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
     cast = 0
     for li in range(lights.shape[0]):
         d = light_term(materials, m, lights, li, p, n, vx, vy, vz)
-        if d[0] == 0.0 and d[1] == 0.0 and d[2] == 0.0 and d[3] == 0.0 and d[4] == 0.0 and d[5] == 0.0:
+        if d[0] == d[1] == d[2] == d[3] == d[4] == d[5] == 0.0:
             continue  # this light does not reach the point: no shadow ray needed
         shadow = 1.0
         if params[P_SHADOWS] != 0.0 and lights[li, L_SHADOWS] != 0.0:
@@ -558,10 +612,9 @@ MODE_COLOR, MODE_BOTH, MODE_AOV = 0, 1, 2  # what _render writes: colour, both, 
 
 @njit
 def _trace_chunk(q0, q1, pixels, width, height, n, jitter, seed, mode, positions, normals,
-                 uvs, colors, faces, face_material, face_object, tangents, bitangents, boxes, links, tri,
-                 sphere, prim, shape_type, shape_inv, shape_material, shape_object, shape_bound, shape_fast,
-                 materials,
-                 lights, ambient, texels, levels, textures, cam_table, view_row,
+                 uvs, colors, faces, face_material, face_object, tangents, bitangents, boxes, links,
+                 tri, sphere, prim, shape_type, shape_inv, shape_material, shape_object,
+                 shape_bound, shape_fast, materials, lights, ambient, texels, levels, textures, cam_table, view_row,
                  params, rays, bstack, tstack, color, alpha, zbuf, normal, object_id, counts):
     """Pixels pixels[q0:q1]: one call per work item, every per-ray step inlined into it."""
     geo = (borrow(positions), borrow(normals), borrow(uvs), borrow(colors), borrow(faces),
@@ -591,22 +644,23 @@ def _trace_chunk(q0, q1, pixels, width, height, n, jitter, seed, mode, positions
 
 @pjit
 def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uvs, colors,
-            faces, face_material, face_object, tangents, bitangents, boxes, links, tri, sphere, prim,
-            depth, shape_type, shape_inv, shape_material, shape_object, shape_bound, shape_fast, materials,
-            lights,
+            faces, face_material, face_object, tangents, bitangents, boxes, links, tri, sphere,
+            prim, depth, shape_type, shape_inv, shape_material, shape_object, shape_bound,
+            shape_fast, materials, lights,
             ambient, texels, levels, textures, cam_table, view_row, params, color, alpha,
             zbuf, normal, object_id, counts):
     """Trace the pixels listed in pixels (P,) int64 (row-major ids) with n x n samples each.
 
-    Geometry as in RenderScene (tangents, bitangents (M, 3) or (0, 3)); boxes, links, tri, sphere,
-    prim, depth the BVH over the triangles that are not analytic shapes; shape_inv (s, 4, 4)
-    object_from_world, shape_bound (s, 4) a bounding ball per shape (radius < 0: none),
-    shape_fast (s, 6) the world-space forms (see FAST_SPHERE); the tables of durer.kernels.layout with ambient lights folded into
-    ambient (3,); cam_table (6, 3) (see camera_ray); view_row (4,); params (P_FIELDS,). Fills, at each listed pixel: color (h w, 3)
-    float32, alpha (h w,) float32 (mode MODE_COLOR or MODE_BOTH), and (MODE_AOV, MODE_BOTH) zbuf
-    (h w,) float32 view depth, normal
-    (h w, 3) float32, object_id (h w,) int32; counts (chunks, 3) int64 rays traced per work
-    item (camera, secondary, shadow).
+    Geometry as in RenderScene (tangents, bitangents (M, 3) or (0, 3)); boxes, links, tri,
+    sphere, prim, depth the BVH over the triangles that are not analytic shapes; shape_inv
+    (s, 4, 4) object_from_world, shape_bound (s, 4) a bounding ball per shape (radius < 0:
+    none), shape_fast (s, 6) the world-space forms (see FAST_SPHERE); the tables of
+    durer.kernels.layout with the ambient lights folded into ambient (3,); cam_table (6, 3)
+    (see camera_ray); view_row (4,); params (P_FIELDS,). Fills, at each listed pixel, color
+    (h w, 3) float32 and alpha (h w,) float32 (mode MODE_COLOR or MODE_BOTH), zbuf (h w,)
+    float32 view depth, normal (h w, 3) float32 and object_id (h w,) int32 (MODE_AOV,
+    MODE_BOTH); counts (chunks, 3) int64: rays traced per work item (camera, secondary,
+    shadow).
     """
     cap = 3 * int(params[P_MAX_DEPTH]) + 3  # each level leaves at most two siblings pending
     n_pix = pixels.shape[0]
@@ -616,11 +670,11 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
         tstack = np.empty(depth + 1)
         _trace_chunk(ch * CHUNK, min(n_pix, (ch + 1) * CHUNK), pixels, width, height, n, jitter,
                      seed, mode, positions, normals, uvs, colors, faces, face_material,
-                     face_object, tangents, bitangents, boxes, links, tri, sphere, prim, shape_type,
-                     shape_inv, shape_material, shape_object, shape_bound, shape_fast, materials,
-                     lights, ambient,
-                     texels, levels, textures, cam_table, view_row, params, rays, bstack,
-                     tstack, color, alpha, zbuf, normal, object_id, counts[ch])
+                     face_object, tangents, bitangents, boxes, links, tri, sphere, prim,
+                     shape_type, shape_inv, shape_material, shape_object, shape_bound,
+                     shape_fast, materials, lights, ambient, texels, levels, textures, cam_table,
+                     view_row, params, rays, bstack, tstack, color, alpha, zbuf, normal,
+                     object_id, counts[ch])
 
 
 def render_kernel(*args):

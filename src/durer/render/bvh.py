@@ -16,7 +16,7 @@ from durer.errors import RenderError
 from durer.kernels import bvh as kb
 from durer.kernels import intersect as ki
 
-__all__ = ["BVH", "Hits", "build_bvh", "intersect_first", "intersect_any"]
+__all__ = ["BVH", "Hits", "build_bvh", "intersect_any", "intersect_first"]
 
 
 @dataclass(frozen=True)
@@ -26,7 +26,8 @@ class BVH:
     boxes (k, 12) float64 and links (k, 4) int32: the pair records (durer.kernels.bvh);
     triangles (m, 9) float64: v0, e1, e2 of each kept triangle in leaf order; prim (m,) int32:
     the id reported for each of them (its row of ``faces``, or the ``ids`` given); sphere (4,)
-    float64: centre and radius of a sphere around every triangle; depth: the number of levels (the traversal stack needs this many entries); n_faces: faces given.
+    float64: centre and radius of a sphere around every triangle; depth: the number of levels
+    (the traversal stack needs this many entries); n_faces: how many faces were given.
     """
 
     boxes: np.ndarray
@@ -113,7 +114,8 @@ def build_bvh(positions, faces, ids=None, max_leaf: int = kb.MAX_LEAF) -> BVH:
     bounds = np.empty((size, 6), np.float32)
     index = np.zeros(size, np.int32)
     count = np.zeros(size, np.int32)
-    used, depth = kb.build_kernel(rec[:n], prim, int(max_leaf), bounds, index, count) if n else (1, 1)
+    used, depth = (kb.build_kernel(rec[:n], prim, int(max_leaf), bounds, index, count) if n
+                   else (1, 1))
     if n == 0:
         bounds[0, :3], bounds[0, 3:] = np.inf, -np.inf
     size = max(1, (used - 1) // 2)
@@ -148,7 +150,8 @@ def _rays(bvh, origins, directions, t_min, t_max):
     o = np.ascontiguousarray(origins, dtype=np.float64)
     d = np.ascontiguousarray(directions, dtype=np.float64)
     if o.ndim != 2 or o.shape[1] != 3 or d.shape != o.shape:
-        raise RenderError(f"origins and directions must both be (r, 3), got {o.shape} and {d.shape}")
+        raise RenderError(f"origins and directions must both be (r, 3), got {o.shape} and "
+                          f"{d.shape}")
     lo = np.ascontiguousarray(np.atleast_1d(np.asarray(t_min, np.float64)))
     hi = np.atleast_1d(np.asarray(t_max, np.float64))
     hi = np.ascontiguousarray(np.where(hi < ki.MISS, hi, ki.MISS))
@@ -158,27 +161,45 @@ def _rays(bvh, origins, directions, t_min, t_max):
     return o, d, lo, hi
 
 
-def intersect_first(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf) -> Hits:
+def _reuse(out, n, want):
+    """The caller's output arrays when they fit (fresh memory costs page faults: about a third
+    of a 2-million-ray cast), else None."""
+    if out is None:
+        return None
+    arrays = out if isinstance(out, tuple) else (out,)
+    if len(arrays) != len(want) or any(
+            not isinstance(a, np.ndarray) or a.shape != (n, *tail) or a.dtype != dt
+            or not a.flags.c_contiguous or not a.flags.writeable for a, (tail, dt) in zip(arrays, want)):
+        raise RenderError("out does not fit: expected " + ", ".join(
+            f"{(n, *tail)} {np.dtype(dt).name}" for tail, dt in want))
+    return arrays
+
+
+def intersect_first(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf, out=None) -> Hits:
     """Closest hit of each ray o + t d with t in (t_min, t_max).
 
     origins, directions (r, 3) float64 (directions need not be unit length; a ray with a NaN
-    or infinite component hits nothing); t_min, t_max scalars or (r,). Returns :class:`Hits`.
+    or infinite component hits nothing); t_min, t_max scalars or (r,); out: a previous
+    :class:`Hits` of r rays to fill instead of new arrays. Returns :class:`Hits`.
     """
     o, d, lo, hi = _rays(bvh, origins, directions, t_min, t_max)
-    t = np.empty(len(o), np.float64)
-    face = np.empty(len(o), np.int32)
-    uv = np.empty((len(o), 2), np.float64)
-    if len(o):
+    n = len(o)
+    given = _reuse(None if out is None else (out.t, out.face, out.uv), n,
+                   (((), np.float64), ((), np.int32), ((2,), np.float64)))
+    t, face, uv = given or (np.empty(n), np.empty(n, np.int32), np.empty((n, 2)))
+    if n:
         ki.intersect_first_kernel(o, d, lo, hi, bvh.boxes, bvh.links, bvh.triangles,
                                   bvh.sphere, bvh.prim, bvh.depth, t, face, uv)
-    return Hits(t, face, uv)
+    return out if given else Hits(t, face, uv)
 
 
-def intersect_any(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf) -> np.ndarray:
-    """(r,) bool: whether any triangle lies on each ray o + t d with t in (t_min, t_max)."""
+def intersect_any(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf, out=None) -> np.ndarray:
+    """(r,) bool: whether any triangle lies on each ray o + t d with t in (t_min, t_max);
+    out: an (r,) bool array to fill instead of a new one."""
     o, d, lo, hi = _rays(bvh, origins, directions, t_min, t_max)
-    out = np.empty(len(o), np.bool_)
+    given = _reuse(out, len(o), (((), np.bool_),))
+    result = given[0] if given else np.empty(len(o), np.bool_)
     if len(o):
         ki.intersect_any_kernel(o, d, lo, hi, bvh.boxes, bvh.links, bvh.triangles,
-                                bvh.sphere, bvh.depth, out)
-    return out
+                                bvh.sphere, bvh.depth, result)
+    return result

@@ -59,6 +59,7 @@ class Framebuffer:
         self._lazy = dict(lazy or {})
         self._sparse = sparse  # (pixel (n,) int64, rgb (n, >=3) float32, background (3,) float32)
         self.transparent_background = transparent_background
+        self.stats: dict = {}  # what the renderer counted (rays traced, pixels supersampled, ...)
         if size is None:
             if color is None:
                 raise ValueError("a Framebuffer needs its colour buffer or its size")

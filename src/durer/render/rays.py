@@ -16,7 +16,7 @@ import numpy as np
 from durer.errors import RenderError
 from durer.scene.camera import Camera
 
-__all__ = ["world_from_clip", "camera_table", "window_points", "primary_rays"]
+__all__ = ["camera_table", "primary_rays", "window_points", "world_from_clip"]
 
 
 def world_from_clip(camera: Camera, width: int, height: int) -> np.ndarray:

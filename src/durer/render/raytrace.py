@@ -4,7 +4,8 @@ Orchestration only; the tracing loop is :mod:`durer.kernels.whitted`, the BVH
 :mod:`durer.kernels.bvh`, the intersection tests :mod:`durer.kernels.intersect`. Triangles
 are traced through a BVH; the faces that tessellate an analytic shape are skipped and the
 exact shape is intersected instead. Local lighting is the rasterizer's equation
-(:mod:`durer.kernels.shade`) with a shadow ray per light.
+(:mod:`durer.kernels.shade`, evaluated one light at a time by
+:func:`durer.kernels.whitted.light_term`) with a shadow ray per light that reaches the point.
 
 | setting | default | meaning |
 |---|---|---|
@@ -23,9 +24,11 @@ exact shape is intersected instead. Local lighting is the rasterizer's equation
 | background | (0, 0, 0) | linear RGB of rays that hit nothing |
 | threads | None | threads for the parallel kernels (None: all) |
 
-The framebuffer's ``stats`` counts the rays traced (camera, secondary, shadow) and the pixels
-that adaptive anti-aliasing supersampled. Depth, normal and object id come from the ray through
-each pixel's centre.
+The framebuffer's ``stats`` (a dict attribute) counts the rays traced (camera, secondary,
+shadow) and the pixels that adaptive anti-aliasing supersampled. Depth, normal and object id
+come from the ray through each pixel's centre, traced the first time one of them is read, so
+a render that wants colour only does not pay for them. Camera rays start on the near plane and
+end on the far plane, as the rasterizer clips; secondary rays are unbounded.
 """
 
 from __future__ import annotations
@@ -48,7 +51,7 @@ from durer.render.tables import scene_tables
 from durer.scene.camera import Camera
 from durer.scene.render_scene import RenderScene
 
-__all__ = ["RaytraceSettings", "render_raytrace", "MAX_DEPTH"]
+__all__ = ["MAX_DEPTH", "RaytraceSettings", "render_raytrace", "scene_bvh"]
 
 MAX_DEPTH = 64  # deeper recursion buys nothing visible and only risks runaway renders
 _SAMPLINGS = ("grid", "jittered")
@@ -92,13 +95,17 @@ class RaytraceSettings:
         for name in ("cutoff", "adaptive_threshold"):
             v = float(getattr(self, name))
             if not (math.isfinite(v) and v >= 0.0):
-                raise RenderError(f"{name} must be a finite number >= 0, got {getattr(self, name)!r}")
+                raise RenderError(f"{name} must be a finite number >= 0, got "
+                                  f"{getattr(self, name)!r}")
             setattr(self, name, v)
         if self.cutoff >= 1.0:
-            raise RenderError(f"cutoff must be below 1 (else not even the camera ray is traced), got {self.cutoff}")
+            raise RenderError("cutoff must be below 1 (else not even the camera ray is traced), "
+                              f"got {self.cutoff}")
         if self.sampling not in _SAMPLINGS:
-            raise RenderError(f"sampling must be one of {', '.join(_SAMPLINGS)}, got {self.sampling!r}")
-        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) or not 0 <= self.seed < 2**32:
+            raise RenderError(f"sampling must be one of {', '.join(_SAMPLINGS)}, got "
+                              f"{self.sampling!r}")
+        seed = self.seed
+        if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32:
             raise RenderError(f"seed must be an integer in [0, 2**32), got {self.seed!r}")
         bg = np.asarray(self.background, dtype=np.float64)
         if bg.shape != (3,) or not np.isfinite(bg).all() or (bg < 0).any():
@@ -107,7 +114,7 @@ class RaytraceSettings:
         if self.threads is not None:
             self.threads = _positive_int("threads", self.threads)
 
-    def replace(self, **changes) -> "RaytraceSettings":
+    def replace(self, **changes) -> RaytraceSettings:
         unknown = set(changes) - {f.name for f in fields(self)}
         if unknown:
             raise RenderError(f"unknown ray tracing settings: {', '.join(sorted(unknown))}")
@@ -192,10 +199,12 @@ def _check_materials(materials):
     for col, name in ((L.M_KR, "kr"), (L.M_KT, "kt")):
         bad = ~(np.isfinite(m[:, col]) & (m[:, col] >= 0))
         if bad.any():
-            raise RenderError(f"material {int(np.argmax(bad))}: {name} must be >= 0, got {m[bad, col][0]}")
-    bad = (m[:, L.M_KT] > 0) & ~(np.isfinite(m[:, L.M_IOR]) & (m[:, L.M_IOR] > 0))  # Snell divides by it
+            raise RenderError(f"material {int(np.argmax(bad))}: {name} must be >= 0, "
+                              f"got {m[bad, col][0]}")
+    ior = m[:, L.M_IOR]
+    bad = (m[:, L.M_KT] > 0) & ~(np.isfinite(ior) & (ior > 0))  # Snell's law divides by it
     if bad.any():
-        raise RenderError(f"material {int(np.argmax(bad))}: ior must be > 0, got {m[bad, L.M_IOR][0]}")
+        raise RenderError(f"material {int(np.argmax(bad))}: ior must be > 0, got {ior[bad][0]}")
 
 
 def _offset(scene, camera, bvh):
@@ -294,6 +303,7 @@ def _render(scene, camera, st):
     stats = {"camera_rays": int(counts[0]), "secondary_rays": int(counts[1]),
              "shadow_rays": int(counts[2]), "rays": int(counts.sum()),
              "supersampled_pixels": refined}
-    fb = Framebuffer(color.reshape(h, w, 3), alpha.reshape(h, w), lazy=_lazy_aovs(st, inputs, h * w))
+    fb = Framebuffer(color.reshape(h, w, 3), alpha.reshape(h, w),
+                     lazy=_lazy_aovs(st, inputs, h * w))
     fb.stats = stats  # the renderer's counts, beside the buffers
     return fb

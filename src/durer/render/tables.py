@@ -73,8 +73,9 @@ def material_table(materials, shading_override=None):
         row[L.M_CHECKER_SCALE] = m.checker_scale
         row[L.M_CHECKER_COLOR:L.M_CHECKER_COLOR + 3] = m.checker_color
         row[L.M_DOUBLE_SIDED] = 1.0 if m.double_sided else 0.0
-    if not materials:
+    if not materials:  # one neutral row, so that kernels can always index row 0
         table[0, L.M_COLOR:L.M_COLOR + 3] = 0.8
+        table[0, L.M_IOR] = 1.0
     return table, images, srgb
 
 
