@@ -76,16 +76,17 @@ def _render(scene, camera, st):
     lazy = _aovs(scene, camera, st, frags, face_ids, W, H)
     if s == 1 and all_opaque and st.wireframe == "none":
         # only opaque fragments over the background: the dense colour is made on demand
-        def color():
-            c, a = _compose(frags, rgba, background, W, H)
-            fb.alpha = a.reshape(H, W)
-            return c.reshape(H, W, 3)
+        composed = []
 
-        lazy["color"] = color
-        lazy["alpha"] = lambda: _compose(frags, rgba, background, W, H)[1].reshape(H, W)
-        fb = Framebuffer(size=(H, W), lazy=lazy, sparse=(frags.pixel, rgba, background),
-                         transparent_background=st.transparent_background)
-        return fb
+        def dense():
+            if not composed:
+                composed.append(_compose(frags, rgba, background, W, H))
+            return composed[0]
+
+        lazy["color"] = lambda: dense()[0].reshape(H, W, 3)
+        lazy["alpha"] = lambda: dense()[1].reshape(H, W)
+        return Framebuffer(size=(H, W), lazy=lazy, sparse=(frags.pixel, rgba, background),
+                           transparent_background=st.transparent_background)
     color, alpha = _compose(frags, rgba, background, W, H)
     if not lines_only and not all_opaque:
         _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, ~opaque, color, alpha, W, H)
