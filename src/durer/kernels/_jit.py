@@ -8,11 +8,13 @@ tests use to check kernels against their oracles.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numba
 
 from durer.config import JIT_CACHE
 
-__all__ = ["njit", "pjit", "prange", "set_num_threads", "get_num_threads"]
+__all__ = ["njit", "pjit", "prange", "set_num_threads", "get_num_threads", "threads"]
 
 prange = numba.prange
 
@@ -37,3 +39,15 @@ def set_num_threads(n: int) -> None:
 
 def get_num_threads() -> int:
     return numba.get_num_threads()
+
+
+@contextmanager
+def threads(n: int | None):
+    """Run the block with ``n`` threads (None: as they are), at most as many as numba started."""
+    previous = numba.get_num_threads()
+    if n is not None:
+        numba.set_num_threads(max(1, min(int(n), numba.config.NUMBA_NUM_THREADS)))
+    try:
+        yield
+    finally:
+        numba.set_num_threads(previous)

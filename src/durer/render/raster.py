@@ -19,7 +19,7 @@ import numpy as np
 
 from durer.errors import RenderError
 from durer.kernels import merge, resample
-from durer.kernels._jit import get_num_threads, set_num_threads
+from durer.kernels._jit import threads
 from durer.render import pipeline, shading
 from durer.render.framebuffer import BACKGROUND_DEPTH, Framebuffer
 from durer.render.programmable import run_fragment_shader
@@ -43,13 +43,8 @@ def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings |
         settings = settings.replace(**overrides)
     if scene.n_faces == 0:
         raise RenderError("nothing to render: the scene has no faces")
-    previous = get_num_threads()
-    if settings.threads is not None:
-        set_num_threads(min(settings.threads, previous))
-    try:
+    with threads(settings.threads):
         return _render(scene, camera, settings)
-    finally:
-        set_num_threads(previous)
 
 
 def _render(scene, camera, st):

@@ -42,7 +42,7 @@ from durer.config import MAX_PIXELS, MAX_SIDE
 from durer.errors import RenderError
 from durer.kernels import layout as L
 from durer.kernels import whitted as kw
-from durer.kernels._jit import get_num_threads, set_num_threads
+from durer.kernels._jit import threads
 from durer.render.bvh import build_bvh
 from durer.render.framebuffer import Framebuffer
 from durer.render.rays import camera_table
@@ -133,13 +133,8 @@ def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettin
     settings = settings or RaytraceSettings()
     if overrides:
         settings = settings.replace(**overrides)
-    previous = get_num_threads()
-    if settings.threads is not None:
-        set_num_threads(min(settings.threads, previous))
-    try:
+    with threads(settings.threads):
         return _render(scene, camera, settings)
-    finally:
-        set_num_threads(previous)
 
 
 def scene_bvh(scene: RenderScene):
