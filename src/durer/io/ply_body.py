@@ -139,7 +139,8 @@ def read_binary_element(data: bytes, elem: PlyElement, offset: int, path):
             for j, p in enumerate(elem.properties):
                 col = rows[f"p{j}"]  # a read-only view into the file's bytes
                 out[p.name] = col if p.count is None else PlyList(
-                    col.reshape(-1), np.full(elem.size, lengths[j], np.int64), starts, lengths[j])
+                    col.reshape(-1), np.broadcast_to(np.int64(lengths[j]), (elem.size,)),  # no copy
+                    starts, lengths[j])
             return out, offset + need
     return _binary_walk(data, elem, offset, path)
 
