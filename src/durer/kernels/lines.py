@@ -22,7 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from durer.kernels._jit import njit
-from durer.kernels.clip import guard_band
+from durer.kernels.clip import _distance, guard_band  # the same six planes as triangles
 from durer.kernels.raster_setup import window_points
 
 __all__ = ["clip_segments_kernel", "draw_lines_kernel", "draw_segments"]
@@ -58,8 +58,8 @@ def clip_segments_kernel(a, b, gx, gy, out, keep):
         t1 = 1.0
         ok = True
         for plane in range(6):
-            da = _plane(plane, a[e, 0], a[e, 1], a[e, 2], a[e, 3], gx, gy)
-            db = _plane(plane, b[e, 0], b[e, 1], b[e, 2], b[e, 3], gx, gy)
+            da = _distance(plane, a[e, 0], a[e, 1], a[e, 2], a[e, 3], gx, gy)
+            db = _distance(plane, b[e, 0], b[e, 1], b[e, 2], b[e, 3], gx, gy)
             if da < 0.0 and db < 0.0:
                 ok = False
                 break
@@ -75,21 +75,6 @@ def clip_segments_kernel(a, b, gx, gy, out, keep):
             keep[e] = out[e, 0, 3] > 0.0 and out[e, 1, 3] > 0.0
         else:
             keep[e] = False
-
-
-@njit(inline="always")
-def _plane(plane, x, y, z, w, gx, gy):
-    if plane == 0:
-        return x + gx * w
-    if plane == 1:
-        return gx * w - x
-    if plane == 2:
-        return y + gy * w
-    if plane == 3:
-        return gy * w - y
-    if plane == 4:
-        return z + w
-    return w - z
 
 
 @njit
