@@ -31,31 +31,39 @@ def _encode(v, srgb, table):
 
 
 @pjit
-def encode_sparse8(pixel, rgb, background, srgb, table, with_alpha, out, uniform):
-    """Background everywhere, then the covered pixels: out (n, 3 or 4) uint8.
+def encode_sparse8(pixel, rgb, background, srgb, table, with_alpha, out, row_start):
+    """Background everywhere but at the covered pixels, which get their colour: out (n, 3 or 4) uint8.
 
-    pixel (k,) int64 flat indices (each at most once); rgb (k, >= 3) float32 linear colours of
-    opaque fragments (alpha 1); background (3,) float32 linear (alpha 0); uniform: all three
-    background channels are equal, so the background is a plain byte fill.
+    pixel (k,) int64 flat indices, ascending; rgb (k, >= 3) float32 linear colours of opaque
+    fragments (alpha 1); background (3,) float32 linear (alpha 0); row_start (h + 1,) int64:
+    the first fragment of each output row of out.shape[0] // h pixels. Rows are encoded in
+    parallel: each is filled, then its fragments written while it is in cache.
     """
     b0 = _encode(background[0], srgb, table)
     b1 = _encode(background[1], srgb, table)
     b2 = _encode(background[2], srgb, table)
-    if uniform and not with_alpha:
-        out.ravel()[:] = b0  # one memset
-    else:
-        for p in prange(out.shape[0]):
-            out[p, 0] = b0
-            out[p, 1] = b1
-            out[p, 2] = b2
-            if with_alpha:
-                out[p, 3] = 0
-    for k in prange(pixel.shape[0]):
-        p = pixel[k]
-        for c in range(3):
-            out[p, c] = _encode(rgb[k, c], srgb, table)
-        if with_alpha:
-            out[p, 3] = 255
+    flat = out.reshape(-1)
+    nc = out.shape[1]
+    uniform = b0 == b1 and b1 == b2 and nc == 3
+    h = row_start.shape[0] - 1
+    width = out.shape[0] // h
+    for r in prange(h):
+        p0 = r * width
+        if uniform:
+            flat[p0 * 3:(p0 + width) * 3] = b0  # a memset
+        else:
+            for x in range(p0, p0 + width):
+                out[x, 0] = b0
+                out[x, 1] = b1
+                out[x, 2] = b2
+                if nc == 4:
+                    out[x, 3] = 0
+        for k in range(row_start[r], row_start[r + 1]):
+            q = pixel[k]
+            for c in range(3):
+                out[q, c] = _encode(rgb[k, c], srgb, table)
+            if nc == 4:
+                out[q, 3] = 255
 
 
 @pjit

@@ -36,11 +36,6 @@ def _srgb_table():
     return _TABLE[0]
 
 
-def _uniform(background) -> bool:
-    """Whether every channel of the background is the same (then its bytes are one memset)."""
-    return bool(background[0] == background[1] == background[2])
-
-
 _NAMES = ("color", "alpha", "depth", "normal", "object_id")
 
 
@@ -57,7 +52,7 @@ class Framebuffer:
                  transparent_background: bool = False, *, size=None, lazy=None, sparse=None):
         self._buffers = {k: v for k, v in zip(_NAMES, (color, alpha, depth, normal, object_id)) if v is not None}
         self._lazy = dict(lazy or {})
-        self._sparse = sparse  # (pixel (n,) int64, rgb (n, >=3) float32, background (3,) float32)
+        self._sparse = sparse  # (pixel (n,) int64 ascending, rgb (n, >=3) float32, background (3,) float32)
         self.transparent_background = transparent_background
         self.stats: dict = {}  # what the renderer counted (rays traced, pixels supersampled, ...)
         if size is None:
@@ -108,8 +103,9 @@ class Framebuffer:
         out = np.empty((h * w, 4 if with_alpha else 3), np.uint8)
         if self._sparse is not None and "color" not in self._buffers:
             pixel, rgb, background = self._sparse
+            row_start = np.searchsorted(pixel, np.arange(h + 1, dtype=np.int64) * w)
             encode.encode_sparse8(pixel, rgb, background, bool(srgb), _srgb_table(), with_alpha, out,
-                                  _uniform(background))
+                                  row_start)
             return out.reshape(h, w, -1)
         color = np.ascontiguousarray(self.color, dtype=np.float32).reshape(-1, 3)
         cover = np.ascontiguousarray(self.alpha, dtype=np.float32).reshape(-1)
