@@ -13,6 +13,7 @@ memory cost as much as some of the stages.
 
 from __future__ import annotations
 
+import sys
 from typing import NamedTuple
 
 import numpy as np
@@ -54,7 +55,9 @@ class Binned(NamedTuple):
 class Scratch:
     """Work buffers kept from one frame to the next, so that fresh memory is not faulted in anew.
 
-    Only for arrays that do not outlive the call that takes them (one Scratch per thread).
+    A buffer that something still refers to (an array taken from it and kept, say by a
+    framebuffer's lazily computed depth) is never handed out again: the next take of that name
+    gets a new buffer, which is kept in its place. One Scratch per thread.
     """
 
     LIMIT = 1 << 28  # larger buffers are not kept
@@ -65,7 +68,9 @@ class Scratch:
     def take(self, name, shape, dtype):
         size = int(np.prod(shape)) * np.dtype(dtype).itemsize
         buf = self._buffers.get(name)
-        if buf is None or buf.nbytes < size:
+        # three references when free: the dict's, buf's and getrefcount's argument; every
+        # array taken from buf and still alive holds one more (its base)
+        if buf is None or buf.nbytes < size or sys.getrefcount(buf) > 3:
             buf = np.empty(max(size, 8), np.uint8)
             if size <= self.LIMIT:
                 self._buffers[name] = buf

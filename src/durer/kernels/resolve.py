@@ -16,11 +16,11 @@ from __future__ import annotations
 
 from durer.kernels._jit import njit, pjit, prange
 
-__all__ = ["resolve_kernel", "attributes_kernel"]
+__all__ = ["resolve_kernel", "attributes_kernel", "setup", "barycentrics"]
 
 
 @njit(inline="always")
-def _setup(t, n_faces, win, faces, sub_win):
+def setup(t, n_faces, win, faces, sub_win):
     """Corner data of item t: (x0, y0, x1, y1, x2, y2, u-scales s0, s1, s2) with s_k = (1/w_k) / area."""
     if t < n_faces:
         i0 = faces[t, 0]
@@ -39,9 +39,12 @@ def _setup(t, n_faces, win, faces, sub_win):
 
 
 @njit(inline="always")
-def _fragment(f, t, px, py, corner, n_faces, sub_bary, sub_face, derivatives, out_face, out_bary,
-              out_dbdx, out_dbdy):
-    """Write fragment f: the source face and barycentrics of item t at pixel centre (px, py)."""
+def barycentrics(t, px, py, corner, n_faces, sub_bary, sub_face, derivatives):
+    """Source face, barycentrics and their derivatives of item t at pixel centre (px, py).
+
+    corner : the item's ``setup``. Returns (face, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2),
+    the derivatives 0 unless asked for.
+    """
     x0, y0, x1, y1, x2, y2, s0, s1, s2 = corner
     u0 = ((x2 - x1) * (py - y1) - (y2 - y1) * (px - x1)) * s0  # edge functions opposite each corner
     u1 = ((x0 - x2) * (py - y2) - (y0 - y2) * (px - x2)) * s1
@@ -57,19 +60,32 @@ def _fragment(f, t, px, py, corner, n_faces, sub_bary, sub_face, derivatives, ou
         dx0, dx1, dx2 = (ux0 - b0 * qx) * iq, (ux1 - b1 * qx) * iq, (ux2 - b2 * qx) * iq
         dy0, dy1, dy2 = (uy0 - b0 * qy) * iq, (uy1 - b1 * qy) * iq, (uy2 - b2 * qy) * iq
     if t < n_faces:
-        out_face[f] = t
-        out_bary[f, 0], out_bary[f, 1], out_bary[f, 2] = b0, b1, b2
-        if derivatives:
-            out_dbdx[f, 0], out_dbdx[f, 1], out_dbdx[f, 2] = dx0, dx1, dx2
-            out_dbdy[f, 0], out_dbdy[f, 1], out_dbdy[f, 2] = dy0, dy1, dy2
-    else:
-        p = t - n_faces
-        out_face[f] = sub_face[p]
-        for j in range(3):  # piece barycentrics to source-face barycentrics: b @ B
-            out_bary[f, j] = b0 * sub_bary[p, 0, j] + b1 * sub_bary[p, 1, j] + b2 * sub_bary[p, 2, j]
-            if derivatives:
-                out_dbdx[f, j] = dx0 * sub_bary[p, 0, j] + dx1 * sub_bary[p, 1, j] + dx2 * sub_bary[p, 2, j]
-                out_dbdy[f, j] = dy0 * sub_bary[p, 0, j] + dy1 * sub_bary[p, 1, j] + dy2 * sub_bary[p, 2, j]
+        return t, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2
+    p = t - n_faces  # piece barycentrics to source-face barycentrics: b @ B
+    B = sub_bary[p]
+    return (sub_face[p],
+            b0 * B[0, 0] + b1 * B[1, 0] + b2 * B[2, 0],
+            b0 * B[0, 1] + b1 * B[1, 1] + b2 * B[2, 1],
+            b0 * B[0, 2] + b1 * B[1, 2] + b2 * B[2, 2],
+            dx0 * B[0, 0] + dx1 * B[1, 0] + dx2 * B[2, 0],
+            dx0 * B[0, 1] + dx1 * B[1, 1] + dx2 * B[2, 1],
+            dx0 * B[0, 2] + dx1 * B[1, 2] + dx2 * B[2, 2],
+            dy0 * B[0, 0] + dy1 * B[1, 0] + dy2 * B[2, 0],
+            dy0 * B[0, 1] + dy1 * B[1, 1] + dy2 * B[2, 1],
+            dy0 * B[0, 2] + dy1 * B[1, 2] + dy2 * B[2, 2])
+
+
+@njit(inline="always")
+def _fragment(f, t, px, py, corner, n_faces, sub_bary, sub_face, derivatives, out_face, out_bary,
+              out_dbdx, out_dbdy):
+    """Write fragment f: the source face and barycentrics of item t at pixel centre (px, py)."""
+    face, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2 = barycentrics(t, px, py, corner, n_faces, sub_bary,
+                                                                  sub_face, derivatives)
+    out_face[f] = face
+    out_bary[f, 0], out_bary[f, 1], out_bary[f, 2] = b0, b1, b2
+    if derivatives:
+        out_dbdx[f, 0], out_dbdx[f, 1], out_dbdx[f, 2] = dx0, dx1, dx2
+        out_dbdy[f, 0], out_dbdy[f, 1], out_dbdy[f, 2] = dy0, dy1, dy2
 
 
 @pjit
@@ -96,7 +112,7 @@ def resolve_kernel(ids, depth, rows, row_start, win, faces, sub_win, sub_bary, s
                 if item < 0:
                     continue
                 if item != last:  # neighbouring pixels mostly share their item: set it up once
-                    corner = _setup(item, n_faces, win, faces, sub_win)
+                    corner = setup(item, n_faces, win, faces, sub_win)
                     last = item
                 out_pixel[f] = r * width + c
                 out_depth[f] = depth[r, c]
@@ -116,6 +132,6 @@ def attributes_kernel(pixel, item, width, win, faces, sub_win, sub_bary, sub_fac
     for f in prange(pixel.shape[0]):
         t = item[f]
         row = pixel[f] // width
-        corner = _setup(t, n_faces, win, faces, sub_win)
+        corner = setup(t, n_faces, win, faces, sub_win)
         _fragment(f, t, pixel[f] - row * width + 0.5, row + 0.5, corner, n_faces, sub_bary, sub_face,
                   derivatives, out_face, out_bary, out_dbdx, out_dbdy)

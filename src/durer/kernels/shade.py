@@ -42,7 +42,8 @@ from durer.kernels._jit import njit, pjit, prange
 from durer.kernels.texture import material_normal, material_texture
 
 __all__ = [
-    "power", "lighting", "material_flags", "shade_kernel", "light_vertices_kernel",
+    "power", "lighting", "material_flags", "shade_one", "write_rgba", "shade_kernel",
+    "light_vertices_kernel",
 ]
 
 # The big steps of the hot path are inlined into the fragment loop by numba itself: as calls,
@@ -232,12 +233,9 @@ def _checker(materials, m, u, v):
 
 
 @njit
-def _uv_derivatives(i, dbdx, dbdy, uvs, a, b, c):
-    """(du/dx, dv/dx, du/dy, dv/dy) of fragment i from its barycentric derivatives."""
-    if dbdx.shape[0] == 0:
-        return 0.0, 0.0, 0.0, 0.0
-    x0, x1, x2 = dbdx[i, 0], dbdx[i, 1], dbdx[i, 2]
-    y0, y1, y2 = dbdy[i, 0], dbdy[i, 1], dbdy[i, 2]
+def _uv_derivatives(d, uvs, a, b, c):
+    """(du/dx, dv/dx, du/dy, dv/dy) from the barycentric derivatives d = (dx0, dx1, dx2, dy0, dy1, dy2)."""
+    x0, x1, x2, y0, y1, y2 = d
     return (x0 * uvs[a, 0] + x1 * uvs[b, 0] + x2 * uvs[c, 0],
             x0 * uvs[a, 1] + x1 * uvs[b, 1] + x2 * uvs[c, 1],
             y0 * uvs[a, 0] + y1 * uvs[b, 0] + y2 * uvs[c, 0],
@@ -297,8 +295,7 @@ def _shading_normal(a, b, c, w0, w1, w2, positions, normals):
 
 
 @inline
-def _surface(i, a, b, c, w0, w1, w2, flags, dbdx, dbdy, uvs, materials, m, texels, levels,
-             textures):
+def _surface(a, b, c, w0, w1, w2, d, flags, uvs, materials, m, texels, levels, textures):
     """uv, its derivatives, the base colour (checker), the texture's rgb and alpha."""
     u, v = 0.0, 0.0
     duv = (0.0, 0.0, 0.0, 0.0)
@@ -306,7 +303,7 @@ def _surface(i, a, b, c, w0, w1, w2, flags, dbdx, dbdy, uvs, materials, m, texel
         u = w0 * uvs[a, 0] + w1 * uvs[b, 0] + w2 * uvs[c, 0]
         v = w0 * uvs[a, 1] + w1 * uvs[b, 1] + w2 * uvs[c, 1]
         if flags & F_DERIVATIVES:
-            duv = _uv_derivatives(i, dbdx, dbdy, uvs, a, b, c)
+            duv = _uv_derivatives(d, uvs, a, b, c)
     base = (materials[m, L.M_COLOR], materials[m, L.M_COLOR + 1], materials[m, L.M_COLOR + 2])
     if flags & F_CHECKER:
         base = _checker(materials, m, u, v)
@@ -320,18 +317,18 @@ def _surface(i, a, b, c, w0, w1, w2, flags, dbdx, dbdy, uvs, materials, m, texel
 
 
 @inline
-def _shade_one(i, face, bary, dbdx, dbdy, positions, normals, uvs, colors, faces, face_material,
-               materials, mflags, lights, ambient, texels, levels, textures, tangents, bitangents,
-               eye, view_from_world, near, far, corner_colors):
-    """RGBA of fragment i, unclamped."""
-    f = face[i]
+def shade_one(f, w0, w1, w2, d, positions, normals, uvs, colors, faces, face_material, materials,
+              mflags, lights, ambient, texels, levels, textures, tangents, bitangents, eye,
+              view_from_world, near, far, corner_colors):
+    """RGBA, unclamped, of a fragment of face f with barycentrics (w0, w1, w2) and their
+    derivatives d = (dx0, dx1, dx2, dy0, dy1, dy2) (zeros where not needed); other arguments
+    as in :func:`shade_kernel`."""
     m = face_material[f]
     a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
-    w0, w1, w2 = float(bary[i, 0]), float(bary[i, 1]), float(bary[i, 2])
     flags = mflags[m]
     shading = flags & SHADING_BITS
-    u, v, duv, base, tex, alpha = _surface(i, a, b, c, w0, w1, w2, flags, dbdx, dbdy, uvs,
-                                           materials, m, texels, levels, textures)
+    u, v, duv, base, tex, alpha = _surface(a, b, c, w0, w1, w2, d, flags, uvs, materials, m,
+                                           texels, levels, textures)
     cr, cg, cb = base
     tr, tg, tb = tex
     if shading == L.SHADE_GOURAUD:
@@ -371,6 +368,15 @@ def _clamp01(x):
     return min(max(x, 0.0), 1.0)
 
 
+@njit(inline="always")
+def write_rgba(out, i, r, g, b, a):
+    """out[i] = (r, g, b, a) clamped to [0, 1]."""
+    out[i, 0] = _clamp01(r)
+    out[i, 1] = _clamp01(g)
+    out[i, 2] = _clamp01(b)
+    out[i, 3] = _clamp01(a)
+
+
 @pjit(**FAST)
 def shade_kernel(face, bary, dbdx, dbdy, positions, normals, uvs, colors, faces, face_material,
                  materials, mflags, lights, ambient, texels, levels, textures, tangents,
@@ -386,15 +392,17 @@ def shade_kernel(face, bary, dbdx, dbdy, positions, normals, uvs, colors, faces,
     (3,); view_from_world (4, 4); corner_colors (M, 3, 3) float64 Gouraud corner colours (0 rows
     when no material is Gouraud); colors may have 0 rows (no vertex colours: all ones).
     """
+    has_d = dbdx.shape[0] != 0
     for i in prange(face.shape[0]):
-        r, g, b, a = _shade_one(i, face, bary, dbdx, dbdy, positions, normals, uvs, colors, faces,
-                                face_material, materials, mflags, lights, ambient, texels,
-                                levels, textures, tangents, bitangents, eye, view_from_world,
-                                near, far, corner_colors)
-        out[i, 0] = _clamp01(r)
-        out[i, 1] = _clamp01(g)
-        out[i, 2] = _clamp01(b)
-        out[i, 3] = _clamp01(a)
+        d = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+        if has_d:
+            d = (float(dbdx[i, 0]), float(dbdx[i, 1]), float(dbdx[i, 2]),
+                 float(dbdy[i, 0]), float(dbdy[i, 1]), float(dbdy[i, 2]))
+        r, g, b, a = shade_one(face[i], float(bary[i, 0]), float(bary[i, 1]), float(bary[i, 2]), d,
+                               positions, normals, uvs, colors, faces, face_material, materials,
+                               mflags, lights, ambient, texels, levels, textures, tangents,
+                               bitangents, eye, view_from_world, near, far, corner_colors)
+        write_rgba(out, i, r, g, b, a)
 
 
 @pjit(**FAST)

@@ -284,7 +284,7 @@ def rasterize_visibility(positions, faces, clip_from_world, width, height, *, cu
     face in index order); with "always" it gives the painter's algorithm (last drawn wins).
     """
     width, height = _viewport(width, height)
-    return _visibility(positions, faces, clip_from_world, width, height, cull, depth_compare, order, None)
+    return _visibility(positions, faces, clip_from_world, width, height, cull, depth_compare, order, _scratch())
 
 
 def _visibility(positions, faces, clip_from_world, width, height, cull, depth_compare, order, scratch):
@@ -292,7 +292,10 @@ def _visibility(positions, faces, clip_from_world, width, height, cull, depth_co
     b = _bin(positions, faces, clip_from_world, width, height, cull, order, scratch)
     ids = np.empty((height, width), np.int32) if scratch is None else scratch.take("ids", (height, width), np.int32)
     clear = 0.0 if depth_compare in ("greater", "greater_equal") else 1.0
-    depth = np.empty((height, width), np.float32)  # depth and ids are cleared by the kernel
+    # depth and ids are cleared by the kernel; fresh buffers would cost their page faults (2-3 ms
+    # at 1920 x 1080), and a work buffer is not reused while the result is alive
+    depth = np.empty((height, width), np.float32) if scratch is None else \
+        scratch.take("depth", (height, width), np.float32)
     rows = np.empty((height, 3), np.int64)
     _raster(b, cmp_id, kraster.MODE_ZBUFFER, depth, ids, rows, clear=clear)
     return VisibilityBuffer(ids, depth, b, rows)
@@ -302,11 +305,11 @@ _local = threading.local()
 
 
 def _scratch() -> ksetup.Scratch:
-    """This thread's work buffers for rasterize and rasterize_fragments.
+    """This thread's work buffers for the rasterization stages.
 
-    Their window coordinates, draw lists and item buffer never leave the call (the fragments do
-    not refer to them), so they are reused from frame to frame: fresh memory would be faulted
-    in anew each time, about 1 ms per frame at 1920 x 1080 (more with a million triangles).
+    Window coordinates, draw lists, item and depth buffers are reused from frame to frame
+    (fresh memory would be faulted in anew each time, about 1 ms per frame and buffer at
+    1920 x 1080); one still referred to by a result is not reused (see Scratch).
     """
     if not hasattr(_local, "scratch"):
         _local.scratch = ksetup.Scratch()

@@ -60,29 +60,44 @@ def _render(scene, camera, st):
     if st.hidden_surface == "painter":
         order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
         compare = "always"
-    frags, zbuf = pipeline.rasterize(scene.positions, faces, clip_from_world, W, H, cull=st.cull,
-                                     depth_compare=compare, order=order,
-                                     derivatives=tables.derivatives)
-    face_ids = frags.face if all_opaque else np.flatnonzero(opaque).astype(np.int32)[frags.face]
-
     lines_only = st.wireframe in ("only", "hidden-line")
-    rgba = None if lines_only else _shade(scene, camera, st, tables, face_ids, frags)
+    vis = pipeline.rasterize_visibility(scene.positions, faces, clip_from_world, W, H, cull=st.cull,
+                                        depth_compare=compare, order=order)
+    zbuf = vis.depth
+    face_map = None if all_opaque else np.flatnonzero(opaque).astype(np.int32)
+    resolved = []
+
+    def fragments():  # (Fragments, scene face of each), resolved once, when first needed
+        if not resolved:
+            frags = pipeline.resolve(vis, derivatives=tables.derivatives)
+            resolved.append((frags, frags.face if all_opaque else face_map[frags.face]))
+        return resolved[0]
+
+    pixel = rgba = None
+    if lines_only:
+        pass
+    elif st.fragment_shader is not None:  # the user's shader reads the fragments' varyings
+        frags, face_ids = fragments()
+        pixel, rgba = frags.pixel, _shade(scene, camera, st, tables, face_ids, frags)
+    else:  # built-in shading straight from the visibility buffer
+        pixel, rgba = shading.shade_visibility(vis, face_map, derivatives=tables.derivatives,
+                                               **_shade_inputs(scene, camera, tables))
     background = np.asarray(st.background, np.float32)
-    lazy = _aovs(scene, camera, st, frags, face_ids, W, H)
+    lazy = _aovs(scene, camera, st, fragments, W, H)
     if s == 1 and all_opaque and st.wireframe == "none":
         # only opaque fragments over the background: the dense colour is made on demand
         composed = []
 
         def dense():
             if not composed:
-                composed.append(_compose(frags, rgba, background, W, H))
+                composed.append(_compose(pixel, rgba, background, W, H))
             return composed[0]
 
         lazy["color"] = lambda: dense()[0].reshape(H, W, 3)
         lazy["alpha"] = lambda: dense()[1].reshape(H, W)
-        return Framebuffer(size=(H, W), lazy=lazy, sparse=(frags.pixel, rgba, background),
+        return Framebuffer(size=(H, W), lazy=lazy, sparse=(pixel, rgba, background),
                            transparent_background=st.transparent_background)
-    color, alpha = _compose(frags, rgba, background, W, H)
+    color, alpha = _compose(pixel, rgba, background, W, H)
     if not lines_only and not all_opaque:
         _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, ~opaque, color, alpha, W, H)
     if st.wireframe != "none":
@@ -92,26 +107,32 @@ def _render(scene, camera, st):
     return _resolve_supersampling(fb, s, st.ssaa_filter, st.aovs) if s > 1 else fb
 
 
-def _compose(frags, rgba, background, W, H):
+def _compose(pixel, rgba, background, W, H):
     """Output merging of the opaque pass: background, then each pixel's visible fragment."""
     color = np.empty((H * W, 3), np.float32)
     alpha = np.empty(H * W, np.float32)
     merge.clear(color, alpha, background, np.empty(0, np.float32), np.float32(0))
     if rgba is not None:
-        merge.write_opaque(frags.pixel, rgba, color, alpha)
+        merge.write_opaque(pixel, rgba, color, alpha)
     return color, alpha
 
 
-def _aovs(scene, camera, st, frags, face_ids, W, H):
-    """The extra buffers asked for, each as a function computing it when first read."""
+
+def _aovs(scene, camera, st, fragments, W, H):
+    """The extra buffers asked for, each as a function computing it when first read.
+
+    fragments() gives the frame's (Fragments, scene face ids), resolved on first use.
+    """
 
     def depth():
+        frags, _ = fragments()
         d = np.full(H * W, BACKGROUND_DEPTH, np.float32)
         merge.view_depth_from_window(frags.pixel, frags.depth, camera.near, camera.far,
                                      camera.kind != "orthographic", d)
         return d.reshape(H, W)
 
     def normal():
+        frags, face_ids = fragments()
         out = np.zeros((H * W, 3), np.float32)
         n = shading.world_normals(face_ids, frags.bary, positions=scene.positions, normals=scene.normals,
                                   faces=scene.faces)
@@ -119,6 +140,7 @@ def _aovs(scene, camera, st, frags, face_ids, W, H):
         return out.reshape(H, W, 3)
 
     def object_id():
+        frags, face_ids = fragments()
         out = np.full(H * W, -1, np.int32)
         merge.scatter_ints(frags.pixel, scene.face_object[face_ids], out)
         return out.reshape(H, W)

@@ -16,7 +16,10 @@ from durer.config import EPS
 from durer.errors import RenderError
 from durer.kernels import layout as L
 from durer.kernels.interp import interpolate_kernel, normals_kernel
-from durer.kernels.shade import light_vertices_kernel, material_flags, shade_kernel
+from durer.kernels._jit import get_num_threads
+from durer.kernels.deferred import shade_visibility_kernel
+from durer.kernels.shade import (F_CHECKER, F_DIFFUSE_TEX, F_DOUBLE_SIDED, F_NORMAL_TEX, SHADING_BITS,
+                                 SHIFT_SHININESS, light_vertices_kernel, material_flags, shade_kernel)
 
 __all__ = [
     "interpolate",
@@ -25,6 +28,7 @@ __all__ = [
     "split_lights",
     "light_vertices",
     "shade_fragments",
+    "shade_visibility",
 ]
 
 _SHADINGS = (L.SHADE_FLAT, L.SHADE_GOURAUD, L.SHADE_PHONG, L.SHADE_UNLIT, L.SHADE_NORMALS,
@@ -309,10 +313,23 @@ def shade_fragments(face, bary, dbdx=None, dbdy=None, *, positions, normals, uvs
     out of bounds. Shapes, dtypes and the small tables are always checked.
     Returns (F, 4) float32 RGBA in [0, 1].
     """
-    positions, faces, normals, uvs, colors = _mesh(
-        positions, faces, validate, normals=(normals, 3), uvs=(uvs, 2), colors=(colors, 3))
     face, bary = _fragments(face, bary, len(faces), validate)
     dbdx, dbdy = _derivatives(dbdx, dbdy, len(face), validate)
+    args = _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials,
+                              lights, texels, levels, textures, eye, view_from_world, near, far,
+                              corner_colors, tangents, validate)
+    out = np.empty((len(face), 4), dtype=np.float32)
+    if len(face):
+        shade_kernel(_u32(face), bary, dbdx, dbdy, *args, out)
+    return out
+
+
+def _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials, lights,
+                       texels, levels, textures, eye, view_from_world, near, far, corner_colors,
+                       tangents, validate):
+    """The scene arguments of the shading kernels, validated and converted, in their order."""
+    positions, faces, normals, uvs, colors = _mesh(
+        positions, faces, validate, normals=(normals, 3), uvs=(uvs, 2), colors=(colors, 3))
     texels, levels, textures = _check_pack(texels, levels, textures)
     materials = _check_materials(materials, len(textures))
     face_material = _index("face_material", face_material, (), len(materials), "materials",
@@ -328,10 +345,55 @@ def shade_fragments(face, bary, dbdx=None, dbdy=None, *, positions, normals, uvs
     tan, bit = _tangent_frames(tangents, positions, uvs, faces, materials)
     if (colors == 1.0).all():  # no vertex colours: the kernel skips their interpolation
         colors = colors[:0]
-    out = np.empty((len(face), 4), dtype=np.float32)
-    if len(face):
-        shade_kernel(_u32(face), bary, dbdx, dbdy, positions, normals, uvs, colors, _u32(faces),
-                     _u32(face_material), materials, _flags(materials), others, ambient, texels,
-                     levels, textures, tan, bit, eye, view_from_world, near, far, corner_colors,
-                     out)
-    return out
+    return (positions, normals, uvs, colors, _u32(faces), _u32(face_material), materials,
+            _flags(materials), others, ambient, texels, levels, textures, tan, bit, eye,
+            view_from_world, near, far, corner_colors)
+
+
+def shade_visibility(vis, face_map=None, *, derivatives=False, positions, normals, uvs, colors,
+                     faces, face_material, materials, lights, texels, levels, textures, eye,
+                     view_from_world, near, far, corner_colors=None, tangents=None):
+    """Resolve and fragment processing in one pass: (pixel (F,) int64, RGBA (F, 4) float32).
+
+    vis : a :class:`durer.render.pipeline.VisibilityBuffer` of the drawn faces; face_map :
+    (n,) int scene face of each drawn face (None: the drawn faces are the scene's). The pixels
+    come in row-major order and the colours equal ``shade_fragments`` of ``resolve(vis)``;
+    derivatives=True gives trilinear filtering its uv derivatives. The scene arguments are as
+    in :func:`shade_fragments`, from the pipeline (not re-validated value by value).
+    """
+    args = _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials,
+                              lights, texels, levels, textures, eye, view_from_world, near, far,
+                              corner_colors, tangents, False)
+    b = vis.binned
+    count = vis.rows[:, 0]
+    start = np.cumsum(count) - count
+    n = int(count.sum())
+    pixel, rgba = _pixel_rgba(n)
+    fmap = np.zeros(0, np.uint32) if face_map is None else np.ascontiguousarray(face_map, np.uint32)
+    if n:
+        shade_visibility_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win, b.pieces.bary,
+                                b.pieces.face, len(b.faces), fmap, bool(derivatives),
+                                vectorizable(args[6], args[7], args[8]), get_num_threads(), *args,
+                                pixel, rgba)
+    return pixel, rgba
+
+
+_PLAIN = SHADING_BITS | F_DIFFUSE_TEX | F_NORMAL_TEX | F_CHECKER | F_DOUBLE_SIDED
+
+
+def vectorizable(materials, mflags, lights) -> bool:
+    """Whether the vectorized Phong path (kernels.deferred.shade_batch_phong) serves these
+    materials (flags from material_flags) and non-ambient lights: every material plain Phong or
+    Blinn-Phong with a whole shininess up to 1024, every spot light a whole exponent up to 1024."""
+    plain = (mflags & _PLAIN) == L.SHADE_PHONG
+    whole = (mflags >> SHIFT_SHININESS) > 0
+    spot = lights[:, L.L_TYPE] == L.LIGHT_SPOT
+    e = lights[spot, L.L_SPOT_EXPONENT]
+    return bool(plain.all() and whole.all() and np.all((e >= 0) & (e <= 1024) & (e == np.floor(e))))
+
+
+def _pixel_rgba(n):
+    """(pixel (n,) int64, rgba (n, 4) float32) carved from one block: one large allocation
+    gets huge pages, where two would take thousands of page faults on first touch."""
+    block = np.empty(n * 24, np.uint8)
+    return block[:n * 8].view(np.int64), block[n * 8:].view(np.float32).reshape(n, 4)

@@ -1,0 +1,287 @@
+"""Deferred shading straight from the visibility buffer: resolve and fragment processing fused.
+
+When nothing downstream needs the fragments' barycentrics (no numpy fragment shader), each
+covered pixel is resolved (:mod:`durer.kernels.resolve`: perspective-correct barycentrics from
+the item's window corners) into a small batch, and each full batch is shaded at once, so the
+per-fragment face, barycentrics and derivatives never travel through main memory.
+
+A batch is shaded in one of two ways, with the same lighting equation
+(:mod:`durer.kernels.shade`):
+
+* vectorized, when every material is plain Phong or Blinn-Phong (no texture, checkerboard,
+  normal map or double-sided face, a whole shininess up to 1024) and every spot light has a
+  whole exponent up to 1024: structure of arrays, lights in the outer loop and fragments in
+  the inner, branch-free loops, which LLVM turns into SIMD code;
+* fragment by fragment with :func:`durer.kernels.shade.shade_one` otherwise (every model).
+
+Both give the colours of ``resolve_kernel`` followed by ``shade_kernel``, to rounding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from durer.kernels import layout as L
+from durer.kernels._jit import njit, pjit, prange
+from durer.kernels.resolve import barycentrics, setup
+from durer.kernels.shade import F_BLINN, FAST, SHIFT_SHININESS, shade_one, write_rgba
+
+__all__ = ["BATCH", "shade_visibility_kernel", "ipow_fixed", "shade_batch_phong"]
+
+BATCH = 128  # fragments shaded together: their work arrays (about 35 KiB) stay in the L1 cache
+
+
+@njit(inline="always")
+def ipow_fixed(x, n):
+    """x ** n for a whole n in [0, 2047] by eleven fixed squaring steps (branch-free, so it
+    vectorizes); the same products, in the same order, as repeated squaring."""
+    r = 1.0
+    for bit in range(11):
+        r *= x if (n >> bit) & 1 else 1.0
+        x *= x
+    return r
+
+
+# The batch's work array: per-fragment values, a row of BATCH each (structure of arrays), one
+# flat array with rows at constant offsets. So the compiler sees that the rows do not overlap
+# (the distance between any two is a constant BATCH or more) and vectorizes the loops, where
+# separate arrays would need more run-time overlap checks than it is willing to make.
+WORK_ROWS = 33
+(_P, _N, _V, _D, _S, _C, _NDV, _G, _KA, _KD, _KS, _BLINN, _E, _SC, _OPACITY) = (
+    r * BATCH for r in (0, 3, 6, 9, 12, 15, 18, 19, 22, 23, 24, 25, 26, 29, 32))  # 3 rows: x, y, z
+
+
+@njit(inline="always")
+def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
+                      materials, mflags, lights, ambient, eye, work, out_index, out_rgba):
+    """Phong / Blinn-Phong lighting of the batch's n fragments, vectorized (see the module notes).
+
+    bface (BATCH,) uint32 faces; bw (3, BATCH) float64 barycentrics; bmat, bexp (BATCH,) int64
+    scratch; work (WORK_ROWS * BATCH,) float64 scratch; out_index (BATCH,) int64 rows of out_rgba
+    to write. Other arguments as in ``shade_kernel``. Loads through indices (gathers) happen in
+    scalar loops; the arithmetic runs in loops over contiguous rows, which vectorize.
+    """
+    for k in range(n):  # gather: surface point, interpolated and geometric normals, material
+        f = bface[k]
+        a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+        w0, w1, w2 = bw[0, k], bw[1, k], bw[2, k]
+        for j in range(3):
+            work[_P + j * BATCH + k] = w0 * positions[a, j] + w1 * positions[b, j] + w2 * positions[c, j]
+            work[_N + j * BATCH + k] = w0 * normals[a, j] + w1 * normals[b, j] + w2 * normals[c, j]
+        ex, ey, ez = positions[b, 0] - positions[a, 0], positions[b, 1] - positions[a, 1], \
+            positions[b, 2] - positions[a, 2]
+        fx, fy, fz = positions[c, 0] - positions[a, 0], positions[c, 1] - positions[a, 1], \
+            positions[c, 2] - positions[a, 2]
+        work[_G + k], work[_G + BATCH + k], work[_G + 2 * BATCH + k] = ey * fz - ez * fy, ez * fx - ex * fz, ex * fy - ey * fx
+        bmat[k] = face_material[f]
+    _material_rows(n, bmat, bexp, materials, mflags, work)
+    if colors.shape[0] != 0:  # C = base colour x interpolated vertex colour
+        for k in range(n):
+            f = bface[k]
+            a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+            for j in range(3):
+                work[_C + j * BATCH + k] *= bw[0, k] * colors[a, j] + bw[1, k] * colors[b, j] + bw[2, k] * colors[c, j]
+    eye_x, eye_y, eye_z = eye[0], eye[1], eye[2]
+    ar, ag, ab = ambient[0], ambient[1], ambient[2]
+    for k in range(n):  # unit normal (the geometric one where it vanishes), view vector, ambient
+        ux, uy, uz = work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k]
+        gx, gy, gz = work[_G + k], work[_G + BATCH + k], work[_G + 2 * BATCH + k]
+        s = ux * ux + uy * uy + uz * uz
+        g = gx * gx + gy * gy + gz * gz
+        gk = 1.0 / math.sqrt(g) if g > 1e-300 else 0.0
+        gx, gy, gz = (gx * gk, gy * gk, gz * gk) if g > 1e-300 else (0.0, 0.0, 1.0)
+        uk = 1.0 / math.sqrt(s) if s > 1e-300 else 0.0
+        ux, uy, uz = (ux * uk, uy * uk, uz * uk) if s > 1e-300 else (gx, gy, gz)
+        qx, qy, qz = eye_x - work[_P + k], eye_y - work[_P + BATCH + k], eye_z - work[_P + 2 * BATCH + k]
+        q = qx * qx + qy * qy + qz * qz
+        qk = 1.0 / math.sqrt(q) if q > 1e-300 else 0.0
+        qx, qy, qz = (qx * qk, qy * qk, qz * qk) if q > 1e-300 else (ux, uy, uz)
+        work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k] = ux, uy, uz
+        work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k] = qx, qy, qz
+        work[_NDV + k] = ux * qx + uy * qy + uz * qz
+        ka = work[_KA + k]
+        work[_D + k], work[_D + BATCH + k], work[_D + 2 * BATCH + k] = ka * ar, ka * ag, ka * ab
+        work[_S + k], work[_S + BATCH + k], work[_S + 2 * BATCH + k] = 0.0, 0.0, 0.0
+    for li in range(lights.shape[0]):
+        kind = int(lights[li, L.L_TYPE])
+        lr, lg, lb = lights[li, L.L_COLOR], lights[li, L.L_COLOR + 1], lights[li, L.L_COLOR + 2]
+        tx, ty, tz = lights[li, L.L_DIRECTION], lights[li, L.L_DIRECTION + 1], lights[li, L.L_DIRECTION + 2]
+        if kind == L.LIGHT_DIRECTIONAL:
+            _directional(n, -tx, -ty, -tz, lr, lg, lb, work, bexp)
+        else:
+            _positional(n, lights, li, kind == L.LIGHT_SPOT, lr, lg, lb, tx, ty, tz, work, bexp)
+    for k in range(n):  # I = Ie + C D + S x specular colour, clamped
+        for j in range(3):
+            work[_D + j * BATCH + k] = min(max(work[_E + j * BATCH + k] + work[_C + j * BATCH + k] * work[_D + j * BATCH + k]
+                                      + work[_S + j * BATCH + k] * work[_SC + j * BATCH + k], 0.0), 1.0)
+        work[_OPACITY + k] = min(max(work[_OPACITY + k], 0.0), 1.0)
+    for k in range(n):
+        i = out_index[k]
+        out_rgba[i, 0] = work[_D + k]
+        out_rgba[i, 1] = work[_D + BATCH + k]
+        out_rgba[i, 2] = work[_D + 2 * BATCH + k]
+        out_rgba[i, 3] = work[_OPACITY + k]
+
+
+@njit(inline="always")
+def _material_rows(n, bmat, bexp, materials, mflags, work):
+    """The material parameters of each fragment of the batch into their rows (broadcast when the
+    batch has one material, the common case)."""
+    m0 = bmat[0]
+    same = True
+    for k in range(n):
+        same &= bmat[k] == m0
+    if same:
+        _fill_material(0, n, m0, bexp, materials, mflags, work)
+    else:
+        for k in range(n):
+            _fill_material(k, k + 1, bmat[k], bexp, materials, mflags, work)
+
+
+@njit(inline="always")
+def _fill_material(k0, k1, m, bexp, materials, mflags, work):
+    flags = mflags[m]
+    values = (materials[m, L.M_KA], materials[m, L.M_KD], materials[m, L.M_KS],
+              1.0 if flags & F_BLINN else 0.0)
+    for j in range(4):
+        work[_KA + j * BATCH + k0:_KA + j * BATCH + k1] = values[j]
+    for j in range(3):
+        work[_C + j * BATCH + k0:_C + j * BATCH + k1] = materials[m, L.M_COLOR + j]
+        work[_E + j * BATCH + k0:_E + j * BATCH + k1] = materials[m, L.M_EMISSIVE + j]
+        work[_SC + j * BATCH + k0:_SC + j * BATCH + k1] = materials[m, L.M_SPECULAR_COLOR + j]
+    work[_OPACITY + k0:_OPACITY + k1] = materials[m, L.M_OPACITY]
+    bexp[k0:k1] = (flags >> SHIFT_SHININESS) - 1
+
+
+@njit(inline="always")
+def _directional(n, lx, ly, lz, lr, lg, lb, work, bexp):
+    """A directional light's terms for the batch: L = (lx, ly, lz), attenuation 1."""
+    for k in range(n):
+        _add_light(k, lx, ly, lz, 1.0, lr, lg, lb, work, bexp)
+
+
+@njit(inline="always")
+def _positional(n, lights, li, spot, lr, lg, lb, tx, ty, tz, work, bexp):
+    """A point or spot light's terms for the batch (a point light is a spot light with no
+    cone: every cos passes, and cos^0 is exactly 1)."""
+    ox, oy, oz = lights[li, L.L_POSITION], lights[li, L.L_POSITION + 1], lights[li, L.L_POSITION + 2]
+    kc, kl, kq = lights[li, L.L_KC], lights[li, L.L_KL], lights[li, L.L_KQ]
+    cutoff = lights[li, L.L_COS_CUTOFF] if spot else -np.inf
+    spot_e = int(lights[li, L.L_SPOT_EXPONENT]) if spot else 0
+    for k in range(n):
+        lx, ly, lz = ox - work[_P + k], oy - work[_P + BATCH + k], oz - work[_P + 2 * BATCH + k]
+        d = math.sqrt(lx * lx + ly * ly + lz * lz)
+        di = 1.0 / d if d > 0.0 else 0.0
+        lx, ly, lz = (lx * di, ly * di, lz * di) if d > 0.0 else (work[_N + k], work[_N + BATCH + k],
+                                                                  work[_N + 2 * BATCH + k])
+        den = kc + kl * d + kq * d * d
+        att = 1.0 / den if den > 1e-300 else 1e300
+        cos_a = -(lx * tx + ly * ty + lz * tz)
+        att = 0.0 if cos_a < cutoff else att * ipow_fixed(cos_a, spot_e)
+        _add_light(k, lx, ly, lz, att, lr, lg, lb, work, bexp)
+
+
+@njit(inline="always")
+def _add_light(k, lx, ly, lz, att, lr, lg, lb, work, bexp):
+    """Add one light's diffuse and specular terms to fragment k of the batch (rows of work as
+    in shade_batch_phong); L = (lx, ly, lz) unit towards the light, att its attenuation."""
+    nx, ny, nz = work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k]
+    vx, vy, vz = work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k]
+    ndl = nx * lx + ny * ly + nz * lz
+    lit = (ndl > 0.0) & (att != 0.0)  # [N.L > 0] gates the specular too
+    kd = work[_KD + k]
+    ir, ig, ib = att * lr, att * lg, att * lb
+    work[_D + k] += kd * ndl * ir if lit else 0.0
+    work[_D + BATCH + k] += kd * ndl * ig if lit else 0.0
+    work[_D + 2 * BATCH + k] += kd * ndl * ib if lit else 0.0
+    hx, hy, hz = lx + vx, ly + vy, lz + vz
+    h = hx * hx + hy * hy + hz * hz
+    hk = 1.0 / math.sqrt(h) if h > 1e-300 else 0.0
+    hx, hy, hz = (hx * hk, hy * hk, hz * hk) if h > 1e-300 else (nx, ny, nz)
+    blinn = nx * hx + ny * hy + nz * hz
+    phong = 2.0 * ndl * work[_NDV + k] - (lx * vx + ly * vy + lz * vz)  # R.V, R = 2 (N.L) N - L
+    base = max(blinn if work[_BLINN + k] != 0.0 else phong, 0.0)
+    spec = work[_KS + k] * ipow_fixed(base, bexp[k])
+    work[_S + k] += spec * ir if lit else 0.0
+    work[_S + BATCH + k] += spec * ig if lit else 0.0
+    work[_S + 2 * BATCH + k] += spec * ib if lit else 0.0
+
+
+@pjit(**FAST)
+def shade_visibility_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub_bary, sub_face, n_faces,
+                            face_map, derivatives, vectorized, nthreads, positions, normals, uvs, colors,
+                            faces, face_material, materials, mflags, lights, ambient, texels, levels,
+                            textures, tangents, bitangents, eye, view_from_world, near, far,
+                            corner_colors, out_pixel, out_rgba):
+    """Shade every covered pixel of a visibility buffer, in row-major pixel order.
+
+    ids, rows, row_start, win, faces_drawn (the faces as drawn), sub_win, sub_bary, sub_face,
+    n_faces, derivatives, nthreads : as in ``resolve_kernel``. face_map : (n_faces,) uint32
+    scene face of each drawn face, or 0 rows when they are the same. vectorized : every
+    material and light qualifies for :func:`shade_batch_phong`. The shading arguments are
+    those of ``shade_kernel`` (faces, face_material as uint32: the scene's). Out: out_pixel
+    (F,) int64 row * W + column and out_rgba (F, 4) float32 clamped RGBA.
+    """
+    height, width = ids.shape
+    mapped = face_map.shape[0] != 0
+    for t in prange(nthreads):
+        bface = np.empty(BATCH, np.uint32)
+        bw = np.empty((3, BATCH), np.float64)
+        bd = np.empty((6, BATCH), np.float64)
+        bout = np.empty(BATCH, np.int64)
+        bmat = np.empty(BATCH, np.int64)
+        bexp = np.empty(BATCH, np.int64)
+        work = np.empty(WORK_ROWS * BATCH, np.float64)
+        n = 0
+        for r in range(t, height, nthreads):
+            f = row_start[r]
+            last = -1
+            corner = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            for c in range(rows[r, 1], rows[r, 2] + 1):
+                item = ids[r, c]
+                if item < 0:
+                    continue
+                if item != last:
+                    corner = setup(item, n_faces, win, faces_drawn, sub_win)
+                    last = item
+                face, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2 = barycentrics(
+                    item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, derivatives)
+                bface[n] = face_map[face] if mapped else face
+                # through float32, as the fragment arrays store them: the same image either way
+                bw[0, n], bw[1, n], bw[2, n] = np.float32(b0), np.float32(b1), np.float32(b2)
+                bd[0, n], bd[1, n], bd[2, n] = np.float32(dx0), np.float32(dx1), np.float32(dx2)
+                bd[3, n], bd[4, n], bd[5, n] = np.float32(dy0), np.float32(dy1), np.float32(dy2)
+                bout[n] = f
+                out_pixel[f] = r * width + c
+                f += 1
+                n += 1
+                if n == BATCH:
+                    _flush(n, vectorized, bface, bw, bd, bout, bmat, bexp, work, positions, normals, uvs, colors,
+                           faces, face_material, materials, mflags, lights, ambient, texels, levels,
+                           textures, tangents, bitangents, eye, view_from_world, near, far,
+                           corner_colors, out_rgba)
+                    n = 0
+        if n:
+            _flush(n, vectorized, bface, bw, bd, bout, bmat, bexp, work, positions, normals, uvs, colors, faces,
+                   face_material, materials, mflags, lights, ambient, texels, levels, textures,
+                   tangents, bitangents, eye, view_from_world, near, far, corner_colors, out_rgba)
+
+
+@njit(inline="always")
+def _flush(n, vectorized, bface, bw, bd, bout, bmat, bexp, work, positions, normals, uvs, colors, faces,
+           face_material, materials, mflags, lights, ambient, texels, levels, textures, tangents,
+           bitangents, eye, view_from_world, near, far, corner_colors, out_rgba):
+    """Shade the batch's n fragments into out_rgba[bout[k]]."""
+    if vectorized:
+        shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
+                          materials, mflags, lights, ambient, eye, work, bout, out_rgba)
+        return
+    for k in range(n):
+        d = (bd[0, k], bd[1, k], bd[2, k], bd[3, k], bd[4, k], bd[5, k])
+        red, green, blue, alpha = shade_one(
+            bface[k], bw[0, k], bw[1, k], bw[2, k], d, positions, normals, uvs, colors, faces,
+            face_material, materials, mflags, lights, ambient, texels, levels, textures, tangents,
+            bitangents, eye, view_from_world, near, far, corner_colors)
+        write_rgba(out_rgba, bout[k], red, green, blue, alpha)

@@ -1,0 +1,103 @@
+"""Deferred shading from the visibility buffer against the two-step path it replaces.
+
+The truth here is the pipeline's own reference composition: ``resolve`` (tested against its
+oracle in test_raster) followed by ``shade_fragments`` (tested against the lighting oracle in
+test_shade). Fusing them, and vectorizing the Phong batch, must not move a colour.
+"""
+
+import numpy as np
+import pytest
+
+from durer.geometry.mesh import TriangleMesh
+from durer.geometry.primitives import icosphere, plane_grid
+from durer.kernels._jit import threads
+from durer.kernels.deferred import ipow_fixed
+from durer.kernels.shade import power
+from durer.render import pipeline, shading
+from durer.render.raster import _shade_inputs, render_raster
+from durer.render.tables import scene_tables
+from durer.scene.camera import Camera
+from durer.scene.light import AmbientLight, DirectionalLight, PointLight, SpotLight
+from durer.scene.material import Material
+from durer.scene.render_scene import Instance, RenderScene
+
+CAMERA = Camera.look_at((0.4, 1.2, 3.0), (0, 0, 0), fov_y_deg=50, near=0.05, far=20)
+W, H = 96, 72
+LIGHTS = [AmbientLight(intensity=0.2), DirectionalLight(direction=(-1, -1, -1), intensity=0.6),
+          PointLight(position=(1.5, 1.0, 1.0), intensity=0.8, attenuation=(1.0, 0.2, 0.1)),
+          SpotLight(position=(-0.5, 2.0, 0.5), direction=(0.2, -1, -0.2), cutoff_deg=35,
+                    exponent=5, intensity=0.9)]
+
+
+def _scene(second: Material) -> RenderScene:
+    ball = icosphere(0.8, 3)
+    rng = np.random.default_rng(3)
+    ball = TriangleMesh(ball.vertices, ball.faces, colors=rng.uniform(0.3, 1.0, (ball.n_vertices, 3)))
+    floor = plane_grid(4.0, 4.0, 6, 6)
+    floor = TriangleMesh(floor.vertices - [0, 0.8, 0], floor.faces, uvs=floor.uvs)
+    first = Material(color=(0.9, 0.5, 0.3), ks=0.6, shininess=12, emissive=(0.02, 0.0, 0.05))
+    return RenderScene.from_instances([Instance(ball, first), Instance(floor, second)], lights=LIGHTS)
+
+
+def _both_ways(scene):
+    """(fused pixels, fused rgba, resolve + shade_fragments pixels, rgba, vectorizable)."""
+    tables = scene_tables(scene, None)
+    inputs = _shade_inputs(scene, CAMERA, tables)
+    m = CAMERA.clip_from_world(W / H)
+    vis = pipeline.rasterize_visibility(scene.positions, scene.faces, m, W, H, cull="none")
+    frags = pipeline.resolve(vis, derivatives=tables.derivatives)
+    ref = shading.shade_fragments(frags.face, frags.bary, frags.dbdx, frags.dbdy, **inputs)
+    pixel, rgba = shading.shade_visibility(vis, derivatives=tables.derivatives, **inputs)
+    args = shading._shading_arguments(*[inputs[k] for k in (
+        "positions", "normals", "uvs", "colors", "faces", "face_material", "materials", "lights",
+        "texels", "levels", "textures", "eye", "view_from_world", "near", "far")], None, None, False)
+    return pixel, rgba, frags.pixel, ref, shading.vectorizable(args[6], args[7], args[8])
+
+
+@pytest.mark.parametrize("specular", ["phong", "blinn"])
+def test_the_vectorized_phong_batch_matches_fragment_by_fragment_shading(specular):
+    floor = Material(color=(0.4, 0.7, 0.4), ks=0.3, shininess=40, specular=specular)
+    pixel, rgba, ref_pixel, ref, vectorized = _both_ways(_scene(floor))
+    assert vectorized  # plain materials, whole exponents: the batch path was taken
+    assert len(pixel) > 2000
+    np.testing.assert_array_equal(pixel, ref_pixel)
+    np.testing.assert_allclose(rgba, ref, atol=2e-6)
+    assert np.ptp(rgba[:, :3]) > 0.5  # a lit image, not a constant
+
+
+def test_materials_the_batch_cannot_take_go_fragment_by_fragment():
+    checker = Material(color=(0.9, 0.9, 0.9), checker_scale=4.0, checker_color=(0.1, 0.1, 0.1))
+    pixel, rgba, ref_pixel, ref, vectorized = _both_ways(_scene(checker))
+    assert not vectorized
+    np.testing.assert_array_equal(pixel, ref_pixel)
+    np.testing.assert_array_equal(rgba, ref)  # the very same kernel code, fragment by fragment
+    floor = rgba[:, 0] < 0.5
+    assert floor.any() and (~floor).any()
+
+
+@pytest.mark.parametrize("x", [0.0, 0.37, 0.999, 1.0])
+def test_fixed_step_powers_are_the_repeated_squaring_ones(x):
+    for n in list(range(0, 70)) + [127, 128, 500, 1023, 1024]:
+        assert ipow_fixed(x, n) == power(x, float(n))  # the same products in the same order
+        assert ipow_fixed(x, n) == pytest.approx(x ** n, rel=1e-12, abs=1e-300)
+
+
+def test_a_kept_framebuffer_keeps_its_buffers_while_the_next_frames_render():
+    scene = _scene(Material(color=(0.4, 0.7, 0.4)))
+    first = render_raster(scene, CAMERA, width=W, height=H)
+    other = Camera.look_at((2.0, 0.5, -2.0), (0, 0, 0), fov_y_deg=70, near=0.05, far=20)
+    for _ in range(2):  # these reuse the work buffers first does not hold
+        render_raster(scene, other, width=W, height=H).depth
+    again = render_raster(scene, CAMERA, width=W, height=H)
+    np.testing.assert_array_equal(first.depth, again.depth)  # computed now, from first's buffers
+    np.testing.assert_array_equal(first.normal, again.normal)
+    np.testing.assert_array_equal(first.to_uint8(), again.to_uint8())
+
+
+def test_the_fused_image_does_not_depend_on_the_thread_count():
+    scene = _scene(Material(color=(0.4, 0.7, 0.4), specular="blinn"))
+    with threads(1):
+        one = render_raster(scene, CAMERA, width=W, height=H).to_uint8()
+    with threads(2):
+        two = render_raster(scene, CAMERA, width=W, height=H).to_uint8()
+    np.testing.assert_array_equal(one, two)
