@@ -210,6 +210,29 @@ def test_transparent_shadows_let_the_occluders_transmission_through():
     np.testing.assert_allclose(soft.color[16, 16], 0.1 + 0.25 * 0.8, atol=1e-6)
 
 
+def test_a_translucent_sheet_lying_on_the_floor_shows_the_floor_through_it():
+    """The ray seen through a surface goes on from where it hit: started eps past the surface,
+    it missed a surface just behind (a glass object's base standing on the floor) and showed
+    the background there instead, in a speckle of the pixels where the sheet won the tie."""
+    rng = np.random.default_rng(3)
+    corners = np.array([[-1, 0, -1], [1, 0, -1], [1, 0, 1], [-1, 0, 1]], float)
+    sheet = TriangleMesh(corners, np.array([[0, 2, 1], [0, 3, 2]]))
+    for floor_kind in ("shape", "mesh"):
+        floor_mat = unlit((1, 1, 1))
+        floor = (ShapeInstance("plane", floor_mat) if floor_kind == "shape"
+                 else Instance(TriangleMesh(4 * corners, np.array([[0, 2, 1], [0, 3, 2]])),
+                               floor_mat))
+        scene = RenderScene.from_instances([floor, Instance(sheet, unlit((1, 0, 0), opacity=0.5))])
+        x, z = rng.uniform(-0.2, 0.2, 2)
+        cam = Camera.look_at((x, 3.0, z), (x, 0, z), (0, 0, -1), fov_y_deg=20, near=0.1, far=10)
+        fb = render_raytrace(scene, cam, width=40, height=40)
+        c = fb.color.reshape(-1, 3)
+        # each pixel is the floor, or the sheet over the floor: (1, 1, 1) or (1, 0.5, 0.5);
+        # never the sheet over the black background (0.5, 0, 0)
+        np.testing.assert_allclose(c[:, 0], 1.0, atol=1e-6)
+        assert np.all(np.isclose(c[:, 1], 1.0, atol=1e-6) | np.isclose(c[:, 1], 0.5, atol=1e-6))
+
+
 # --- against the textbook tracer -------------------------------------------------------------------
 
 def whitted_spec():

@@ -152,8 +152,10 @@ def outside_sphere(sx, sy, sz, r, ox, oy, oz, dx, dy, dz, t_max=MISS):
 # call when numba cannot prune it, which is slow and makes threads contend.
 
 @njit
-def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, t_min, t_max):
+def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, t_min, t_max,
+              skip=-1):
     """Closest triangle hit: (t, k, u, v) with k the packed (leaf-order) index, -1 and MISS if none.
+    The packed triangle ``skip`` is ignored (a ray continuing through the surface it just hit).
 
     boxes (k, 12) float64 and links (k, 4) int32: the pair records of :mod:`durer.kernels.bvh`;
     tri (m, 9) float64 packed triangles; sphere (4,) float64 a bounding sphere; stack (D,)
@@ -181,7 +183,7 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
                     t, u, v = ray_triangle(tri[k, 0], tri[k, 1], tri[k, 2], tri[k, 3],
                                            tri[k, 4], tri[k, 5], tri[k, 6], tri[k, 7],
                                            tri[k, 8], ox, oy, oz, dx, dy, dz, t_min, best)
-                    if t < best:
+                    if t < best and k != skip:
                         best, bu, bv, bk = t, u, v, k
         go_a = ca == 0 and ta < MISS and ta <= best
         go_b = cb == 0 and tb < MISS and tb <= best

@@ -102,7 +102,8 @@ P_MAX_DEPTH, P_CUTOFF, P_SHADOWS, P_TRANSPARENT, P_FRESNEL, P_EPS = 0, 1, 2, 3, 
 P_BACKGROUND = 6  # 6..8
 P_NEAR, P_FAR = 9, 10
 P_FIELDS = 11
-RAY_FIELDS = 10  # a stacked ray: origin (3), direction (3), t_max, weight, depth, medium ior
+RAY_FIELDS = 11  # a stacked ray: origin (3), direction (3), t_max, weight, depth, medium ior,
+#   and the key of the surface it must not hit again (see _closest)
 inline = njit(inline="always")  # the per-ray steps: one flat loop, no calls passing arrays
 
 
@@ -198,20 +199,26 @@ def _shape_t(shp, s, ox, oy, oz, dx, dy, dz, t_max):
     return t
 
 
+NO_SKIP = -1  # the key of no surface
+
+
 @inline
-def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack):
-    """(t, kind, id, u, v): kind 0 a triangle (id its face), 1 a shape, -1 nothing (t = MISS)."""
+def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip):
+    """(t, kind, id, u, v, key): kind 0 a triangle (id its face), 1 a shape, -1 nothing
+    (t = MISS); key: the packed index of the triangle hit, else NO_SKIP. The triangle whose key
+    is ``skip`` is ignored: a ray going on through a flat triangle cannot meet it again, while
+    a shape (a sphere, a box) can be crossed twice and is never skipped."""
     boxes, links, tri, sphere, prim = acc
     t, k, u, v = MISS, -1, 0.0, 0.0
     if tri.shape[0] > 0:  # a scene of analytic shapes only skips the call
         t, k, u, v = bvh_first(boxes, links, tri, sphere, bstack, tstack, ox, oy, oz, dx, dy,
-                               dz, 0.0, t_max)
-    kind, ident = (0, prim[k]) if k >= 0 else (-1, -1)
+                               dz, 0.0, t_max, skip)
+    kind, ident, key = (0, prim[k], k) if k >= 0 else (-1, -1, NO_SKIP)
     for s in range(shp[0].shape[0]):
         ts = _shape_t(shp, s, ox, oy, oz, dx, dy, dz, min(t, t_max))
         if ts < t:
-            t, kind, ident = ts, 1, s
-    return t, kind, ident, u, v
+            t, kind, ident, key = ts, 1, s, NO_SKIP
+    return t, kind, ident, u, v, key
 
 
 @inline
@@ -306,11 +313,18 @@ def _base_color(tab, m, u, v):
 def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, eps, cutoff, bstack,
                    tstack):
     """The share of light that reaches along a shadow ray through transparent occluders: the
-    product over the surfaces crossed of (1 - alpha) + alpha kt; 0 at the first opaque one."""
+    product over the surfaces crossed of (1 - alpha) + alpha kt; 0 at the first opaque one.
+
+    Past a triangle the ray goes on from the side it arrived at, ignoring that triangle: had it
+    started eps past it, it would miss whatever lies within eps behind (a glass object standing
+    on the floor would cast no shadow of its base). Past a shape, which it may cross again, it
+    starts eps beyond the surface."""
     materials = tab[0]
     f = 1.0
+    skip = NO_SKIP
     while f >= cutoff:
-        t, kind, ident, bu, bv = _closest(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack, tstack)
+        t, kind, ident, bu, bv, skip = _closest(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack,
+                                                tstack, skip)
         if kind < 0:
             break
         px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
@@ -318,7 +332,8 @@ def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, eps, cutoff
         m = srf[11]
         alpha = _base_color(tab, m, srf[6], srf[7])[3]
         f *= (1.0 - alpha) + alpha * materials[m, M_KT]
-        side = 1.0 if srf[3] * dx + srf[4] * dy + srf[5] * dz > 0.0 else -1.0
+        side = 1.0 if srf[3] * dx + srf[4] * dy + srf[5] * dz > 0.0 else -1.0  # far side
+        side = -side if skip >= 0 else side  # a triangle: the arrival side
         ox, oy, oz = px + side * eps * srf[3], py + side * eps * srf[4], pz + side * eps * srf[5]
         dist -= t
     return f if f >= cutoff else 0.0
@@ -427,22 +442,23 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
 
 
 @inline
-def _push(rays, sp, ox, oy, oz, dx, dy, dz, weight, depth, ior):
+def _push(rays, sp, ox, oy, oz, dx, dy, dz, weight, depth, ior, skip=NO_SKIP):
     """Push a ray (unbounded) onto the stack if there is room; returns the new stack size."""
     if sp < rays.shape[0]:
         rays[sp, 0], rays[sp, 1], rays[sp, 2] = ox, oy, oz
         rays[sp, 3], rays[sp, 4], rays[sp, 5] = dx, dy, dz
         rays[sp, 6], rays[sp, 7], rays[sp, 8], rays[sp, 9] = MISS, weight, depth, ior
+        rays[sp, 10] = skip
         sp += 1
     return sp
 
 
 @inline
-def _spawn(rays, sp, params, materials, m, alpha, w, depth, ior, p, d, n, g, front):
+def _spawn(rays, sp, params, materials, m, alpha, w, depth, ior, p, d, n, g, front, key):
     """Push the reflected, refracted and pass-through children of a hit; returns the new sp.
 
     n, g: shading and geometric normals, both turned to face the incoming direction d;
-    front: the ray hit the outer side (it enters the object).
+    front: the ray hit the outer side (it enters the object); key: the surface hit.
     """
     eps, cutoff = params[P_EPS], params[P_CUTOFF]
     kr, kt = materials[m, M_KR], materials[m, M_KT]
@@ -466,9 +482,12 @@ def _spawn(rays, sp, params, materials, m, alpha, w, depth, ior, p, d, n, g, fro
         sp = _push(rays, sp, p[0] + side * g[0], p[1] + side * g[1], p[2] + side * g[2],
                    rx, ry, rz, alpha * w * kr, depth + 1, ior)
     if alpha < 1.0 and (1.0 - alpha) * w >= cutoff:  # seen through: the ray goes on unbent
-        side = -eps  # g faces the incoming ray: the far side is behind it
+        # past a triangle, from its near side (g faces the incoming ray) ignoring it: started
+        # past it, the ray would skip a surface within eps behind (the floor under a glass
+        # object's base); past a shape, which it may cross again, from its far side
+        side = eps if key >= 0 else -eps
         sp = _push(rays, sp, p[0] + side * g[0], p[1] + side * g[1], p[2] + side * g[2],
-                   d[0], d[1], d[2], (1.0 - alpha) * w, depth + 1, ior)
+                   d[0], d[1], d[2], (1.0 - alpha) * w, depth + 1, ior, key)
     return sp
 
 
@@ -515,14 +534,15 @@ def trace_sample(geo, acc, shp, tab, params, view_row, rays, bstack, tstack, ox,
     r = g = b = 0.0
     first_t, first_obj, fx, fy, fz = MISS, -1, 0.0, 0.0, 0.0
     t_max, w, depth, ior = t_far, 1.0, 1.0, 1.0  # the camera ray ends at the far plane
-    sp, first, more = 0, True, True
+    sp, first, more, skip = 0, True, True, NO_SKIP
     n_camera = n_other = n_shadow = 0
     while more:  # the ray in hand is traced; its children wait on the stack
         if first:
             n_camera += 1
         else:
             n_other += 1
-        t, kind, ident, bu, bv = _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack)
+        t, kind, ident, bu, bv, key = _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack,
+                                               tstack, skip)
         if kind < 0:
             r += w * params[P_BACKGROUND]
             g += w * params[P_BACKGROUND + 1]
@@ -541,7 +561,8 @@ def trace_sample(geo, acc, shp, tab, params, view_row, rays, bstack, tstack, ox,
             g += w * alpha * lg
             b += w * alpha * lb
             if depth < params[P_MAX_DEPTH]:
-                sp = _spawn(rays, sp, params, tab[0], m, alpha, w, depth, ior, p, d, n, gn, front)
+                sp = _spawn(rays, sp, params, tab[0], m, alpha, w, depth, ior, p, d, n, gn, front,
+                            key)
         first = False
         more = sp > 0
         if more:
@@ -549,6 +570,7 @@ def trace_sample(geo, acc, shp, tab, params, view_row, rays, bstack, tstack, ox,
             ox, oy, oz = rays[sp, 0], rays[sp, 1], rays[sp, 2]
             dx, dy, dz = rays[sp, 3], rays[sp, 4], rays[sp, 5]
             t_max, w, depth, ior = rays[sp, 6], rays[sp, 7], rays[sp, 8], rays[sp, 9]
+            skip = int(rays[sp, 10])
     counts[0] += n_camera
     counts[1] += n_other
     counts[2] += n_shadow
@@ -596,8 +618,8 @@ def _centre_hit(acc, shp, geo, tab, cam, view_row, bstack, tstack, pix, width,
     i = pix // width
     j = pix - i * width
     o = camera_ray(cam, j + 0.5, i + 0.5)
-    t, kind, ident, bu, bv = _closest(acc, shp, o[0], o[1], o[2], o[3], o[4], o[5], o[6],
-                                      bstack, tstack)
+    t, kind, ident, bu, bv, _ = _closest(acc, shp, o[0], o[1], o[2], o[3], o[4], o[5], o[6],
+                                         bstack, tstack, NO_SKIP)
     if kind < 0:
         return np.inf, 0.0, 0.0, 0.0, -1
     p = (o[0] + t * o[3], o[1] + t * o[4], o[2] + t * o[5])
