@@ -14,7 +14,7 @@ import numba
 
 from durer.config import JIT_CACHE
 
-__all__ = ["njit", "pjit", "prange", "set_num_threads", "get_num_threads", "threads"]
+__all__ = ["inline", "njit", "pjit", "prange", "set_num_threads", "get_num_threads", "threads"]
 
 prange = numba.prange
 
@@ -30,6 +30,12 @@ def pjit(*args, **kwargs):
     """``numba.njit(parallel=True)`` with durer's defaults."""
     kwargs.setdefault("parallel", True)
     return njit(*args, **kwargs)
+
+
+def inline(fn):
+    """``njit`` that numba inlines into its caller (``inline="always"``, at numba's own level):
+    the per-ray steps of the ray tracer become one flat loop with no calls passing arrays."""
+    return njit(inline="always")(fn)
 
 
 def set_num_threads(n: int) -> None:

@@ -1,0 +1,231 @@
+"""Local lighting of a ray-traced hit: the rasterizer's equation (durer.kernels.shade) one
+light at a time, with a shadow ray per light (opaque, or through transparent occluders).
+
+    Ie + C (ka Ia + sum_L S_L D_L) + sum_L S_L Spec_L
+
+with S_L the shadow ray's verdict (1 lit, 0 blocked; with transparent shadows the product of
+the occluders' transmittances). Shading models (M_SHADING): PHONG and GOURAUD light every hit
+with its interpolated normal, FLAT with the face's geometric normal (at the hit), UNLIT,
+NORMALS and DEPTH give what the rasterizer gives.
+"""
+
+from __future__ import annotations
+
+import math
+
+
+from durer.kernels._jit import inline, njit
+from durer.kernels.intersect import (
+    MISS,
+)
+from durer.kernels.layout import (
+    L_COLOR,
+    L_COS_CUTOFF,
+    L_DIRECTION,
+    L_KC,
+    L_KL,
+    L_KQ,
+    L_POSITION,
+    L_SHADOWS,
+    L_SPOT_EXPONENT,
+    L_TYPE,
+    LIGHT_DIRECTIONAL,
+    LIGHT_SPOT,
+    M_EMISSIVE,
+    M_KA,
+    M_KD,
+    M_KS,
+    M_KT,
+    M_SHADING,
+    M_SHININESS,
+    M_SPECULAR_COLOR,
+    M_SPECULAR_MODEL,
+    SHADE_DEPTH,
+    SHADE_FLAT,
+    SHADE_NORMALS,
+    SHADE_UNLIT,
+    SPEC_BLINN,
+)
+from durer.kernels.surface import NO_SKIP, _base_color, _blocked, _closest, _surface
+
+
+__all__ = [
+    "P_BACKGROUND",
+    "P_CUTOFF",
+    "P_EPS",
+    "P_FAR",
+    "P_FIELDS",
+    "P_FRESNEL",
+    "P_MAX_DEPTH",
+    "P_NEAR",
+    "P_SHADOWS",
+    "P_TRANSPARENT",
+    "light_term",
+]
+
+
+# params (P_FIELDS,) float64: the scalar settings of a render, by column
+P_MAX_DEPTH, P_CUTOFF, P_SHADOWS, P_TRANSPARENT, P_FRESNEL, P_EPS = 0, 1, 2, 3, 4, 5
+P_BACKGROUND = 6  # 6..8
+P_NEAR, P_FAR = 9, 10
+P_FIELDS = 11
+
+
+@inline
+def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, eps, cutoff, bstack,
+                   tstack):
+    """The share of light that reaches along a shadow ray through transparent occluders: the
+    product over the surfaces crossed of (1 - alpha) + alpha kt; 0 at the first opaque one.
+
+    Past a triangle the ray goes on from the side it arrived at, ignoring that triangle: had it
+    started eps past it, it would miss whatever lies within eps behind (a glass object standing
+    on the floor would cast no shadow of its base). Past a shape, which it may cross again, it
+    starts eps beyond the surface."""
+    materials = tab[0]
+    f = 1.0
+    skip = NO_SKIP
+    while f >= cutoff:
+        t, kind, ident, bu, bv, skip = _closest(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack,
+                                                tstack, skip)
+        if kind < 0:
+            break
+        px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
+        srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz)
+        m = srf[11]
+        alpha = _base_color(tab, m, srf[6], srf[7])[3]
+        f *= (1.0 - alpha) + alpha * materials[m, M_KT]
+        side = 1.0 if srf[3] * dx + srf[4] * dy + srf[5] * dz > 0.0 else -1.0  # far side
+        side = -side if skip >= 0 else side  # a triangle: the arrival side
+        ox, oy, oz = px + side * eps * srf[3], py + side * eps * srf[4], pz + side * eps * srf[5]
+        dist -= t
+    return f if f >= cutoff else 0.0
+
+
+
+
+@njit
+def _power(x, e):
+    """x ** e for x >= 0: by squaring for a whole e in [0, 1024] (0 ** 0 = 1), else float **."""
+    if e >= 0.0 and e <= 1024.0 and e == math.floor(e):
+        n, r = int(e), 1.0
+        while n:
+            if n & 1:
+                r *= x
+            x *= x
+            n >>= 1
+        return r
+    return x ** e
+
+
+@inline
+def light_term(materials, m, lights, li, p, n, vx, vy, vz):
+    """One light's share of the rasterizer's lighting equation (durer.kernels.shade):
+    (kd (N.L) att I, ks [N.L > 0] spec^n att I S, in r, g, b), then the unit direction to the
+    light and its distance (MISS for a directional light). A point light touching the surface
+    lights it head-on; a spot light is 0 outside its cone, (cos)^exponent inside."""
+    px, py, pz = p
+    nx, ny, nz = n
+    lx, ly, lz, dist, att = -lights[li, L_DIRECTION], -lights[li, L_DIRECTION + 1], \
+        -lights[li, L_DIRECTION + 2], MISS, 1.0
+    if int(lights[li, L_TYPE]) != LIGHT_DIRECTIONAL:
+        lx = lights[li, L_POSITION] - px
+        ly = lights[li, L_POSITION + 1] - py
+        lz = lights[li, L_POSITION + 2] - pz
+        dist = math.sqrt(lx * lx + ly * ly + lz * lz)
+        if dist > 0.0:
+            k = 1.0 / dist
+            lx, ly, lz = lx * k, ly * k, lz * k
+        else:
+            lx, ly, lz = nx, ny, nz
+        kc, kl, kq = lights[li, L_KC], lights[li, L_KL], lights[li, L_KQ]
+        if kl != 0.0 or kq != 0.0 or kc != 1.0:  # the default (1, 0, 0) needs no division
+            den = kc + kl * dist + kq * dist * dist
+            att = 1.0 / den if den > 1e-300 else 1e300
+        if int(lights[li, L_TYPE]) == LIGHT_SPOT:
+            cos_a = -(lx * lights[li, L_DIRECTION] + ly * lights[li, L_DIRECTION + 1]
+                      + lz * lights[li, L_DIRECTION + 2])
+            inside = cos_a >= lights[li, L_COS_CUTOFF]
+            att = att * _power(cos_a, lights[li, L_SPOT_EXPONENT]) if inside else 0.0
+    ndl = nx * lx + ny * ly + nz * lz
+    d = s = 0.0
+    if ndl > 0.0 and att != 0.0:
+        d = materials[m, M_KD] * ndl * att
+        ks = materials[m, M_KS]
+        if ks != 0.0:
+            if int(materials[m, M_SPECULAR_MODEL]) == SPEC_BLINN:
+                hx, hy, hz = lx + vx, ly + vy, lz + vz
+                hl = math.sqrt(hx * hx + hy * hy + hz * hz)
+                base = (nx * hx + ny * hy + nz * hz) / hl if hl > 1e-150 else 1.0
+            else:
+                base = 2.0 * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
+            s = ks * _power(max(base, 0.0), materials[m, M_SHININESS]) * att
+    ir, ig, ib = lights[li, L_COLOR], lights[li, L_COLOR + 1], lights[li, L_COLOR + 2]
+    sc = M_SPECULAR_COLOR
+    return (d * ir, d * ig, d * ib, s * ir * materials[m, sc], s * ig * materials[m, sc + 1],
+            s * ib * materials[m, sc + 2], lx, ly, lz, dist)
+
+
+@inline
+def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tstack):
+    """Ie + C (ka Ia + sum_L S_L D_L) + sum_L S_L Spec_L at point p (3-tuple) with shading
+    normal n and geometric normal g (both facing the viewer), C = col (3), V = (vx, vy, vz),
+    S_L the shadow ray's verdict. Returns r, g, b and the number of shadow rays cast."""
+    materials, lights, ambient = tab[0], tab[1], tab[2]
+    ka = materials[m, M_KA]
+    dr, dg, db = ka * ambient[0], ka * ambient[1], ka * ambient[2]
+    sr, sg, sb = 0.0, 0.0, 0.0
+    eps, cutoff = params[P_EPS], params[P_CUTOFF]
+    cast = 0
+    for li in range(lights.shape[0]):
+        d = light_term(materials, m, lights, li, p, n, vx, vy, vz)
+        if d[0] == d[1] == d[2] == d[3] == d[4] == d[5] == 0.0:
+            continue  # this light does not reach the point: no shadow ray needed
+        shadow = 1.0
+        if params[P_SHADOWS] != 0.0 and lights[li, L_SHADOWS] != 0.0:
+            lx, ly, lz, dist = d[6], d[7], d[8], d[9]
+            side = eps if lx * g[0] + ly * g[1] + lz * g[2] >= 0.0 else -eps
+            ox, oy, oz = p[0] + side * g[0], p[1] + side * g[1], p[2] + side * g[2]
+            cast += 1
+            if params[P_TRANSPARENT] != 0.0:
+                shadow = _transmittance(geo, acc, shp, tab, ox, oy, oz, lx, ly, lz, dist, eps,
+                                        cutoff, bstack, tstack)
+            elif _blocked(acc, shp, ox, oy, oz, lx, ly, lz, dist, bstack):
+                shadow = 0.0
+        dr, dg, db = dr + shadow * d[0], dg + shadow * d[1], db + shadow * d[2]
+        sr, sg, sb = sr + shadow * d[3], sg + shadow * d[4], sb + shadow * d[5]
+    return (materials[m, M_EMISSIVE] + col[0] * dr + sr,
+            materials[m, M_EMISSIVE + 1] + col[1] * dg + sg,
+            materials[m, M_EMISSIVE + 2] + col[2] * db + sb, cast)
+
+
+
+
+@inline
+def _shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, bu, bv, p, d, bstack, tstack):
+    """Local colour and the surface at a hit: (r, g, b, alpha, material, n (3), g (3), normal
+    for the AOV (3), object, shadow rays cast, front); n and g turned to face the incoming d,
+    front whether d hit the outer side."""
+    materials = tab[0]
+    srf = _surface(geo, shp, tab, kind, ident, bu, bv, p[0], p[1], p[2])
+    m, obj = srf[11], srf[12]
+    sign = -1.0 if d[0] * srf[3] + d[1] * srf[4] + d[2] * srf[5] > 0.0 else 1.0
+    g = (sign * srf[3], sign * srf[4], sign * srf[5])
+    n = (sign * srf[0], sign * srf[1], sign * srf[2])
+    if n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0.0:
+        n = g  # an interpolated normal turned away from the viewer: use the true one
+    c = _base_color(tab, m, srf[6], srf[7])
+    col = (c[0] * srf[8], c[1] * srf[9], c[2] * srf[10])
+    model = int(materials[m, M_SHADING])
+    cast = 0
+    if model == SHADE_UNLIT:
+        r, gr, b = col
+    elif model == SHADE_NORMALS:
+        r, gr, b = 0.5 * (srf[0] + 1.0), 0.5 * (srf[1] + 1.0), 0.5 * (srf[2] + 1.0)
+    elif model == SHADE_DEPTH:
+        z = -(view_row[0] * p[0] + view_row[1] * p[1] + view_row[2] * p[2] + view_row[3])
+        r = gr = b = min(max((params[P_FAR] - z) / (params[P_FAR] - params[P_NEAR]), 0.0), 1.0)
+    else:
+        ns = g if model == SHADE_FLAT else n
+        r, gr, b, cast = _local(geo, acc, shp, tab, params, p, ns, g, -d[0], -d[1], -d[2], m,
+                                col, bstack, tstack)
+    return r, gr, b, c[3], m, n, g, (srf[0], srf[1], srf[2]), obj, cast, sign > 0.0
