@@ -28,7 +28,8 @@ from durer.kernels._jit import njit, pjit, prange
 from durer.kernels.resolve import barycentrics, setup
 from durer.kernels.shade import F_BLINN, FAST, SHIFT_SHININESS, shade_one, write_rgba
 
-__all__ = ["BATCH", "shade_visibility_kernel", "ipow_fixed", "shade_batch_phong"]
+__all__ = ["BATCH", "shade_visibility_kernel", "shade_visibility_phong_kernel", "ipow_fixed",
+           "shade_batch_phong"]
 
 BATCH = 128  # fragments shaded together: their work arrays (about 35 KiB) stay in the L1 cache
 
@@ -53,7 +54,7 @@ WORK_ROWS = 33
     r * BATCH for r in (0, 3, 6, 9, 12, 15, 18, 19, 22, 23, 24, 25, 26, 29, 32))  # 3 rows: x, y, z
 
 
-@njit(inline="always")
+@njit(**FAST)
 def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
                       materials, mflags, lights, ambient, eye, work, out_index, out_rgba):
     """Phong / Blinn-Phong lighting of the batch's n fragments, vectorized (see the module notes).
@@ -211,25 +212,61 @@ def _add_light(k, lx, ly, lz, att, lr, lg, lb, work, bexp):
 
 @pjit(**FAST)
 def shade_visibility_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub_bary, sub_face, n_faces,
-                            face_map, derivatives, vectorized, nthreads, positions, normals, uvs, colors,
-                            faces, face_material, materials, mflags, lights, ambient, texels, levels,
-                            textures, tangents, bitangents, eye, view_from_world, near, far,
-                            corner_colors, out_pixel, out_rgba):
-    """Shade every covered pixel of a visibility buffer, in row-major pixel order.
+                            face_map, derivatives, nthreads, positions, normals, uvs, colors, faces,
+                            face_material, materials, mflags, lights, ambient, texels, levels, textures,
+                            tangents, bitangents, eye, view_from_world, near, far, corner_colors,
+                            out_pixel, out_rgba):
+    """Shade every covered pixel of a visibility buffer, in row-major pixel order, fragment by
+    fragment with :func:`durer.kernels.shade.shade_one` (every shading model).
 
     ids, rows, row_start, win, faces_drawn (the faces as drawn), sub_win, sub_bary, sub_face,
     n_faces, derivatives, nthreads : as in ``resolve_kernel``. face_map : (n_faces,) uint32
-    scene face of each drawn face, or 0 rows when they are the same. vectorized : every
-    material and light qualifies for :func:`shade_batch_phong`. The shading arguments are
+    scene face of each drawn face, or 0 rows when they are the same. The shading arguments are
     those of ``shade_kernel`` (faces, face_material as uint32: the scene's). Out: out_pixel
     (F,) int64 row * W + column and out_rgba (F, 4) float32 clamped RGBA.
     """
     height, width = ids.shape
     mapped = face_map.shape[0] != 0
     for t in prange(nthreads):
+        for r in range(t, height, nthreads):
+            f = row_start[r]
+            last = -1
+            corner = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            for c in range(rows[r, 1], rows[r, 2] + 1):
+                item = ids[r, c]
+                if item < 0:
+                    continue
+                if item != last:
+                    corner = setup(item, n_faces, win, faces_drawn, sub_win)
+                    last = item
+                face, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2 = barycentrics(
+                    item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, derivatives)
+                if mapped:
+                    face = face_map[face]
+                # through float32, as the fragment arrays store them: the same image either way
+                d = (_f32(dx0), _f32(dx1), _f32(dx2), _f32(dy0), _f32(dy1), _f32(dy2))
+                red, green, blue, alpha = shade_one(
+                    face, _f32(b0), _f32(b1), _f32(b2), d, positions, normals, uvs, colors, faces,
+                    face_material, materials, mflags, lights, ambient, texels, levels, textures,
+                    tangents, bitangents, eye, view_from_world, near, far, corner_colors)
+                out_pixel[f] = r * width + c
+                write_rgba(out_rgba, f, red, green, blue, alpha)
+                f += 1
+
+
+@pjit(**FAST)
+def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub_bary, sub_face,
+                                  n_faces, face_map, nthreads, positions, normals, colors, faces,
+                                  face_material, materials, mflags, lights, ambient, eye, out_pixel,
+                                  out_rgba):
+    """As :func:`shade_visibility_kernel` for materials and lights that qualify for
+    :func:`shade_batch_phong` (see the module notes): pixels resolved into batches, each batch
+    lit at once."""
+    height, width = ids.shape
+    mapped = face_map.shape[0] != 0
+    for t in prange(nthreads):
         bface = np.empty(BATCH, np.uint32)
         bw = np.empty((3, BATCH), np.float64)
-        bd = np.empty((6, BATCH), np.float64)
         bout = np.empty(BATCH, np.int64)
         bmat = np.empty(BATCH, np.int64)
         bexp = np.empty(BATCH, np.int64)
@@ -246,42 +283,25 @@ def shade_visibility_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub
                 if item != last:
                     corner = setup(item, n_faces, win, faces_drawn, sub_win)
                     last = item
-                face, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2 = barycentrics(
-                    item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, derivatives)
+                face, b0, b1, b2, _, _, _, _, _, _ = barycentrics(
+                    item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, False)
                 bface[n] = face_map[face] if mapped else face
-                # through float32, as the fragment arrays store them: the same image either way
-                bw[0, n], bw[1, n], bw[2, n] = np.float32(b0), np.float32(b1), np.float32(b2)
-                bd[0, n], bd[1, n], bd[2, n] = np.float32(dx0), np.float32(dx1), np.float32(dx2)
-                bd[3, n], bd[4, n], bd[5, n] = np.float32(dy0), np.float32(dy1), np.float32(dy2)
+                bw[0, n], bw[1, n], bw[2, n] = _f32(b0), _f32(b1), _f32(b2)
                 bout[n] = f
                 out_pixel[f] = r * width + c
                 f += 1
                 n += 1
                 if n == BATCH:
-                    _flush(n, vectorized, bface, bw, bd, bout, bmat, bexp, work, positions, normals, uvs, colors,
-                           faces, face_material, materials, mflags, lights, ambient, texels, levels,
-                           textures, tangents, bitangents, eye, view_from_world, near, far,
-                           corner_colors, out_rgba)
+                    shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces,
+                                      face_material, materials, mflags, lights, ambient, eye, work, bout,
+                                      out_rgba)
                     n = 0
         if n:
-            _flush(n, vectorized, bface, bw, bd, bout, bmat, bexp, work, positions, normals, uvs, colors, faces,
-                   face_material, materials, mflags, lights, ambient, texels, levels, textures,
-                   tangents, bitangents, eye, view_from_world, near, far, corner_colors, out_rgba)
+            shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
+                              materials, mflags, lights, ambient, eye, work, bout, out_rgba)
 
 
 @njit(inline="always")
-def _flush(n, vectorized, bface, bw, bd, bout, bmat, bexp, work, positions, normals, uvs, colors, faces,
-           face_material, materials, mflags, lights, ambient, texels, levels, textures, tangents,
-           bitangents, eye, view_from_world, near, far, corner_colors, out_rgba):
-    """Shade the batch's n fragments into out_rgba[bout[k]]."""
-    if vectorized:
-        shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
-                          materials, mflags, lights, ambient, eye, work, bout, out_rgba)
-        return
-    for k in range(n):
-        d = (bd[0, k], bd[1, k], bd[2, k], bd[3, k], bd[4, k], bd[5, k])
-        red, green, blue, alpha = shade_one(
-            bface[k], bw[0, k], bw[1, k], bw[2, k], d, positions, normals, uvs, colors, faces,
-            face_material, materials, mflags, lights, ambient, texels, levels, textures, tangents,
-            bitangents, eye, view_from_world, near, far, corner_colors)
-        write_rgba(out_rgba, bout[k], red, green, blue, alpha)
+def _f32(x):
+    """x rounded to float32 and back."""
+    return float(np.float32(x))

@@ -17,7 +17,7 @@ from durer.errors import RenderError
 from durer.kernels import layout as L
 from durer.kernels.interp import interpolate_kernel, normals_kernel
 from durer.kernels._jit import get_num_threads
-from durer.kernels.deferred import shade_visibility_kernel
+from durer.kernels.deferred import shade_visibility_kernel, shade_visibility_phong_kernel
 from durer.kernels.shade import (F_CHECKER, F_DIFFUSE_TEX, F_DOUBLE_SIDED, F_NORMAL_TEX, SHADING_BITS,
                                  SHIFT_SHININESS, light_vertices_kernel, material_flags, shade_kernel)
 
@@ -370,11 +370,17 @@ def shade_visibility(vis, face_map=None, *, derivatives=False, positions, normal
     n = int(count.sum())
     pixel, rgba = _pixel_rgba(n)
     fmap = np.zeros(0, np.uint32) if face_map is None else np.ascontiguousarray(face_map, np.uint32)
-    if n:
+    if n and vectorizable(args[6], args[7], args[8]):
+        (positions, normals, _, colors, faces, face_material, materials, mflags, lights, ambient,
+         *_, eye, _, _, _, _) = args
+        shade_visibility_phong_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win, b.pieces.bary,
+                                      b.pieces.face, len(b.faces), fmap, get_num_threads(), positions,
+                                      normals, colors, faces, face_material, materials, mflags, lights,
+                                      ambient, eye, pixel, rgba)
+    elif n:
         shade_visibility_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win, b.pieces.bary,
-                                b.pieces.face, len(b.faces), fmap, bool(derivatives),
-                                vectorizable(args[6], args[7], args[8]), get_num_threads(), *args,
-                                pixel, rgba)
+                                b.pieces.face, len(b.faces), fmap, bool(derivatives), get_num_threads(),
+                                *args, pixel, rgba)
     return pixel, rgba
 
 
