@@ -8,6 +8,7 @@ test_shade). Fusing them, and vectorizing the Phong batch, must not move a colou
 import numpy as np
 import pytest
 
+from durer.errors import RenderError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.primitives import icosphere, plane_grid
 from durer.kernels._jit import threads
@@ -40,39 +41,42 @@ def _scene(second: Material) -> RenderScene:
 
 
 def _both_ways(scene):
-    """(fused pixels, fused rgba, resolve + shade_fragments pixels, rgba, vectorizable)."""
+    """(fused pixels, fused rgba, resolve + shade_fragments pixels, rgba)."""
     tables = scene_tables(scene, None)
     inputs = _shade_inputs(scene, CAMERA, tables)
     m = CAMERA.clip_from_world(W / H)
     vis = pipeline.rasterize_visibility(scene.positions, scene.faces, m, W, H, cull="none")
     frags = pipeline.resolve(vis, derivatives=tables.derivatives)
     ref = shading.shade_fragments(frags.face, frags.bary, frags.dbdx, frags.dbdy, **inputs)
-    pixel, rgba = shading.shade_visibility(vis, derivatives=tables.derivatives, **inputs)
-    args = shading._shading_arguments(*[inputs[k] for k in (
-        "positions", "normals", "uvs", "colors", "faces", "face_material", "materials", "lights",
-        "texels", "levels", "textures", "eye", "view_from_world", "near", "far")], None, None, False)
-    return pixel, rgba, frags.pixel, ref, shading.vectorizable(args[6], args[7], args[8])
+    pixel, rgba = shading.shade_visibility(vis, **inputs)
+    return pixel, rgba, frags.pixel, ref
 
 
 @pytest.mark.parametrize("specular", ["phong", "blinn"])
 def test_the_vectorized_phong_batch_matches_fragment_by_fragment_shading(specular):
     floor = Material(color=(0.4, 0.7, 0.4), ks=0.3, shininess=40, specular=specular)
-    pixel, rgba, ref_pixel, ref, vectorized = _both_ways(_scene(floor))
-    assert vectorized  # plain materials, whole exponents: the batch path was taken
+    scene = _scene(floor)
+    assert shading.vectorizable(scene_tables(scene, None).materials, scene_tables(scene, None).lights)
+    pixel, rgba, ref_pixel, ref = _both_ways(scene)
     assert len(pixel) > 2000
     np.testing.assert_array_equal(pixel, ref_pixel)
     np.testing.assert_allclose(rgba, ref, atol=2e-6)
     assert np.ptp(rgba[:, :3]) > 0.5  # a lit image, not a constant
 
 
-def test_materials_the_batch_cannot_take_go_fragment_by_fragment():
+def test_materials_the_batch_cannot_take_are_refused_and_rendered_the_two_step_way():
     checker = Material(color=(0.9, 0.9, 0.9), checker_scale=4.0, checker_color=(0.1, 0.1, 0.1))
-    pixel, rgba, ref_pixel, ref, vectorized = _both_ways(_scene(checker))
-    assert not vectorized
-    np.testing.assert_array_equal(pixel, ref_pixel)
-    np.testing.assert_array_equal(rgba, ref)  # the very same kernel code, fragment by fragment
-    floor = rgba[:, 0] < 0.5
-    assert floor.any() and (~floor).any()
+    scene = _scene(checker)
+    tables = scene_tables(scene, None)
+    assert not shading.vectorizable(tables.materials, tables.lights)
+    with pytest.raises(RenderError, match="plain Phong"):
+        _both_ways(scene)
+    fb = render_raster(scene, CAMERA, width=W, height=H, cull="none")
+    floor = fb.to_uint8()[fb.object_id == 1]
+    assert (floor.max(axis=1) > 200).any() and (floor.max(axis=1) < 60).any()  # both squares
+    ref = _scene(Material(color=(0.9, 0.9, 0.9)))
+    assert not np.array_equal(render_raster(ref, CAMERA, width=W, height=H, cull="none").to_uint8(),
+                              fb.to_uint8())
 
 
 @pytest.mark.parametrize("x", [0.0, 0.37, 0.999, 1.0])

@@ -1,20 +1,14 @@
-"""Deferred shading straight from the visibility buffer: resolve and fragment processing fused.
+"""Deferred shading straight from the visibility buffer: resolve and lighting fused.
 
-When nothing downstream needs the fragments' barycentrics (no numpy fragment shader), each
-covered pixel is resolved (:mod:`durer.kernels.resolve`: perspective-correct barycentrics from
-the item's window corners) into a small batch, and each full batch is shaded at once, so the
-per-fragment face, barycentrics and derivatives never travel through main memory.
-
-A batch is shaded in one of two ways, with the same lighting equation
-(:mod:`durer.kernels.shade`):
-
-* vectorized, when every material is plain Phong or Blinn-Phong (no texture, checkerboard,
-  normal map or double-sided face, a whole shininess up to 1024) and every spot light has a
-  whole exponent up to 1024: structure of arrays, lights in the outer loop and fragments in
-  the inner, branch-free loops, which LLVM turns into SIMD code;
-* fragment by fragment with :func:`durer.kernels.shade.shade_one` otherwise (every model).
-
-Both give the colours of ``resolve_kernel`` followed by ``shade_kernel``, to rounding.
+For the common case, every material plain Phong or Blinn-Phong (no texture, checkerboard,
+normal map or double-sided face, a whole shininess up to 1024) and every spot light with a
+whole exponent up to 1024, each covered pixel is resolved (:mod:`durer.kernels.resolve`:
+perspective-correct barycentrics from the item's window corners) into a small batch, and each
+full batch is lit at once: structure of arrays, lights in the outer loop and fragments in the
+inner, branch-free loops, which LLVM turns into SIMD code. The per-fragment faces and
+barycentrics never travel through main memory, and the colours are those of ``resolve_kernel``
+followed by ``shade_kernel`` (:mod:`durer.kernels.shade`, the same lighting equation), to
+rounding. Other scenes take that two-step path.
 """
 
 from __future__ import annotations
@@ -26,10 +20,9 @@ import numpy as np
 from durer.kernels import layout as L
 from durer.kernels._jit import njit, pjit, prange
 from durer.kernels.resolve import barycentrics, setup
-from durer.kernels.shade import F_BLINN, FAST, SHIFT_SHININESS, shade_one, write_rgba
+from durer.kernels.shade import F_BLINN, FAST, SHIFT_SHININESS
 
-__all__ = ["BATCH", "shade_visibility_kernel", "shade_visibility_phong_kernel", "ipow_fixed",
-           "shade_batch_phong"]
+__all__ = ["BATCH", "shade_visibility_phong_kernel", "ipow_fixed", "shade_batch_phong"]
 
 BATCH = 128  # fragments shaded together: their work arrays (about 35 KiB) stay in the L1 cache
 
@@ -211,57 +204,20 @@ def _add_light(k, lx, ly, lz, att, lr, lg, lb, work, bexp):
 
 
 @pjit(**FAST)
-def shade_visibility_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub_bary, sub_face, n_faces,
-                            face_map, derivatives, nthreads, positions, normals, uvs, colors, faces,
-                            face_material, materials, mflags, lights, ambient, texels, levels, textures,
-                            tangents, bitangents, eye, view_from_world, near, far, corner_colors,
-                            out_pixel, out_rgba):
-    """Shade every covered pixel of a visibility buffer, in row-major pixel order, fragment by
-    fragment with :func:`durer.kernels.shade.shade_one` (every shading model).
-
-    ids, rows, row_start, win, faces_drawn (the faces as drawn), sub_win, sub_bary, sub_face,
-    n_faces, derivatives, nthreads : as in ``resolve_kernel``. face_map : (n_faces,) uint32
-    scene face of each drawn face, or 0 rows when they are the same. The shading arguments are
-    those of ``shade_kernel`` (faces, face_material as uint32: the scene's). Out: out_pixel
-    (F,) int64 row * W + column and out_rgba (F, 4) float32 clamped RGBA.
-    """
-    height, width = ids.shape
-    mapped = face_map.shape[0] != 0
-    for t in prange(nthreads):
-        for r in range(t, height, nthreads):
-            f = row_start[r]
-            last = -1
-            corner = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-            for c in range(rows[r, 1], rows[r, 2] + 1):
-                item = ids[r, c]
-                if item < 0:
-                    continue
-                if item != last:
-                    corner = setup(item, n_faces, win, faces_drawn, sub_win)
-                    last = item
-                face, b0, b1, b2, dx0, dx1, dx2, dy0, dy1, dy2 = barycentrics(
-                    item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, derivatives)
-                if mapped:
-                    face = face_map[face]
-                # through float32, as the fragment arrays store them: the same image either way
-                d = (_f32(dx0), _f32(dx1), _f32(dx2), _f32(dy0), _f32(dy1), _f32(dy2))
-                red, green, blue, alpha = shade_one(
-                    face, _f32(b0), _f32(b1), _f32(b2), d, positions, normals, uvs, colors, faces,
-                    face_material, materials, mflags, lights, ambient, texels, levels, textures,
-                    tangents, bitangents, eye, view_from_world, near, far, corner_colors)
-                out_pixel[f] = r * width + c
-                write_rgba(out_rgba, f, red, green, blue, alpha)
-                f += 1
-
-
-@pjit(**FAST)
 def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub_bary, sub_face,
                                   n_faces, face_map, nthreads, positions, normals, colors, faces,
                                   face_material, materials, mflags, lights, ambient, eye, out_pixel,
                                   out_rgba):
-    """As :func:`shade_visibility_kernel` for materials and lights that qualify for
-    :func:`shade_batch_phong` (see the module notes): pixels resolved into batches, each batch
-    lit at once."""
+    """Shade every covered pixel of a visibility buffer, in row-major pixel order, with
+    :func:`shade_batch_phong` (materials and lights must qualify: see the module notes).
+
+    ids, rows, row_start, win, faces_drawn (the faces as drawn), sub_win, sub_bary, sub_face,
+    n_faces, nthreads : as in ``resolve_kernel``. face_map : (n_faces,) uint32 scene face of
+    each drawn face, or 0 rows when they are the same. The shading arguments are those of
+    ``shade_kernel`` (faces, face_material as uint32: the scene's). Out: out_pixel (F,) int64
+    row * W + column and out_rgba (F, 4) float32 clamped RGBA. Pixels are resolved into
+    batches, each batch lit at once.
+    """
     height, width = ids.shape
     mapped = face_map.shape[0] != 0
     for t in prange(nthreads):

@@ -76,12 +76,12 @@ def _render(scene, camera, st):
     pixel = rgba = None
     if lines_only:
         pass
-    elif st.fragment_shader is not None:  # the user's shader reads the fragments' varyings
+    elif st.fragment_shader is None and shading.vectorizable(tables.materials, tables.lights):
+        # plain Phong: lit straight from the visibility buffer (kernels.deferred)
+        pixel, rgba = shading.shade_visibility(vis, face_map, **_shade_inputs(scene, camera, tables))
+    else:  # textures, other models, the user's shader: fragment processing over the resolved fragments
         frags, face_ids = fragments()
         pixel, rgba = frags.pixel, _shade(scene, camera, st, tables, face_ids, frags)
-    else:  # built-in shading straight from the visibility buffer
-        pixel, rgba = shading.shade_visibility(vis, face_map, derivatives=tables.derivatives,
-                                               **_shade_inputs(scene, camera, tables))
     background = np.asarray(st.background, np.float32)
     lazy = _aovs(scene, camera, st, fragments, W, H)
     if s == 1 and all_opaque and st.wireframe == "none":

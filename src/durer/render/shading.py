@@ -17,7 +17,7 @@ from durer.errors import RenderError
 from durer.kernels import layout as L
 from durer.kernels.interp import interpolate_kernel, normals_kernel
 from durer.kernels._jit import get_num_threads
-from durer.kernels.deferred import shade_visibility_kernel, shade_visibility_phong_kernel
+from durer.kernels.deferred import shade_visibility_phong_kernel
 from durer.kernels.shade import (F_CHECKER, F_DIFFUSE_TEX, F_DOUBLE_SIDED, F_NORMAL_TEX, SHADING_BITS,
                                  SHIFT_SHININESS, light_vertices_kernel, material_flags, shade_kernel)
 
@@ -350,47 +350,54 @@ def _shading_arguments(positions, normals, uvs, colors, faces, face_material, ma
             view_from_world, near, far, corner_colors)
 
 
-def shade_visibility(vis, face_map=None, *, derivatives=False, positions, normals, uvs, colors,
-                     faces, face_material, materials, lights, texels, levels, textures, eye,
-                     view_from_world, near, far, corner_colors=None, tangents=None):
-    """Resolve and fragment processing in one pass: (pixel (F,) int64, RGBA (F, 4) float32).
+def shade_visibility(vis, face_map=None, *, positions, normals, uvs, colors, faces, face_material,
+                     materials, lights, texels, levels, textures, eye, view_from_world, near, far,
+                     corner_colors=None, tangents=None):
+    """Resolve and lighting in one pass: (pixel (F,) int64, RGBA (F, 4) float32).
 
-    vis : a :class:`durer.render.pipeline.VisibilityBuffer` of the drawn faces; face_map :
-    (n,) int scene face of each drawn face (None: the drawn faces are the scene's). The pixels
-    come in row-major order and the colours equal ``shade_fragments`` of ``resolve(vis)``;
-    derivatives=True gives trilinear filtering its uv derivatives. The scene arguments are as
-    in :func:`shade_fragments`, from the pipeline (not re-validated value by value).
+    Only for materials and lights that :func:`vectorizable` accepts (RenderError otherwise:
+    shade ``resolve(vis)`` with :func:`shade_fragments` instead). vis : a
+    :class:`durer.render.pipeline.VisibilityBuffer` of the drawn faces; face_map : (n,) int
+    scene face of each drawn face (None: the drawn faces are the scene's). The pixels come in
+    row-major order and the colours equal ``shade_fragments`` of ``resolve(vis)`` to rounding.
+    The scene arguments are as in :func:`shade_fragments`, from the pipeline (not re-validated
+    value by value).
     """
     args = _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials,
                               lights, texels, levels, textures, eye, view_from_world, near, far,
                               corner_colors, tangents, False)
+    (positions, normals, _, colors, faces, face_material, materials, mflags, lights, ambient,
+     *_, eye, _, _, _, _) = args
+    if not _batchable(materials, mflags, lights):
+        raise RenderError("shade_visibility takes plain Phong materials only (no texture, "
+                          "checkerboard, normal map, double-sided face or fractional exponent)")
     b = vis.binned
     count = vis.rows[:, 0]
     start = np.cumsum(count) - count
     n = int(count.sum())
     pixel, rgba = _pixel_rgba(n)
     fmap = np.zeros(0, np.uint32) if face_map is None else np.ascontiguousarray(face_map, np.uint32)
-    if n and vectorizable(args[6], args[7], args[8]):
-        (positions, normals, _, colors, faces, face_material, materials, mflags, lights, ambient,
-         *_, eye, _, _, _, _) = args
-        shade_visibility_phong_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win, b.pieces.bary,
-                                      b.pieces.face, len(b.faces), fmap, get_num_threads(), positions,
-                                      normals, colors, faces, face_material, materials, mflags, lights,
-                                      ambient, eye, pixel, rgba)
-    elif n:
-        shade_visibility_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win, b.pieces.bary,
-                                b.pieces.face, len(b.faces), fmap, bool(derivatives), get_num_threads(),
-                                *args, pixel, rgba)
+    if n:
+        shade_visibility_phong_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win,
+                                      b.pieces.bary, b.pieces.face, len(b.faces), fmap, get_num_threads(),
+                                      positions, normals, colors, faces, face_material, materials,
+                                      mflags, lights, ambient, eye, pixel, rgba)
     return pixel, rgba
 
 
 _PLAIN = SHADING_BITS | F_DIFFUSE_TEX | F_NORMAL_TEX | F_CHECKER | F_DOUBLE_SIDED
 
 
-def vectorizable(materials, mflags, lights) -> bool:
-    """Whether the vectorized Phong path (kernels.deferred.shade_batch_phong) serves these
-    materials (flags from material_flags) and non-ambient lights: every material plain Phong or
-    Blinn-Phong with a whole shininess up to 1024, every spot light a whole exponent up to 1024."""
+def vectorizable(materials, lights) -> bool:
+    """Whether :func:`shade_visibility` serves these tables: every material plain Phong or
+    Blinn-Phong with a whole shininess up to 1024, every spot light a whole exponent up to
+    1024. materials : (K, MAT_FIELDS), lights : (L, LIGHT_FIELDS) float64."""
+    materials = np.ascontiguousarray(materials, np.float64)
+    lights = np.ascontiguousarray(lights, np.float64).reshape(-1, L.LIGHT_FIELDS)
+    return _batchable(materials, _flags(materials), lights)
+
+
+def _batchable(materials, mflags, lights) -> bool:
     plain = (mflags & _PLAIN) == L.SHADE_PHONG
     whole = (mflags >> SHIFT_SHININESS) > 0
     spot = lights[:, L.L_TYPE] == L.LIGHT_SPOT
