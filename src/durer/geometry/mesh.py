@@ -66,7 +66,10 @@ class TriangleMesh:
     """
 
     def __init__(self, vertices, faces, *, normals=None, uvs=None, colors=None,
-                 face_groups=None, group_names=None, materials=None, name=None):
+                 face_groups=None, group_names=None, materials=None, name=None,
+                 _faces_in_range=False):
+        # _faces_in_range: private, for file readers that have just checked every index of
+        # integer ``faces`` against len(vertices); it skips only the min / max scan.
         v = np.ascontiguousarray(vertices, dtype=np.float64)
         if v.ndim != 2 or v.shape[1] != 3:
             v = v.reshape(-1, 3) if v.size == 0 else v
@@ -81,8 +84,9 @@ class TriangleMesh:
             if not np.all(np.equal(np.mod(f, 1), 0)):
                 raise DurerError("faces must hold integer vertex indices")
         itype = np.int32 if len(v) < 2**31 else np.int64
+        checked = _faces_in_range and f.dtype.kind in "iu"  # integers: the cast keeps them
         f = np.ascontiguousarray(f, dtype=itype)
-        if f.size and (f.min() < 0 or f.max() >= len(v)):
+        if f.size and not checked and (f.min() < 0 or f.max() >= len(v)):
             raise DurerError(
                 f"face index out of range: indices span [{f.min()}, {f.max()}] "
                 f"but there are {len(v)} vertices")
