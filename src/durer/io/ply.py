@@ -16,7 +16,7 @@ from durer.errors import MeshFormatError
 from durer.geometry.mesh import TriangleMesh
 from durer.io._polygon import triangulate_polygons
 from durer.io._text import read_bytes
-from durer.io.ply_body import AsciiBody, PlyList, read_binary_element
+from durer.io.ply_body import AsciiBody, PlyList, read_binary_element, side_by_side
 from durer.io.ply_header import parse_header
 
 __all__ = ["read_ply", "decode_tristrips"]
@@ -29,34 +29,40 @@ _COLOUR_NAMES = [("red", "green", "blue", "alpha"), ("r", "g", "b", "a"),
 def decode_tristrips(indices: np.ndarray) -> np.ndarray:
     """Triangles of triangle strips.
 
-    indices : (k,) int64 strips laid end to end, each ended (or separated) by a negative value.
-    Returns (m, 3) int64: triangle j of a strip is (s[j], s[j+1], s[j+2]) for even j and
-    (s[j+1], s[j], s[j+2]) for odd j, so all share the strip's winding; triangles with a
-    repeated vertex (the strip's stitches) are dropped.
+    indices : (k,) integer strips laid end to end, each ended (or separated) by a negative
+    value. Returns (m, 3) of the same integer type (native byte order): triangle j of a strip
+    is (s[j], s[j+1], s[j+2]) for even j and (s[j+1], s[j], s[j+2]) for odd j, so all share the
+    strip's winding; triangles with a repeated vertex (the strip's stitches) are dropped.
     """
     a = np.asarray(indices)
     if a.dtype.kind not in "iu":
         a = a.astype(np.int64)
+    a = np.require(a, a.dtype.newbyteorder("="), ["C", "A"])  # unaligned input is much slower
     n = len(a)
     if n < 3:
         return np.zeros((0, 3), a.dtype)
     sep = a < 0
-    # parity of position j within its strip, (j - first) & 1, as (j & 1) ^ (first & 1): the
-    # second term changes only at separators, so it is a running xor of few changes
+    # window j is a triangle when it holds no separator and no vertex twice
+    ne = a[1:] != a[:-1]
+    keep = ne[:-1] & ne[1:]
+    keep &= a[2:] != a[:-2]
+    sep3 = sep[:-2] | sep[1:-1]
+    sep3 |= sep[2:]
+    keep &= ~sep3
+    # flip[j] = (j - first index of j's strip) & 1, as (first & 1) spread over each strip by
+    # np.repeat (one value per strip), then xor (j & 1)
     first = np.flatnonzero(sep) + 1
-    phase = (first & 1).astype(np.uint8)
-    change = np.zeros(n, np.uint8)
-    change[first[first < n]] = (phase ^ np.concatenate(([0], phase[:-1])).astype(np.uint8))[
-        first < n]
-    odd = np.zeros(n, np.uint8)
-    odd[1::2] = 1
-    odd ^= np.bitwise_xor.accumulate(change)
-    a0, a1, a2 = a[:-2], a[1:-1], a[2:]
-    keep = ~(sep[:-2] | sep[1:-1] | sep[2:])
-    keep &= (a0 != a1) & (a1 != a2) & (a0 != a2)
-    j = np.flatnonzero(keep)
-    o = odd[j]
-    return np.stack([a[j + o], a[j + 1 - o], a[j + 2]], axis=1)
+    first = np.concatenate(([0], first))
+    flip = np.repeat((first & 1).astype(bool), np.diff(first, append=n))[:n - 2]
+    flip[1::2] ^= True
+    s0, s1 = a[:-2][keep], a[1:-1][keep]
+    swap = s0 ^ s1
+    swap *= flip[keep]  # s0 ^ swap, s1 ^ swap: s0 and s1 trade places on the odd triangles
+    out = np.empty((len(s0), 3), a.dtype)
+    np.bitwise_xor(s0, swap, out=out[:, 0])
+    np.bitwise_xor(s1, swap, out=out[:, 1])
+    out[:, 2] = a[2:][keep]
+    return out
 
 
 def _elements(data: bytes, path):
@@ -105,13 +111,19 @@ def _vertex_columns(vertex: dict, path, where, elem):
         raise MeshFormatError(f"the vertex element has no property {missing[0]!r}", path)
     if any(isinstance(vertex[n], PlyList) for n in "xyz"):
         raise MeshFormatError("vertex x / y / z must be scalar properties", path)
-    pos = np.empty((len(vertex["x"]), 3), np.float64)
-    for k, n in enumerate("xyz"):
-        pos[:, k] = vertex[n]  # one strided copy per column, converted on the way
-    if not np.isfinite(pos).all():
-        row = int(np.argmax(~np.all(np.isfinite(pos), axis=1)))
-        _raise_at(where, _row_start(where, elem, row), f"vertex {row} has a non-finite "
-                  "position", path)
+    block = side_by_side([vertex[n] for n in "xyz"])
+    if block is not None:
+        pos = block.astype(np.float64)  # one pass over the rows, converted on the way
+    else:
+        pos = np.empty((len(vertex["x"]), 3), np.float64)
+        for k, n in enumerate("xyz"):
+            pos[:, k] = vertex[n]  # one strided copy per column
+    if not np.isfinite(pos.sum()):  # a nan or inf anywhere makes the sum one; no temporary
+        bad = ~np.isfinite(pos).all(axis=1)
+        if bad.any():  # else the sum overflowed: all finite
+            row = int(np.argmax(bad))
+            _raise_at(where, _row_start(where, elem, row), f"vertex {row} has a non-finite "
+                      "position", path)
     normals = uvs = colours = None
     if all(n in vertex for n in ("nx", "ny", "nz")):
         normals = np.stack([np.asarray(vertex[n], np.float64) for n in ("nx", "ny", "nz")], 1)
@@ -128,9 +140,19 @@ def _vertex_columns(vertex: dict, path, where, elem):
     return pos, normals, uvs, colours
 
 
+def _in_range(values: np.ndarray, nv: int) -> bool:
+    """Whether ``values`` are integers in [0, nv): one reduction, as negative integers read
+    as unsigned are above any vertex count."""
+    if values.dtype.kind not in "iu":
+        return False
+    return len(values) == 0 or int(values.view(values.dtype.str.replace("i", "u")).max()) < nv
+
+
 def _check_indices(values, lengths, row_starts, nv, where, path, what):
-    if values.dtype.kind in "iu" and (len(values) == 0 or (values.min() >= 0 and values.max() < nv)):
-        return values  # the common case: two reductions, no temporary arrays
+    """``values`` as integers in [0, nv), or a MeshFormatError naming the row of the first bad
+    one."""
+    if _in_range(values, nv):
+        return values  # the common case
     ints = values.astype(np.int64) if values.dtype.kind == "f" else values
     bad = (ints < 0) | (ints >= nv)
     if values.dtype.kind == "f":
@@ -143,8 +165,29 @@ def _check_indices(values, lengths, row_starts, nv, where, path, what):
     return ints.astype(np.int64)
 
 
+def _strip_indices(strips: PlyList, nv, where, path) -> np.ndarray:
+    """The tristrips list's values, integers below nv (negative ones end strips), with a -1
+    added at the end of each row but the last, as a row also ends its last strip."""
+    flat = strips.values
+    if not (flat.dtype.kind in "iu" and flat.max() < nv):  # one reduction in the common case
+        ints = flat if flat.dtype.kind in "iu" else flat.astype(np.int64)
+        bad = ints >= nv
+        if flat.dtype.kind == "f":
+            bad |= ints != flat
+        if np.any(bad):
+            k = int(np.argmax(bad))
+            row = int(np.searchsorted(np.cumsum(strips.lengths), k, side="right"))
+            _raise_at(where, strips.row_starts[row], f"tristrips {row}: vertex index "
+                      f"{flat[k]:g} out of range ({nv} vertices)", path)
+        flat = ints
+    if len(strips.lengths) > 1:
+        flat = np.insert(flat, np.cumsum(strips.lengths)[:-1], -1)
+    return flat
+
+
 def _faces(elements, where, pos, path):
-    """(m, 3) int64 triangles from the face and tristrips elements."""
+    """(m, 3) integer triangles from the face and tristrips elements, every index checked
+    against the vertex count."""
     parts, nv = [], len(pos)
     face = elements.get("face", {})
     lst = face.get("vertex_indices", face.get("vertex_index"))
@@ -164,18 +207,9 @@ def _faces(elements, where, pos, path):
             parts.append(vi[tris])
     strips = elements.get("tristrips", {}).get("vertex_indices")
     if isinstance(strips, PlyList) and len(strips.values):
-        flat = strips.values
-        ints = flat if flat.dtype.kind in "iu" else flat.astype(np.int64)
-        bad = ints >= nv  # negative values separate strips
-        if flat.dtype.kind == "f":
-            bad |= ints != flat
-        if np.any(bad):
-            k = int(np.argmax(bad))
-            row = int(np.searchsorted(np.cumsum(strips.lengths), k, side="right"))
-            _raise_at(where["tristrips"], strips.row_starts[row], f"tristrips {row}: vertex "
-                      f"index {flat[k]:g} out of range ({nv} vertices)", path)
-        # the end of a row also ends its last strip
-        parts.append(decode_tristrips(np.insert(ints, np.cumsum(strips.lengths), -1)))
+        parts.append(decode_tristrips(_strip_indices(strips, nv, where["tristrips"], path)))
+    if len(parts) == 1:
+        return parts[0]
     return np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
 
 
@@ -191,4 +225,5 @@ def read_ply(path) -> TriangleMesh:
                                                  vertex)
     faces = _faces(elements, where, pos, path)
     return TriangleMesh(pos, faces, normals=normals, uvs=uvs, colors=colours,
-                        name=os.path.splitext(os.path.basename(os.fspath(path)))[0])
+                        name=os.path.splitext(os.path.basename(os.fspath(path)))[0],
+                        _faces_in_range=True)  # _faces checked every index

@@ -16,7 +16,7 @@ from durer.errors import MeshFormatError
 from durer.io._text import IS_SPACE, parse_block
 from durer.io.ply_header import PlyElement
 
-__all__ = ["PlyList", "read_binary_element", "AsciiBody"]
+__all__ = ["PlyList", "read_binary_element", "AsciiBody", "side_by_side"]
 
 
 @dataclass
@@ -137,12 +137,43 @@ def read_binary_element(data: bytes, elem: PlyElement, offset: int, path):
             starts = RowStarts(offset, dt.itemsize)  # only error messages ask for one
             out = {}
             for j, p in enumerate(elem.properties):
-                col = rows[f"p{j}"]  # a read-only view into the file's bytes
-                out[p.name] = col if p.count is None else PlyList(
-                    col.reshape(-1), np.broadcast_to(np.int64(lengths[j]), (elem.size,)),  # no copy
+                out[p.name] = rows[f"p{j}"] if p.count is None else PlyList(  # a view, read-only
+                    _list_values(rows, j, p.type, lengths[j]),
+                    np.broadcast_to(np.int64(lengths[j]), (elem.size,)),  # no copy
                     starts, lengths[j])
             return out, offset + need
     return _binary_walk(data, elem, offset, path)
+
+
+def _list_values(rows: np.ndarray, j: int, dtype: np.dtype, n: int) -> np.ndarray:
+    """(len(rows) * n,) the values of list property ``j`` of equal-length rows, row after row.
+
+    A fresh, aligned array: the rows' bytes of the list are copied as one opaque ``V`` field
+    (a memcpy per row), several times faster than copying the (n,) subarray field value by
+    value, and the file's bytes are not kept.
+    """
+    if n == 0:
+        return np.zeros(0, dtype)
+    raw = np.dtype({"names": ["v"], "formats": [f"V{n * dtype.itemsize}"],
+                    "offsets": [rows.dtype.fields[f"p{j}"][1]], "itemsize": rows.dtype.itemsize})
+    return rows.view(raw)["v"].copy().view(dtype)
+
+
+def side_by_side(cols: list[np.ndarray]) -> np.ndarray | None:
+    """(n, k) view of k (n,) columns of one dtype that lie next to each other in each row of
+    one structured array (x, y, z of a binary vertex element), or None where they do not."""
+    first = cols[0]
+    if first.ndim != 1 or first.base is None:
+        return None
+    at = first.__array_interface__["data"][0]
+    for k, c in enumerate(cols):
+        if (c.dtype != first.dtype or c.shape != first.shape or c.strides != first.strides
+                or c.base is not first.base or c.__array_interface__["data"][0] != at + k *
+                first.itemsize):
+            return None
+    # element (i, k) is element i of cols[k]: the view reads only the columns' own bytes
+    return np.lib.stride_tricks.as_strided(first, (len(first), len(cols)),
+                                           (first.strides[0], first.itemsize), writeable=False)
 
 
 class AsciiBody:
