@@ -7,12 +7,14 @@ when that fails, the caller re-parses line by line, which is slow but names the 
 from __future__ import annotations
 
 import os
+import stat
+import threading
 
 import numpy as np
 
 from durer.errors import MeshFormatError
 
-__all__ = ["read_bytes", "check_utf8", "LineIndex", "parse_block", "token_layout", "IS_SPACE",
+__all__ = ["read_bytes", "read_reused", "check_utf8", "LineIndex", "parse_block", "token_layout", "IS_SPACE",
            "blank_comments", "count_tokens"]
 
 #: True for the bytes that separate tokens in every text format here (space, \t, \n, \v, \f, \r).
@@ -22,9 +24,54 @@ IS_SPACE[[9, 10, 11, 12, 13, 32]] = True
 
 def read_bytes(path) -> bytes:
     """The whole file at ``path``, or a MeshFormatError saying why it cannot be read."""
+    return _read(path, lambda f: f.read())
+
+
+#: files up to this size go into one buffer per thread, kept for the next read (see read_reused)
+REUSE_MAX = 32 << 20
+
+
+class _Scratch(threading.local):
+    array = np.zeros(0, np.uint8)
+
+
+_scratch = _Scratch()
+
+
+def read_reused(path) -> np.ndarray:
+    """The whole file at ``path`` as a read-only (n,) uint8 array that the next call in this
+    thread overwrites, for readers that copy out everything they keep.
+
+    The buffer (files up to REUSE_MAX bytes; larger ones get a fresh array) stays allocated
+    between reads, so a read skips the page faults of fresh memory, which cost a PLY reader
+    more than the read itself. MeshFormatError as :func:`read_bytes`.
+    """
+    def into(f):
+        st = os.fstat(f.fileno())
+        if not stat.S_ISREG(st.st_mode):  # a pipe or device: its size is not known up front
+            return np.frombuffer(f.read(), np.uint8)
+        buf = _scratch.array
+        if st.st_size > REUSE_MAX:
+            buf = np.empty(st.st_size, np.uint8)
+        elif len(buf) < st.st_size:
+            buf = _scratch.array = np.empty(st.st_size, np.uint8)
+        got, view = 0, memoryview(buf)
+        while got < st.st_size:  # the size at open: a file that grows meanwhile is cut there
+            k = f.readinto(view[got:st.st_size])
+            if not k:
+                break
+            got += k
+        out = buf[:got]
+        out.flags.writeable = False
+        return out
+    return _read(path, into)
+
+
+def _read(path, into):
+    """``into(file)`` on ``path`` opened for binary reading; OS errors as MeshFormatError."""
     try:
         with open(path, "rb") as f:
-            return f.read()
+            return into(f)
     except FileNotFoundError:
         raise MeshFormatError("no such file", path) from None
     except IsADirectoryError:

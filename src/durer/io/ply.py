@@ -15,7 +15,7 @@ import numpy as np
 from durer.errors import MeshFormatError
 from durer.geometry.mesh import TriangleMesh
 from durer.io._polygon import triangulate_polygons
-from durer.io._text import read_bytes
+from durer.io._text import read_reused
 from durer.io.ply_body import AsciiBody, PlyList, read_binary_element, side_by_side
 from durer.io.ply_header import parse_header
 
@@ -65,22 +65,21 @@ def decode_tristrips(indices: np.ndarray) -> np.ndarray:
     return out
 
 
-def _elements(data: bytes, path):
-    """{element name: {property name: column}} plus the header and per-element locations."""
-    header = parse_header(data, path)
+def _elements(data, header, path):
+    """{element name: {property name: column}} plus the per-element locations."""
     out, where = {}, {}
     if header.format == "ascii":
         body = AsciiBody(data, header.body, path)
         for e in header.elements:
             where.setdefault(e.name, ("ascii", body, body.cursor))
             out.setdefault(e.name, body.read(e))
-        return header, out, where
+        return out, where
     offset = header.body
     for e in header.elements:
         where.setdefault(e.name, ("binary", offset, offset))
         cols, offset = read_binary_element(data, e, offset, path)
         out.setdefault(e.name, cols)
-    return header, out, where
+    return out, where
 
 
 def _raise_at(where, row_start, message, path):
@@ -118,7 +117,9 @@ def _vertex_columns(vertex: dict, path, where, elem):
         pos = np.empty((len(vertex["x"]), 3), np.float64)
         for k, n in enumerate("xyz"):
             pos[:, k] = vertex[n]  # one strided copy per column
-    if not np.isfinite(pos.sum()):  # a nan or inf anywhere makes the sum one; no temporary
+    with np.errstate(over="ignore"):  # huge but finite values can sum to inf
+        finite = np.isfinite(pos.sum())  # a nan or inf anywhere makes the sum one
+    if not finite:
         bad = ~np.isfinite(pos).all(axis=1)
         if bad.any():  # else the sum overflowed: all finite
             row = int(np.argmax(bad))
@@ -216,14 +217,19 @@ def _faces(elements, where, pos, path):
 def read_ply(path) -> TriangleMesh:
     """Read the PLY file at ``path``. Raises MeshFormatError naming the header line, the ASCII
     body line or the binary byte offset of bad input."""
-    data = read_bytes(path)
-    header, elements, where = _elements(data, path)
+    buf = read_reused(path)  # overwritten by the next read: nothing below may keep a view of it
+    header = parse_header(buf, path)
+    data = buf.tobytes() if header.format == "ascii" else buf
+    elements, where = _elements(data, header, path)
     if "vertex" not in elements:
         raise MeshFormatError("no 'vertex' element", path)
     vertex = next(e for e in header.elements if e.name == "vertex")
-    pos, normals, uvs, colours = _vertex_columns(elements["vertex"], path, where["vertex"],
-                                                 vertex)
-    faces = _faces(elements, where, pos, path)
+    arrays = _vertex_columns(elements["vertex"], path, where["vertex"], vertex)
+    faces = _faces(elements, where, arrays[0], path)
+    # each array is converted or copied out of the file's bytes; copy any that is not
+    pos, normals, uvs, colours, faces = (
+        a.copy() if a is not None and np.may_share_memory(a, buf) else a
+        for a in (*arrays, faces))
     return TriangleMesh(pos, faces, normals=normals, uvs=uvs, colors=colours,
                         name=os.path.splitext(os.path.basename(os.fspath(path)))[0],
                         _faces_in_range=True)  # _faces checked every index

@@ -66,20 +66,32 @@ def _type(name: str, order: str, path, line: int) -> np.dtype:
     return np.dtype(order + code if code[1] != "1" else code)
 
 
-def _end_of_header(data: bytes, path) -> int:
-    """Offset just past the line 'end_header'."""
+def _end_of_header(data: bytes, complete: bool = True) -> int | None:
+    """Offset just past the line 'end_header', or None if there is none (in the first bytes
+    of a file, ``complete`` False: none whose line is all there yet)."""
     at = 0
     while True:
         at = data.find(b"end_header", at)
         if at < 0:
-            raise MeshFormatError("no 'end_header' line: truncated or not a PLY file", path)
+            return None
         if at > 0 and data[at - 1:at] in (b"\n", b"\r"):
             end = data.find(b"\n", at)
             if end < 0:
-                return len(data)
+                return len(data) if complete else None
             if data[at + 10:end].strip() == b"":
                 return end + 1
         at += 10
+
+
+def _head(buf: np.ndarray) -> bytes:
+    """The first bytes of the file in ``buf`` (uint8), enough to hold its header, else all."""
+    size = 4096
+    while size < len(buf):
+        head = buf[:size].tobytes()
+        if _end_of_header(head, complete=False) is not None:
+            return head
+        size *= 16
+    return buf.tobytes()
 
 
 def _property(words, order, path, n) -> PlyProperty:
@@ -97,12 +109,16 @@ def _property(words, order, path, n) -> PlyProperty:
 
 
 def parse_header(data: bytes, path) -> PlyHeader:
-    """Parse the header of the PLY file whose bytes are ``data``."""
+    """Parse the header of the PLY file whose bytes are ``data`` (bytes, or a uint8 array)."""
+    if not isinstance(data, bytes):
+        data = _head(np.asarray(data))
     if not data:
         raise MeshFormatError("empty file", path)
     if not (data.startswith(b"ply\n") or data.startswith(b"ply\r\n") or data == b"ply"):
         raise MeshFormatError("not a PLY file: it must start with the line 'ply'", path, line=1)
-    body = _end_of_header(data, path)
+    body = _end_of_header(data)
+    if body is None:
+        raise MeshFormatError("no 'end_header' line: truncated or not a PLY file", path)
     try:
         text = data[:body].decode("ascii")
     except UnicodeDecodeError:
