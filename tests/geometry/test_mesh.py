@@ -146,3 +146,16 @@ def test_empty_mesh():
     assert e.area == 0.0 and not e.is_closed and e.n_components == 0 and e.genus == 0
     with pytest.raises(DurerError):
         e.bounds
+
+
+def test_face_indices_are_range_checked_unless_a_reader_vouches_for_integers():
+    v = np.zeros((3, 3))
+    with pytest.raises(DurerError, match="out of range"):
+        TriangleMesh(v, [[0, 1, 3]])
+    with pytest.raises(DurerError, match="out of range"):
+        TriangleMesh(v, [[0, 1, -1]])
+    # the private flag skips the scan for integer indices only: floats are still checked
+    with pytest.raises(DurerError, match="out of range"):
+        TriangleMesh(v, np.array([[0.0, 1.0, 3.0]]), _faces_in_range=True)
+    m = TriangleMesh(v, np.array([[0, 1, 2]], np.int64), _faces_in_range=True)
+    assert m.faces.dtype == np.int32 and m.faces.tolist() == [[0, 1, 2]]

@@ -245,3 +245,78 @@ def test_non_finite_vertex(tmp_path, fmt):
         read_ply(p)
     body = p.read_bytes().index(b"end_header\n") + 11
     assert (e.value.line == 10) if fmt == "ascii" else (e.value.offset == body + 12)
+
+
+# --- the fast paths agree with plain readings ----------------------------------------------
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(st.integers(-3, 6), max_size=60),
+       st.sampled_from(["<i4", ">i4", "<i8", "<i2"]))
+def test_tristrips_of_any_integer_type_match_a_plain_walk(indices, dtype):
+    got = decode_tristrips(np.array(indices, dtype))
+    assert got.dtype == np.dtype(dtype).newbyteorder("=") and got.dtype.isnative
+    np.testing.assert_array_equal(got, _strips_oracle(indices))
+
+
+def test_tristrips_rows_end_their_last_strip(tmp_path):
+    rows = [([0, 1, 2, 3],), ([1, 2, 3, -1, 0, 1, 2],), ([3, 2, 1, 0],)]
+    p = ply_file(tmp_path / "r.ply", "binary_big_endian", [
+        ("vertex", XYZ, TRI_V), ("tristrips", [("vertex_indices", "list", "int", "int")], rows)])
+    flat = [i for r in rows for i in r[0] + [-1]]  # the strips laid end to end
+    np.testing.assert_array_equal(read_ply(p).faces, _strips_oracle(flat))
+
+
+@pytest.mark.parametrize("order", [("x", "y", "z"), ("z", "x", "y"), ("x", "w", "y", "z")])
+@pytest.mark.parametrize("fmt", ["binary_little_endian", "binary_big_endian", "ascii"])
+def test_positions_whatever_the_property_order(tmp_path, order, fmt):
+    rng = np.random.default_rng(3)
+    xyz = rng.normal(size=(50, 3))
+    cols = {"x": xyz[:, 0], "y": xyz[:, 1], "z": xyz[:, 2], "w": rng.normal(size=50)}
+    rows = [tuple(float(cols[n][i]) for n in order) for i in range(50)]
+    p = ply_file(tmp_path / "o.ply", fmt, [("vertex", [(n, "double") for n in order], rows)])
+    np.testing.assert_array_equal(read_ply(p).vertices, xyz)
+
+
+def test_huge_finite_positions_are_not_taken_for_infinite(tmp_path):
+    rows = [(1e308, 1e308, 1e308)] * 3  # their sum overflows; each one is finite
+    m = read_ply(ply_file(tmp_path / "h.ply", "binary_little_endian",
+                          [("vertex", [(n, "double") for n in "xyz"], rows)]))
+    assert np.all(m.vertices == 1e308)
+
+
+@pytest.mark.parametrize("index, bad", [("int", -1), ("uint", 2**32 - 1), ("short", -2)])
+def test_negative_or_huge_index_names_its_row(tmp_path, index, bad):
+    faces = [("vertex_indices", "list", "uchar", index)]
+    p = ply_file(tmp_path / "n.ply", "binary_little_endian", [
+        ("vertex", XYZ, TRI_V[:3]), ("face", faces, [([0, 1, 2],), ([0, bad, 1],)])])
+    with pytest.raises(MeshFormatError, match="face 1: vertex index") as e:
+        read_ply(p)
+    size = 1 + 3 * np.dtype(TYPES[index]).itemsize
+    assert e.value.offset == p.read_bytes().index(b"end_header\n") + 11 + 36 + size
+
+
+def test_a_mesh_keeps_no_view_of_the_reused_read_buffer(tmp_path):
+    # double x y z only: the rows are the (n, 3) float64 positions themselves, and a list of
+    # one row is its values: both would be views of the file's bytes if not copied out
+    xyz = [(float(i), 2.0 * i, -1.0 * i) for i in range(6)]
+    props = [(n, "double") for n in "xyz"]
+    a = ply_file(tmp_path / "a.ply", "binary_little_endian", [
+        ("vertex", props, xyz), ("tristrips", [("vertex_indices", "list", "int", "int")],
+                                 [([0, 1, 2, 3, 4, 5],)])])
+    b = ply_file(tmp_path / "b.ply", "binary_little_endian", [
+        ("vertex", props, [(9.0, 9.0, 9.0)] * 6), ("face", FACES, [([5, 4, 3],)] * 4)])
+    assert b.stat().st_size > a.stat().st_size
+    read_ply(b)  # the buffer grows to b's size
+    first = read_ply(a)
+    read_ply(b)  # and b's bytes overwrite a's
+    np.testing.assert_array_equal(first.vertices, xyz)
+    np.testing.assert_array_equal(first.faces, _strips_oracle(range(6)))
+
+
+def test_a_header_longer_than_the_first_read(tmp_path):
+    p = _tri(tmp_path)
+    data = p.read_bytes()
+    notes = b"".join(b"comment %05d end_header is not here\n" % i for i in range(400))
+    at = data.index(b"element")
+    p.write_bytes(data[:at] + notes + data[at:])  # a 15 kB header
+    np.testing.assert_array_equal(read_ply(p).faces, [[0, 1, 2]])
