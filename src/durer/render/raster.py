@@ -8,7 +8,9 @@ The stages, in order (each lives in its own module and is tested on its own):
 4. back-face culling,
 5. rasterization with the top-left rule and perspective-correct barycentrics, with the
    z-buffer test (early: each pixel keeps its nearest fragment, so each is shaded once),
-6. fragment processing (``shading.shade_fragments``, or a user's numpy fragment shader),
+6. fragment processing: plain Phong scenes are lit straight from the visibility buffer in
+   vectorized batches (``shading.shade_visibility``); otherwise the visible fragments are
+   resolved and shaded (``shading.shade_fragments``, or a user's numpy fragment shader),
 7. output merging: opaque fragments replace, transparent ones are blended back to front,
    then edges for wireframe modes, then the supersampling resolve.
 """
@@ -115,7 +117,6 @@ def _compose(pixel, rgba, background, W, H):
     if rgba is not None:
         merge.write_opaque(pixel, rgba, color, alpha)
     return color, alpha
-
 
 
 def _aovs(scene, camera, st, fragments, W, H):
