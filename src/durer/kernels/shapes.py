@@ -61,6 +61,12 @@ def ray_sphere(ox, oy, oz, dx, dy, dz, t_min, t_max, r2=1.0):
     t1 = c / q if q != 0.0 else t0
     if t0 > t1:
         t0, t1 = t1, t0
+    return _first_in(t0, t1, t_min, t_max)
+
+
+@njit(inline="always")
+def _first_in(t0, t1, t_min, t_max):
+    """The first of the roots t0 <= t1 inside (t_min, t_max), or MISS."""
     if t0 > t_min and t0 < t_max:
         return t0
     if t1 > t_min and t1 < t_max:
@@ -96,11 +102,7 @@ def ray_box(ox, oy, oz, dx, dy, dz, t_min, t_max):
         t1 = min(t1, b)
     if t0 > t1:
         return MISS
-    if t0 > t_min and t0 < t_max:
-        return t0
-    if t1 > t_min and t1 < t_max:
-        return t1
-    return MISS
+    return _first_in(t0, t1, t_min, t_max)
 
 
 @njit
