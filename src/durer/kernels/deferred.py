@@ -30,11 +30,32 @@ BATCH = 128  # fragments shaded together: their work arrays (about 35 KiB) stay 
 @njit(inline="always")
 def ipow_fixed(x, n):
     """x ** n for a whole n in [0, 2047] by eleven fixed squaring steps (branch-free, so it
-    vectorizes); the same products, in the same order, as repeated squaring."""
-    r = 1.0
-    for bit in range(11):
-        r *= x if (n >> bit) & 1 else 1.0
-        x *= x
+    vectorizes); the same products, in the same order, as repeated squaring.
+
+    Written out: a loop over the bits, even of constant length, would be the innermost loop,
+    and LLVM vectorizes only innermost loops, so the loop over fragments around it would not.
+    """
+    r = x if n & 1 else 1.0
+    x *= x
+    r *= x if n & 2 else 1.0
+    x *= x
+    r *= x if n & 4 else 1.0
+    x *= x
+    r *= x if n & 8 else 1.0
+    x *= x
+    r *= x if n & 16 else 1.0
+    x *= x
+    r *= x if n & 32 else 1.0
+    x *= x
+    r *= x if n & 64 else 1.0
+    x *= x
+    r *= x if n & 128 else 1.0
+    x *= x
+    r *= x if n & 256 else 1.0
+    x *= x
+    r *= x if n & 512 else 1.0
+    x *= x
+    r *= x if n & 1024 else 1.0
     return r
 
 
@@ -84,13 +105,13 @@ def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, face
         gx, gy, gz = work[_G + k], work[_G + BATCH + k], work[_G + 2 * BATCH + k]
         s = ux * ux + uy * uy + uz * uz
         g = gx * gx + gy * gy + gz * gz
-        gk = 1.0 / math.sqrt(g) if g > 1e-300 else 0.0
+        gk = _inv_norm(g)
         gx, gy, gz = (gx * gk, gy * gk, gz * gk) if g > 1e-300 else (0.0, 0.0, 1.0)
-        uk = 1.0 / math.sqrt(s) if s > 1e-300 else 0.0
+        uk = _inv_norm(s)
         ux, uy, uz = (ux * uk, uy * uk, uz * uk) if s > 1e-300 else (gx, gy, gz)
         qx, qy, qz = eye_x - work[_P + k], eye_y - work[_P + BATCH + k], eye_z - work[_P + 2 * BATCH + k]
         q = qx * qx + qy * qy + qz * qz
-        qk = 1.0 / math.sqrt(q) if q > 1e-300 else 0.0
+        qk = _inv_norm(q)
         qx, qy, qz = (qx * qk, qy * qk, qz * qk) if q > 1e-300 else (ux, uy, uz)
         work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k] = ux, uy, uz
         work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k] = qx, qy, qz
@@ -99,24 +120,34 @@ def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, face
         work[_D + k], work[_D + BATCH + k], work[_D + 2 * BATCH + k] = ka * ar, ka * ag, ka * ab
         work[_S + k], work[_S + BATCH + k], work[_S + 2 * BATCH + k] = 0.0, 0.0, 0.0
     for li in range(lights.shape[0]):
-        kind = int(lights[li, L.L_TYPE])
-        lr, lg, lb = lights[li, L.L_COLOR], lights[li, L.L_COLOR + 1], lights[li, L.L_COLOR + 2]
-        tx, ty, tz = lights[li, L.L_DIRECTION], lights[li, L.L_DIRECTION + 1], lights[li, L.L_DIRECTION + 2]
-        if kind == L.LIGHT_DIRECTIONAL:
-            _directional(n, -tx, -ty, -tz, lr, lg, lb, work, bexp)
-        else:
-            _positional(n, lights, li, kind == L.LIGHT_SPOT, lr, lg, lb, tx, ty, tz, work, bexp)
-    for k in range(n):  # I = Ie + C D + S x specular colour, clamped
-        for j in range(3):
-            work[_D + j * BATCH + k] = min(max(work[_E + j * BATCH + k] + work[_C + j * BATCH + k] * work[_D + j * BATCH + k]
-                                      + work[_S + j * BATCH + k] * work[_SC + j * BATCH + k], 0.0), 1.0)
-        work[_OPACITY + k] = min(max(work[_OPACITY + k], 0.0), 1.0)
+        _add_light(n, lights, li, work, bexp)
+    for k in range(n):  # I = Ie + C D + S x specular colour, clamped (no inner loop: see ipow_fixed)
+        work[_D + k] = _unit(work[_E + k] + work[_C + k] * work[_D + k] + work[_S + k] * work[_SC + k])
+        j = BATCH + k
+        work[_D + j] = _unit(work[_E + j] + work[_C + j] * work[_D + j] + work[_S + j] * work[_SC + j])
+        j = 2 * BATCH + k
+        work[_D + j] = _unit(work[_E + j] + work[_C + j] * work[_D + j] + work[_S + j] * work[_SC + j])
+        work[_OPACITY + k] = _unit(work[_OPACITY + k])
     for k in range(n):
         i = out_index[k]
         out_rgba[i, 0] = work[_D + k]
         out_rgba[i, 1] = work[_D + BATCH + k]
         out_rgba[i, 2] = work[_D + 2 * BATCH + k]
         out_rgba[i, 3] = work[_OPACITY + k]
+
+
+@njit(inline="always")
+def _inv_norm(s):
+    """1 / sqrt(s) for a squared length s > 1e-300 (callers use it only there). Computed for
+    every s, with no branch around it: LLVM does not speculate a square root and a division,
+    and a loop with a branch left in it does not vectorize."""
+    return 1.0 / math.sqrt(max(s, 1e-300))
+
+
+@njit(inline="always")
+def _unit(x):
+    """x clamped to [0, 1]."""
+    return min(max(x, 0.0), 1.0)
 
 
 @njit(inline="always")
@@ -150,57 +181,65 @@ def _fill_material(k0, k1, m, bexp, materials, mflags, work):
 
 
 @njit(inline="always")
-def _directional(n, lx, ly, lz, lr, lg, lb, work, bexp):
-    """A directional light's terms for the batch: L = (lx, ly, lz), attenuation 1."""
-    for k in range(n):
-        _add_light(k, lx, ly, lz, 1.0, lr, lg, lb, work, bexp)
+def _add_light(n, lights, li, work, bexp):
+    """Add light li's diffuse and specular terms to the batch's n fragments (rows of work as in
+    shade_batch_phong).
 
-
-@njit(inline="always")
-def _positional(n, lights, li, spot, lr, lg, lb, tx, ty, tz, work, bexp):
-    """A point or spot light's terms for the batch (a point light is a spot light with no
-    cone: every cos passes, and cos^0 is exactly 1)."""
-    ox, oy, oz = lights[li, L.L_POSITION], lights[li, L.L_POSITION + 1], lights[li, L.L_POSITION + 2]
+    One loop for every kind: a directional light is a light at (ox, oy, oz) = -direction
+    seen from the origin with no attenuation (pf = 0 drops the surface point), a point light
+    a spot light with no cone (every cos passes, and cos^0 is exactly 1). The loop calls only
+    helpers taking numbers: an array handed to an inlined helper inside it brings reference
+    counting calls that are removed only after LLVM has given up vectorizing the loop.
+    """
+    kind = int(lights[li, L.L_TYPE])
+    lr, lg, lb = lights[li, L.L_COLOR], lights[li, L.L_COLOR + 1], lights[li, L.L_COLOR + 2]
+    tx, ty, tz = lights[li, L.L_DIRECTION], lights[li, L.L_DIRECTION + 1], lights[li, L.L_DIRECTION + 2]
+    positional = kind != L.LIGHT_DIRECTIONAL
+    spot = kind == L.LIGHT_SPOT
+    pf = 1.0 if positional else 0.0
+    if positional:
+        ox, oy, oz = lights[li, L.L_POSITION], lights[li, L.L_POSITION + 1], lights[li, L.L_POSITION + 2]
+    else:
+        ox, oy, oz = -tx, -ty, -tz
     kc, kl, kq = lights[li, L.L_KC], lights[li, L.L_KL], lights[li, L.L_KQ]
     cutoff = lights[li, L.L_COS_CUTOFF] if spot else -np.inf
     spot_e = int(lights[li, L.L_SPOT_EXPONENT]) if spot else 0
     for k in range(n):
-        lx, ly, lz = ox - work[_P + k], oy - work[_P + BATCH + k], oz - work[_P + 2 * BATCH + k]
+        nx, ny, nz = work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k]
+        lx, ly, lz = ox - pf * work[_P + k], oy - pf * work[_P + BATCH + k], oz - pf * work[_P + 2 * BATCH + k]
         d = math.sqrt(lx * lx + ly * ly + lz * lz)
-        di = 1.0 / d if d > 0.0 else 0.0
-        lx, ly, lz = (lx * di, ly * di, lz * di) if d > 0.0 else (work[_N + k], work[_N + BATCH + k],
-                                                                  work[_N + 2 * BATCH + k])
+        di = 1.0 / max(d, 1e-300)  # used only where d > 0
+        lx, ly, lz = (lx * di, ly * di, lz * di) if d > 0.0 else (nx, ny, nz)
         den = kc + kl * d + kq * d * d
-        att = 1.0 / den if den > 1e-300 else 1e300
+        att = (1.0 / den if den > 1e-300 else 1e300) if positional else 1.0
         cos_a = -(lx * tx + ly * ty + lz * tz)
         att = 0.0 if cos_a < cutoff else att * ipow_fixed(cos_a, spot_e)
-        _add_light(k, lx, ly, lz, att, lr, lg, lb, work, bexp)
+        dif, spec = _light_terms(nx, ny, nz, work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k],
+                                 work[_NDV + k], lx, ly, lz, att, work[_KD + k], work[_KS + k],
+                                 work[_BLINN + k], bexp[k])
+        work[_D + k] += dif * lr
+        work[_D + BATCH + k] += dif * lg
+        work[_D + 2 * BATCH + k] += dif * lb
+        work[_S + k] += spec * lr
+        work[_S + BATCH + k] += spec * lg
+        work[_S + 2 * BATCH + k] += spec * lb
 
 
 @njit(inline="always")
-def _add_light(k, lx, ly, lz, att, lr, lg, lb, work, bexp):
-    """Add one light's diffuse and specular terms to fragment k of the batch (rows of work as
-    in shade_batch_phong); L = (lx, ly, lz) unit towards the light, att its attenuation."""
-    nx, ny, nz = work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k]
-    vx, vy, vz = work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k]
+def _light_terms(nx, ny, nz, vx, vy, vz, ndv, lx, ly, lz, att, kd, ks, blinn, e):
+    """(att kd (N.L), att ks max(R.V or N.H, 0)^e) for unit N, V (N.V = ndv) and L towards the
+    light; both 0 where N.L <= 0 or att == 0. blinn != 0 takes the half vector H."""
     ndl = nx * lx + ny * ly + nz * lz
     lit = (ndl > 0.0) & (att != 0.0)  # [N.L > 0] gates the specular too
-    kd = work[_KD + k]
-    ir, ig, ib = att * lr, att * lg, att * lb
-    work[_D + k] += kd * ndl * ir if lit else 0.0
-    work[_D + BATCH + k] += kd * ndl * ig if lit else 0.0
-    work[_D + 2 * BATCH + k] += kd * ndl * ib if lit else 0.0
     hx, hy, hz = lx + vx, ly + vy, lz + vz
     h = hx * hx + hy * hy + hz * hz
-    hk = 1.0 / math.sqrt(h) if h > 1e-300 else 0.0
+    hk = _inv_norm(h)
     hx, hy, hz = (hx * hk, hy * hk, hz * hk) if h > 1e-300 else (nx, ny, nz)
-    blinn = nx * hx + ny * hy + nz * hz
-    phong = 2.0 * ndl * work[_NDV + k] - (lx * vx + ly * vy + lz * vz)  # R.V, R = 2 (N.L) N - L
-    base = max(blinn if work[_BLINN + k] != 0.0 else phong, 0.0)
-    spec = work[_KS + k] * ipow_fixed(base, bexp[k])
-    work[_S + k] += spec * ir if lit else 0.0
-    work[_S + BATCH + k] += spec * ig if lit else 0.0
-    work[_S + 2 * BATCH + k] += spec * ib if lit else 0.0
+    n_dot_h = nx * hx + ny * hy + nz * hz
+    r_dot_v = 2.0 * ndl * ndv - (lx * vx + ly * vy + lz * vz)  # R = 2 (N.L) N - L
+    base = max(n_dot_h if blinn != 0.0 else r_dot_v, 0.0)
+    spec = ks * ipow_fixed(base, e)
+    return (att * kd * ndl if lit else 0.0), (att * spec if lit else 0.0)
 
 
 @pjit(**FAST)
