@@ -105,3 +105,20 @@ def test_the_fused_image_does_not_depend_on_the_thread_count():
     with threads(2):
         two = render_raster(scene, CAMERA, width=W, height=H).to_uint8()
     np.testing.assert_array_equal(one, two)
+
+
+def test_a_vanishing_interpolated_normal_takes_the_geometric_one_as_in_the_two_step_path():
+    ball = icosphere(0.8, 2)
+    normals = ball.normals.copy()
+    normals[::3] = 0.0  # some corners without a normal: their fragments lean on the others ...
+    floor = plane_grid(4.0, 4.0, 2, 2)
+    floor = TriangleMesh(floor.vertices - [0, 0.8, 0], floor.faces, normals=np.zeros((floor.n_vertices, 3)))
+    scene = RenderScene.from_instances(  # ... and the floor has none at all
+        [Instance(TriangleMesh(ball.vertices, ball.faces, normals=normals), Material(ks=0.5, shininess=20)),
+         Instance(floor, Material(color=(0.4, 0.7, 0.4), ks=0.3, shininess=9))], lights=LIGHTS)
+    pixel, rgba, ref_pixel, ref = _both_ways(scene)
+    np.testing.assert_array_equal(pixel, ref_pixel)
+    np.testing.assert_allclose(rgba, ref, atol=2e-6)
+    floor_px = rgba[np.isin(pixel, np.flatnonzero(render_raster(scene, CAMERA, width=W, height=H, cull="none",
+                                                                aovs=("object_id",)).object_id.ravel() == 1))]
+    assert len(floor_px) > 500 and np.ptp(floor_px[:, :3]) > 0.05  # lit by the face normal, not flat

@@ -73,24 +73,14 @@ def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, face
                       materials, mflags, lights, ambient, eye, work, out_index, out_rgba):
     """Phong / Blinn-Phong lighting of the batch's n fragments, vectorized (see the module notes).
 
-    bface (BATCH,) uint32 faces; bw (3, BATCH) float64 barycentrics; bmat, bexp (BATCH,) int64
-    scratch; work (WORK_ROWS * BATCH,) float64 scratch; out_index (BATCH,) int64 rows of out_rgba
-    to write. Other arguments as in ``shade_kernel``. Loads through indices (gathers) happen in
-    scalar loops; the arithmetic runs in loops over contiguous rows, which vectorize.
+    work (WORK_ROWS * BATCH,) float64 holds on entry each fragment's surface point and
+    interpolated normal in rows _P and _N (filled by the resolve loop, which has the face's
+    corners at hand); bface (BATCH,) uint32 their faces, bw (3, BATCH) float64 barycentrics,
+    bmat (BATCH,) int64 materials; bexp (BATCH,) int64 scratch; out_index (BATCH,) int64 rows
+    of out_rgba to write. Other arguments as in ``shade_kernel``. Loads through indices
+    (gathers) happen in scalar loops; the arithmetic runs in loops over contiguous rows, which
+    vectorize.
     """
-    for k in range(n):  # gather: surface point, interpolated and geometric normals, material
-        f = bface[k]
-        a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
-        w0, w1, w2 = bw[0, k], bw[1, k], bw[2, k]
-        for j in range(3):
-            work[_P + j * BATCH + k] = w0 * positions[a, j] + w1 * positions[b, j] + w2 * positions[c, j]
-            work[_N + j * BATCH + k] = w0 * normals[a, j] + w1 * normals[b, j] + w2 * normals[c, j]
-        ex, ey, ez = positions[b, 0] - positions[a, 0], positions[b, 1] - positions[a, 1], \
-            positions[b, 2] - positions[a, 2]
-        fx, fy, fz = positions[c, 0] - positions[a, 0], positions[c, 1] - positions[a, 1], \
-            positions[c, 2] - positions[a, 2]
-        work[_G + k], work[_G + BATCH + k], work[_G + 2 * BATCH + k] = ey * fz - ez * fy, ez * fx - ex * fz, ex * fy - ey * fx
-        bmat[k] = face_material[f]
     _material_rows(n, bmat, bexp, materials, mflags, work)
     if colors.shape[0] != 0:  # C = base colour x interpolated vertex colour
         for k in range(n):
@@ -100,27 +90,30 @@ def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, face
                 work[_C + j * BATCH + k] *= bw[0, k] * colors[a, j] + bw[1, k] * colors[b, j] + bw[2, k] * colors[c, j]
     eye_x, eye_y, eye_z = eye[0], eye[1], eye[2]
     ar, ag, ab = ambient[0], ambient[1], ambient[2]
-    for k in range(n):  # unit normal (the geometric one where it vanishes), view vector, ambient
+    vanished = 0
+    for k in range(n):  # unit normal, view vector, ambient
         ux, uy, uz = work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k]
-        gx, gy, gz = work[_G + k], work[_G + BATCH + k], work[_G + 2 * BATCH + k]
         s = ux * ux + uy * uy + uz * uz
-        g = gx * gx + gy * gy + gz * gz
-        gk = _inv_norm(g)
-        gx, gy, gz = (gx * gk, gy * gk, gz * gk) if g > 1e-300 else (0.0, 0.0, 1.0)
+        gone = s <= 1e-300
+        vanished += gone
+        work[_G + k] = 1.0 if gone else 0.0
         uk = _inv_norm(s)
-        ux, uy, uz = (ux * uk, uy * uk, uz * uk) if s > 1e-300 else (gx, gy, gz)
-        qx, qy, qz = eye_x - work[_P + k], eye_y - work[_P + BATCH + k], eye_z - work[_P + 2 * BATCH + k]
-        q = qx * qx + qy * qy + qz * qz
-        qk = _inv_norm(q)
-        qx, qy, qz = (qx * qk, qy * qk, qz * qk) if q > 1e-300 else (ux, uy, uz)
+        ux, uy, uz = ux * uk, uy * uk, uz * uk
+        qx, qy, qz, ndv = _view(ux, uy, uz, eye_x - work[_P + k], eye_y - work[_P + BATCH + k],
+                                eye_z - work[_P + 2 * BATCH + k])
         work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k] = ux, uy, uz
         work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k] = qx, qy, qz
-        work[_NDV + k] = ux * qx + uy * qy + uz * qz
+        work[_NDV + k] = ndv
         ka = work[_KA + k]
         work[_D + k], work[_D + BATCH + k], work[_D + 2 * BATCH + k] = ka * ar, ka * ag, ka * ab
         work[_S + k], work[_S + BATCH + k], work[_S + 2 * BATCH + k] = 0.0, 0.0, 0.0
+    if vanished:  # rare: an interpolated normal of zero length takes the face's geometric normal
+        _geometric_normals(n, bface, positions, faces, eye_x, eye_y, eye_z, work)
+    blinn_any = False
+    for k in range(n):
+        blinn_any |= work[_BLINN + k] != 0.0
     for li in range(lights.shape[0]):
-        _add_light(n, lights, li, work, bexp)
+        _add_light(n, lights, li, work, bexp, blinn_any)
     for k in range(n):  # I = Ie + C D + S x specular colour, clamped (no inner loop: see ipow_fixed)
         work[_D + k] = _unit(work[_E + k] + work[_C + k] * work[_D + k] + work[_S + k] * work[_SC + k])
         j = BATCH + k
@@ -134,6 +127,41 @@ def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, face
         out_rgba[i, 1] = work[_D + BATCH + k]
         out_rgba[i, 2] = work[_D + 2 * BATCH + k]
         out_rgba[i, 3] = work[_OPACITY + k]
+
+
+@njit
+def _geometric_normals(n, bface, positions, faces, eye_x, eye_y, eye_z, work):
+    """Unit geometric normal (of the face's corners, counter-clockwise; +z for a degenerate
+    face) for the fragments whose interpolated normal vanished (marked in row _G), with their
+    view vector and N.V made anew."""
+    for k in range(n):
+        if work[_G + k] == 0.0:
+            continue
+        f = bface[k]
+        a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+        ex, ey, ez = positions[b, 0] - positions[a, 0], positions[b, 1] - positions[a, 1], \
+            positions[b, 2] - positions[a, 2]
+        fx, fy, fz = positions[c, 0] - positions[a, 0], positions[c, 1] - positions[a, 1], \
+            positions[c, 2] - positions[a, 2]
+        gx, gy, gz = ey * fz - ez * fy, ez * fx - ex * fz, ex * fy - ey * fx
+        g = gx * gx + gy * gy + gz * gz
+        gk = _inv_norm(g)
+        ux, uy, uz = (gx * gk, gy * gk, gz * gk) if g > 1e-300 else (0.0, 0.0, 1.0)
+        qx, qy, qz, ndv = _view(ux, uy, uz, eye_x - work[_P + k], eye_y - work[_P + BATCH + k],
+                                eye_z - work[_P + 2 * BATCH + k])
+        work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k] = ux, uy, uz
+        work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k] = qx, qy, qz
+        work[_NDV + k] = ndv
+
+
+@njit(inline="always")
+def _view(ux, uy, uz, qx, qy, qz):
+    """(unit view vector V of the vector q towards the eye, N.V) for unit N = u; V = N where
+    the eye is on the surface."""
+    q = qx * qx + qy * qy + qz * qz
+    qk = _inv_norm(q)
+    qx, qy, qz = (qx * qk, qy * qk, qz * qk) if q > 1e-300 else (ux, uy, uz)
+    return qx, qy, qz, ux * qx + uy * qy + uz * qz
 
 
 @njit(inline="always")
@@ -181,42 +209,59 @@ def _fill_material(k0, k1, m, bexp, materials, mflags, work):
 
 
 @njit(inline="always")
-def _add_light(n, lights, li, work, bexp):
+def _add_light(n, lights, li, work, bexp, blinn_any):
     """Add light li's diffuse and specular terms to the batch's n fragments (rows of work as in
-    shade_batch_phong).
+    shade_batch_phong); blinn_any: whether a fragment of the batch takes the half vector.
 
     One loop for every kind: a directional light is a light at (ox, oy, oz) = -direction
     seen from the origin with no attenuation (pf = 0 drops the surface point), a point light
-    a spot light with no cone (every cos passes, and cos^0 is exactly 1). The loop calls only
-    helpers taking numbers: an array handed to an inlined helper inside it brings reference
-    counting calls that are removed only after LLVM has given up vectorizing the loop.
+    a spot light with no cone (every cos passes, and cos^0 is exactly 1). The common case, a
+    directional light on Phong materials, gets its own copy of the loop, with no square root
+    or power that would come out as 1.
     """
     kind = int(lights[li, L.L_TYPE])
-    lr, lg, lb = lights[li, L.L_COLOR], lights[li, L.L_COLOR + 1], lights[li, L.L_COLOR + 2]
-    tx, ty, tz = lights[li, L.L_DIRECTION], lights[li, L.L_DIRECTION + 1], lights[li, L.L_DIRECTION + 2]
     positional = kind != L.LIGHT_DIRECTIONAL
     spot = kind == L.LIGHT_SPOT
-    pf = 1.0 if positional else 0.0
-    if positional:
-        ox, oy, oz = lights[li, L.L_POSITION], lights[li, L.L_POSITION + 1], lights[li, L.L_POSITION + 2]
-    else:
-        ox, oy, oz = -tx, -ty, -tz
-    kc, kl, kq = lights[li, L.L_KC], lights[li, L.L_KL], lights[li, L.L_KQ]
-    cutoff = lights[li, L.L_COS_CUTOFF] if spot else -np.inf
+    t = (lights[li, L.L_DIRECTION], lights[li, L.L_DIRECTION + 1], lights[li, L.L_DIRECTION + 2])
+    o = (lights[li, L.L_POSITION], lights[li, L.L_POSITION + 1], lights[li, L.L_POSITION + 2]) if positional \
+        else (-t[0], -t[1], -t[2])
+    light = (lights[li, L.L_COLOR], lights[li, L.L_COLOR + 1], lights[li, L.L_COLOR + 2], 1.0 if positional else 0.0,
+             lights[li, L.L_KC], lights[li, L.L_KL], lights[li, L.L_KQ],
+             lights[li, L.L_COS_CUTOFF] if spot else -np.inf)
     spot_e = int(lights[li, L.L_SPOT_EXPONENT]) if spot else 0
+    if positional or blinn_any:
+        _light_loop(n, work, bexp, o, t, light, spot_e, True)
+    else:
+        _light_loop(n, work, bexp, o, t, light, spot_e, False)
+
+
+@njit(inline="always")
+def _light_loop(n, work, bexp, o, t, light, spot_e, general):
+    """The loop of _add_light: o the light's position (or -direction), t its direction,
+    light = (r, g, b, pf, kc, kl, kq, cos cutoff); general False for a directional light on
+    Phong materials only. The loop calls only helpers taking numbers: an array handed to an
+    inlined helper inside it brings reference counting calls that are removed only after LLVM
+    has given up vectorizing the loop.
+    """
+    ox, oy, oz = o
+    tx, ty, tz = t
+    lr, lg, lb, pf, kc, kl, kq, cutoff = light
     for k in range(n):
         nx, ny, nz = work[_N + k], work[_N + BATCH + k], work[_N + 2 * BATCH + k]
-        lx, ly, lz = ox - pf * work[_P + k], oy - pf * work[_P + BATCH + k], oz - pf * work[_P + 2 * BATCH + k]
-        d = math.sqrt(lx * lx + ly * ly + lz * lz)
-        di = 1.0 / max(d, 1e-300)  # used only where d > 0
-        lx, ly, lz = (lx * di, ly * di, lz * di) if d > 0.0 else (nx, ny, nz)
-        den = kc + kl * d + kq * d * d
-        att = (1.0 / den if den > 1e-300 else 1e300) if positional else 1.0
-        cos_a = -(lx * tx + ly * ty + lz * tz)
-        att = 0.0 if cos_a < cutoff else att * ipow_fixed(cos_a, spot_e)
+        if general:
+            lx, ly, lz = ox - pf * work[_P + k], oy - pf * work[_P + BATCH + k], oz - pf * work[_P + 2 * BATCH + k]
+            d = math.sqrt(lx * lx + ly * ly + lz * lz)
+            di = 1.0 / max(d, 1e-300)  # used only where d > 0
+            lx, ly, lz = (lx * di, ly * di, lz * di) if d > 0.0 else (nx, ny, nz)
+            den = kc + kl * d + kq * d * d
+            att = (1.0 / den if den > 1e-300 else 1e300) if pf != 0.0 else 1.0
+            cos_a = -(lx * tx + ly * ty + lz * tz)
+            att = 0.0 if cos_a < cutoff else att * ipow_fixed(cos_a, spot_e)
+        else:
+            lx, ly, lz, att = ox, oy, oz, 1.0
         dif, spec = _light_terms(nx, ny, nz, work[_V + k], work[_V + BATCH + k], work[_V + 2 * BATCH + k],
                                  work[_NDV + k], lx, ly, lz, att, work[_KD + k], work[_KS + k],
-                                 work[_BLINN + k], bexp[k])
+                                 work[_BLINN + k], bexp[k], general)
         work[_D + k] += dif * lr
         work[_D + BATCH + k] += dif * lg
         work[_D + 2 * BATCH + k] += dif * lb
@@ -226,19 +271,21 @@ def _add_light(n, lights, li, work, bexp):
 
 
 @njit(inline="always")
-def _light_terms(nx, ny, nz, vx, vy, vz, ndv, lx, ly, lz, att, kd, ks, blinn, e):
+def _light_terms(nx, ny, nz, vx, vy, vz, ndv, lx, ly, lz, att, kd, ks, blinn, e, half):
     """(att kd (N.L), att ks max(R.V or N.H, 0)^e) for unit N, V (N.V = ndv) and L towards the
-    light; both 0 where N.L <= 0 or att == 0. blinn != 0 takes the half vector H."""
+    light; both 0 where N.L <= 0 or att == 0. blinn != 0 takes the half vector H, which is
+    made only when half is true."""
     ndl = nx * lx + ny * ly + nz * lz
     lit = (ndl > 0.0) & (att != 0.0)  # [N.L > 0] gates the specular too
-    hx, hy, hz = lx + vx, ly + vy, lz + vz
-    h = hx * hx + hy * hy + hz * hz
-    hk = _inv_norm(h)
-    hx, hy, hz = (hx * hk, hy * hk, hz * hk) if h > 1e-300 else (nx, ny, nz)
-    n_dot_h = nx * hx + ny * hy + nz * hz
     r_dot_v = 2.0 * ndl * ndv - (lx * vx + ly * vy + lz * vz)  # R = 2 (N.L) N - L
-    base = max(n_dot_h if blinn != 0.0 else r_dot_v, 0.0)
-    spec = ks * ipow_fixed(base, e)
+    base = r_dot_v
+    if half:
+        hx, hy, hz = lx + vx, ly + vy, lz + vz
+        h = hx * hx + hy * hy + hz * hz
+        hk = _inv_norm(h)
+        hx, hy, hz = (hx * hk, hy * hk, hz * hk) if h > 1e-300 else (nx, ny, nz)
+        base = nx * hx + ny * hy + nz * hz if blinn != 0.0 else r_dot_v
+    spec = ks * ipow_fixed(max(base, 0.0), e)
     return (att * kd * ndl if lit else 0.0), (att * spec if lit else 0.0)
 
 
@@ -271,17 +318,31 @@ def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_wi
             f = row_start[r]
             last = -1
             corner = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            face = 0
+            p = q = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for c in range(rows[r, 1], rows[r, 2] + 1):
                 item = ids[r, c]
                 if item < 0:
                     continue
-                if item != last:
+                if item != last:  # the item's corners, and its face's vertices, once per run
                     corner = setup(item, n_faces, win, faces_drawn, sub_win)
                     last = item
-                face, b0, b1, b2, _, _, _, _, _, _ = barycentrics(
+                    face = item if item < n_faces else sub_face[item - n_faces]
+                    face = face_map[face] if mapped else face
+                    p = _corners3(positions, faces, face)
+                    q = _corners3(normals, faces, face)
+                _, b0, b1, b2, _, _, _, _, _, _ = barycentrics(
                     item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, False)
-                bface[n] = face_map[face] if mapped else face
-                bw[0, n], bw[1, n], bw[2, n] = _f32(b0), _f32(b1), _f32(b2)
+                b0, b1, b2 = _f32(b0), _f32(b1), _f32(b2)
+                bface[n] = face
+                bmat[n] = face_material[face]
+                bw[0, n], bw[1, n], bw[2, n] = b0, b1, b2
+                work[_P + n] = b0 * p[0] + b1 * p[3] + b2 * p[6]  # surface point
+                work[_P + BATCH + n] = b0 * p[1] + b1 * p[4] + b2 * p[7]
+                work[_P + 2 * BATCH + n] = b0 * p[2] + b1 * p[5] + b2 * p[8]
+                work[_N + n] = b0 * q[0] + b1 * q[3] + b2 * q[6]  # interpolated normal
+                work[_N + BATCH + n] = b0 * q[1] + b1 * q[4] + b2 * q[7]
+                work[_N + 2 * BATCH + n] = b0 * q[2] + b1 * q[5] + b2 * q[8]
                 bout[n] = f
                 out_pixel[f] = r * width + c
                 f += 1
@@ -294,6 +355,14 @@ def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_wi
         if n:
             shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
                               materials, mflags, lights, ambient, eye, work, bout, out_rgba)
+
+
+@njit(inline="always")
+def _corners3(values, faces, f):
+    """Rows of values (N, 3) at face f's three corners: (x0, y0, z0, x1, ..., z2)."""
+    a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
+    return (values[a, 0], values[a, 1], values[a, 2], values[b, 0], values[b, 1], values[b, 2],
+            values[c, 0], values[c, 1], values[c, 2])
 
 
 @njit(inline="always")
