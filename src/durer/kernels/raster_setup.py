@@ -56,24 +56,31 @@ class Scratch:
     """Work buffers kept from one frame to the next, so that fresh memory is not faulted in anew.
 
     A buffer that something still refers to (an array taken from it and kept, say by a
-    framebuffer's lazily computed depth) is never handed out again: the next take of that name
-    gets a new buffer, which is kept in its place. One Scratch per thread.
+    framebuffer's lazily computed depth) is never handed out again while it is: the next take
+    of that name gets another of the name's buffers, or a new one. Up to KEEP buffers are kept
+    per name, so that a loop that keeps each frame until the next one is made (``fb =
+    render(...)``) still reuses memory. One Scratch per thread.
     """
 
     LIMIT = 1 << 28  # larger buffers are not kept
+    KEEP = 2  # buffers kept per name
 
     def __init__(self):
         self._buffers = {}
 
     def take(self, name, shape, dtype):
         size = int(np.prod(shape)) * np.dtype(dtype).itemsize
-        buf = self._buffers.get(name)
-        # three references when free: the dict's, buf's and getrefcount's argument; every
-        # array taken from buf and still alive holds one more (its base)
-        if buf is None or buf.nbytes < size or sys.getrefcount(buf) > 3:
+        kept = self._buffers.setdefault(name, [])
+        for buf in kept:
+            # three references when free: the list's, buf's and getrefcount's argument; every
+            # array taken from buf and still alive holds one more (its base)
+            if buf.nbytes >= size and sys.getrefcount(buf) <= 3:
+                break
+        else:
             buf = np.empty(max(size, 8), np.uint8)
             if size <= self.LIMIT:
-                self._buffers[name] = buf
+                kept.insert(0, buf)
+                del kept[self.KEEP:]  # the oldest is dropped (and freed once nothing holds it)
         return buf[:size].view(dtype).reshape(shape)
 
 
