@@ -40,12 +40,14 @@ def _scene(second: Material) -> RenderScene:
     return RenderScene.from_instances([Instance(ball, first), Instance(floor, second)], lights=LIGHTS)
 
 
-def _both_ways(scene):
-    """(fused pixels, fused rgba, resolve + shade_fragments pixels, rgba)."""
+def _both_ways(scene, camera=CAMERA, pieces=False):
+    """(fused pixels, fused rgba, resolve + shade_fragments pixels, rgba); pieces: assert that
+    some pixels are covered by pieces of clipped faces."""
     tables = scene_tables(scene, None)
-    inputs = _shade_inputs(scene, CAMERA, tables)
-    m = CAMERA.clip_from_world(W / H)
+    inputs = _shade_inputs(scene, camera, tables)
+    m = camera.clip_from_world(W / H)
     vis = pipeline.rasterize_visibility(scene.positions, scene.faces, m, W, H, cull="none")
+    assert not pieces or (vis.ids >= len(vis.binned.faces)).sum() > 100
     frags = pipeline.resolve(vis, derivatives=tables.derivatives)
     ref = shading.shade_fragments(frags.face, frags.bary, frags.dbdx, frags.dbdy, **inputs)
     pixel, rgba = shading.shade_visibility(vis, **inputs)
@@ -62,6 +64,14 @@ def test_the_vectorized_phong_batch_matches_fragment_by_fragment_shading(specula
     np.testing.assert_array_equal(pixel, ref_pixel)
     np.testing.assert_allclose(rgba, ref, atol=2e-6)
     assert np.ptp(rgba[:, :3]) > 0.5  # a lit image, not a constant
+
+
+def test_pieces_of_faces_clipped_by_the_near_plane_are_shaded_as_in_the_two_step_path():
+    scene = _scene(Material(color=(0.4, 0.7, 0.4), ks=0.3, shininess=40))
+    low = Camera.look_at((0.3, -0.7, 0.5), (0.0, -0.8, -2.0), fov_y_deg=70, near=0.05, far=20)
+    pixel, rgba, ref_pixel, ref = _both_ways(scene, low, pieces=True)  # the floor runs under the eye
+    np.testing.assert_array_equal(pixel, ref_pixel)
+    np.testing.assert_allclose(rgba, ref, atol=2e-6)
 
 
 def test_materials_the_batch_cannot_take_are_refused_and_rendered_the_two_step_way():

@@ -19,7 +19,7 @@ import numpy as np
 
 from durer.kernels import layout as L
 from durer.kernels._jit import njit, pjit, prange
-from durer.kernels.resolve import barycentrics, setup
+from durer.kernels.resolve import setup
 from durer.kernels.shade import F_BLINN, FAST, SHIFT_SHININESS
 
 __all__ = ["BATCH", "shade_visibility_phong_kernel", "ipow_fixed", "shade_batch_phong"]
@@ -317,23 +317,25 @@ def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_wi
         for r in range(t, height, nthreads):
             f = row_start[r]
             last = -1
-            corner = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             face = 0
-            p = q = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+            plane = p = q = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
             for c in range(rows[r, 1], rows[r, 2] + 1):
                 item = ids[r, c]
                 if item < 0:
                     continue
-                if item != last:  # the item's corners, and its face's vertices, once per run
-                    corner = setup(item, n_faces, win, faces_drawn, sub_win)
+                if item != last:  # the item's planes, and its face's vertices, once per run
+                    plane = _planes(setup(item, n_faces, win, faces_drawn, sub_win), item, n_faces, sub_bary)
                     last = item
                     face = item if item < n_faces else sub_face[item - n_faces]
                     face = face_map[face] if mapped else face
                     p = _corners3(positions, faces, face)
                     q = _corners3(normals, faces, face)
-                _, b0, b1, b2, _, _, _, _, _, _ = barycentrics(
-                    item, c + 0.5, r + 0.5, corner, n_faces, sub_bary, sub_face, False)
-                b0, b1, b2 = _f32(b0), _f32(b1), _f32(b2)
+                px, py = c + 0.5, r + 0.5
+                u0 = plane[0] * px + plane[1] * py + plane[2]
+                u1 = plane[3] * px + plane[4] * py + plane[5]
+                u2 = plane[6] * px + plane[7] * py + plane[8]
+                iq = 1.0 / (u0 + u1 + u2)
+                b0, b1, b2 = u0 * iq, u1 * iq, u2 * iq
                 bface[n] = face
                 bmat[n] = face_material[face]
                 bw[0, n], bw[1, n], bw[2, n] = b0, b1, b2
@@ -366,6 +368,25 @@ def _corners3(values, faces, f):
 
 
 @njit(inline="always")
-def _f32(x):
-    """x rounded to float32 and back."""
-    return float(np.float32(x))
+def _planes(corner, t, n_faces, sub_bary):
+    """The source face's perspective weights u_k = a_k x + b_k y + c_k of item t, affine in the
+    window position, as (a0, b0, c0, a1, b1, c1, a2, b2, c2); corner: the item's ``setup``.
+
+    The barycentrics at a pixel centre are u_k / (u0 + u1 + u2): those of ``barycentrics``, to
+    rounding (three products per weight where the edge functions take five operations).
+    For a clipped piece the weights are carried to the source face: u_face = u_piece @ B,
+    whose sum is the piece's (each row of B sums to 1).
+    """
+    x0, y0, x1, y1, x2, y2, s0, s1, s2 = corner
+    a = ((y1 - y2) * s0, (y2 - y0) * s1, (y0 - y1) * s2)  # d e_k / dx = -(yb - ya), scaled
+    b = ((x2 - x1) * s0, (x0 - x2) * s1, (x1 - x0) * s2)  # d e_k / dy = xb - xa
+    c = (((y2 - y1) * x1 - (x2 - x1) * y1) * s0, ((y0 - y2) * x2 - (x0 - x2) * y2) * s1,
+         ((y1 - y0) * x0 - (x1 - x0) * y0) * s2)
+    if t < n_faces:
+        return a[0], b[0], c[0], a[1], b[1], c[1], a[2], b[2], c[2]
+    B = sub_bary[t - n_faces]
+    return (a[0] * B[0, 0] + a[1] * B[1, 0] + a[2] * B[2, 0], b[0] * B[0, 0] + b[1] * B[1, 0] + b[2] * B[2, 0],
+            c[0] * B[0, 0] + c[1] * B[1, 0] + c[2] * B[2, 0], a[0] * B[0, 1] + a[1] * B[1, 1] + a[2] * B[2, 1],
+            b[0] * B[0, 1] + b[1] * B[1, 1] + b[2] * B[2, 1], c[0] * B[0, 1] + c[1] * B[1, 1] + c[2] * B[2, 1],
+            a[0] * B[0, 2] + a[1] * B[1, 2] + a[2] * B[2, 2], b[0] * B[0, 2] + b[1] * B[1, 2] + b[2] * B[2, 2],
+            c[0] * B[0, 2] + c[1] * B[1, 2] + c[2] * B[2, 2])
