@@ -167,8 +167,8 @@ def split_lights(lights):
         lights = np.zeros((0, L.LIGHT_FIELDS))
     lights = _float("lights", lights, np.float64, (L.LIGHT_FIELDS,))
     kind = lights[:, L.L_TYPE]
-    bad = ~np.isin(kind, _LIGHT_TYPES)
-    if bad.any():
+    if not set(kind.tolist()) <= set(_LIGHT_TYPES):
+        bad = ~np.isin(kind, _LIGHT_TYPES)
         raise RenderError(f"light {int(np.argmax(bad))}: unknown type {kind[bad][0]!r}")
     ambient = lights[kind == L.LIGHT_AMBIENT, L.L_COLOR:L.L_COLOR + 3].sum(axis=0)
     others = lights[kind != L.LIGHT_AMBIENT].copy()
@@ -199,10 +199,9 @@ def _check_materials(materials, n_textures):
         (L.M_WRAP, (L.WRAP_REPEAT, L.WRAP_CLAMP), "wrap mode"),
         (L.M_NORMAL_KIND, (0, 1), "normal map kind"),
     )
-    for col, allowed, what in checks:
-        bad = ~np.isin(materials[:, col], allowed)
-        if bad.any():
-            i = int(np.argmax(bad))
+    for col, allowed, what in checks:  # sets: these tables are short, and np.isin is slow on them
+        if not set(materials[:, col].tolist()) <= set(allowed):
+            i = int(np.argmax(~np.isin(materials[:, col], allowed)))
             raise RenderError(f"material {i}: {what} {materials[i, col]!r} not in {allowed}")
     for col, what in ((L.M_DIFFUSE_TEX, "diffuse"), (L.M_NORMAL_TEX, "normal")):
         ids = materials[:, col]
