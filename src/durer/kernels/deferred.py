@@ -230,9 +230,23 @@ def _add_light(n, lights, li, work, bexp, blinn_any):
              lights[li, L.L_COS_CUTOFF] if spot else -np.inf)
     spot_e = int(lights[li, L.L_SPOT_EXPONENT]) if spot else 0
     if positional or blinn_any:
-        _light_loop(n, work, bexp, o, t, light, spot_e, True)
+        _lights_general(n, work, bexp, o, t, light, spot_e)
     else:
-        _light_loop(n, work, bexp, o, t, light, spot_e, False)
+        _lights_directional_phong(n, work, bexp, o, t, light)
+
+
+# The two copies of the light loop are functions of their own: inlined into the batch, they
+# made it compile 40 % longer (LLVM's time grows faster than the size of a function).
+@njit(**FAST)
+def _lights_general(n, work, bexp, o, t, light, spot_e):
+    """_light_loop for any light and material."""
+    _light_loop(n, work, bexp, o, t, light, spot_e, True)
+
+
+@njit(**FAST)
+def _lights_directional_phong(n, work, bexp, o, t, light):
+    """_light_loop for a directional light on Phong materials."""
+    _light_loop(n, work, bexp, o, t, light, 0, False)
 
 
 @njit(inline="always")
@@ -313,7 +327,7 @@ def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_wi
         bmat = np.empty(BATCH, np.int64)
         bexp = np.empty(BATCH, np.int64)
         work = np.empty(WORK_ROWS * BATCH, np.float64)
-        n = 0
+        n = np.int64(0)  # not the literal 0: a call taking it would be compiled twice
         for r in range(t, height, nthreads):
             f = row_start[r]
             last = -1
@@ -353,7 +367,7 @@ def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_wi
                     shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces,
                                       face_material, materials, mflags, lights, ambient, eye, work, bout,
                                       out_rgba)
-                    n = 0
+                    n = np.int64(0)
         if n:
             shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
                               materials, mflags, lights, ambient, eye, work, bout, out_rgba)
