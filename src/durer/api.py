@@ -117,12 +117,10 @@ def save_image(fb: Framebuffer, path, channel: str = "color", *, bits: int = 8, 
     ext = path.suffix.lower()
     if ext not in (".png", ".npy"):
         raise DurerError(f"{path}: images are written as .png or .npy, not {ext or 'no extension'!r}")
-    data = {"color": fb.color, "depth": fb.depth, "normal": fb.normal, "alpha": fb.alpha,
-            "object_id": fb.object_id}[channel]
-    if data is None:
+    if not fb.has(channel):  # only the channel written is computed (the others may be lazy)
         raise RenderError(f"this framebuffer has no {channel} buffer (see RasterSettings.aovs)")
     if ext == ".npy":
-        write_npy(path, data)
+        write_npy(path, getattr(fb, channel))
         return path
     if bits not in (8, 16):
         raise DurerError(f"PNG images have 8 or 16 bits per channel, not {bits}")

@@ -60,3 +60,17 @@ def test_encoding_from_fragments_equals_encoding_the_dense_buffer():
         np.testing.assert_array_equal(sparse, dense.to_uint8())
         np.testing.assert_array_equal(fb.to_uint8(srgb=False), dense.to_uint8(srgb=False))
         assert 0 < fb.mask.mean() < 1
+
+
+def test_has_says_which_buffers_are_there_without_computing_the_lazy_ones():
+    made = []
+    fb = Framebuffer(size=(2, 3), lazy={"depth": lambda: made.append("depth") or np.ones((2, 3), np.float32)})
+    assert fb.has("depth") and not fb.has("normal") and not made
+    assert fb.depth.shape == (2, 3) and made == ["depth"]
+    assert fb.has("depth")  # computed now, and still there
+    try:
+        fb.has("colour")
+    except ValueError as err:
+        assert "colour" in str(err)
+    else:
+        raise AssertionError("an unknown buffer name was accepted")

@@ -61,6 +61,13 @@ class Framebuffer:
             size = color.shape[:2]
         self._size = (int(size[0]), int(size[1]))
 
+    def has(self, name: str) -> bool:
+        """Whether the buffer ``name`` (one of color, alpha, depth, normal, object_id) is
+        there, computed or waiting to be: asking does not compute it."""
+        if name not in _NAMES:
+            raise ValueError(f"unknown buffer {name!r}: choose from {', '.join(_NAMES)}")
+        return name in self._lazy or self._buffers.get(name) is not None
+
     def _get(self, name):
         if name not in self._buffers:
             make = self._lazy.pop(name, None)
