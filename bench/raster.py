@@ -8,8 +8,9 @@ the scene already built, after one warm-up frame), llvmpipe's median with cullin
 (each thread count in a fresh process: LP_NUM_THREADS is read once per process) and the ratio
 durer / llvmpipe (culling on). durer's image is compared with llvmpipe's and with
 ../shared/bench/ref/, and saved under --out with a difference image. Then the whole-process time
-of ``durer render bunny.obj -o x.png`` with a cold and a warm numba cache, and the peak memory of
-a process that renders each scene once. Everything printed also goes to <out>/raster.json.
+of ``durer render bunny.obj -o x.png`` with a cold numba cache and with a warm one (median of
+three runs), and the peak memory of a process that renders each scene once. Everything
+printed also goes to <out>/raster.json.
 """
 
 from __future__ import annotations
@@ -116,19 +117,21 @@ def _durer_env(cache_dir=None) -> dict:
     return env
 
 
-def cli_process_times(model: Path) -> dict:
-    """Whole-process seconds of ``durer render model -o x.png``: cold numba cache, then warm."""
-    out = {}
+def cli_process_times(model: Path, warm_runs: int = 3) -> dict:
+    """Whole-process seconds of ``durer render model -o x.png``: one run with a cold numba
+    cache, then the median of ``warm_runs`` runs with the cache it left (a single run of a
+    second is at the mercy of whatever else the machine does)."""
+    times = []
     with tempfile.TemporaryDirectory() as tmp:
         env = _durer_env(Path(tmp) / "numba-cache")
-        for run in ("cold", "warm"):
+        for run in range(1 + warm_runs):
             cmd = [sys.executable, "-m", "durer", "render", str(model), "-o", f"{tmp}/{run}.png"]
             t0 = time.perf_counter()
             proc = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=tmp)
-            out[f"{run}_s"] = time.perf_counter() - t0
+            times.append(time.perf_counter() - t0)
             if proc.returncode != 0:
                 return {"error": (proc.stderr.strip().splitlines() or ["failed"])[-1]}
-    return out
+    return {"cold_s": times[0], "warm_s": float(np.median(times[1:])), "warm_runs_s": times[1:]}
 
 
 def _rss_mib(field: str) -> float:
