@@ -2,13 +2,20 @@
 
 For the common case, every material plain Phong or Blinn-Phong (no texture, checkerboard,
 normal map or double-sided face, a whole shininess up to 1024) and every spot light with a
-whole exponent up to 1024, each covered pixel is resolved (:mod:`durer.kernels.resolve`:
-perspective-correct barycentrics from the item's window corners) into a small batch, and each
-full batch is lit at once: structure of arrays, lights in the outer loop and fragments in the
-inner, branch-free loops, which LLVM turns into SIMD code. The per-fragment faces and
-barycentrics never travel through main memory, and the colours are those of ``resolve_kernel``
-followed by ``shade_kernel`` (:mod:`durer.kernels.shade`, the same lighting equation), to
-rounding. Other scenes take that two-step path.
+whole exponent up to 1024, each covered pixel is resolved (perspective-correct barycentrics
+from the planes of its item's weights, see ``_planes``) and its surface point and normal are
+interpolated while the face's corners are at hand, into a small batch; each full batch is lit
+at once: structure of arrays, lights in the outer loop and fragments in the inner, branch-free
+loops, which LLVM turns into SIMD code. The per-fragment faces and barycentrics never travel
+through main memory, and the colours are those of ``resolve_kernel`` followed by
+``shade_kernel`` (:mod:`durer.kernels.shade`, the same lighting equation), to rounding. Other
+scenes take that two-step path.
+
+What keeps a loop vectorized here (each was found by LLVM's remarks, -pass-remarks-missed=
+loop-vectorize): no loop inside it, not even a short constant one (LLVM vectorizes innermost
+loops only); no branch around a square root or a division (it will not speculate them: compute
+them always and select); no array handed to a helper called inside it (the reference counting
+calls that come with it are removed only after the vectorizer has given up).
 """
 
 from __future__ import annotations
