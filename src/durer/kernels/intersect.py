@@ -40,6 +40,7 @@ __all__ = [
     "borrow",
     "bvh_any",
     "bvh_first",
+    "claim",
     "intersect_any_kernel",
     "intersect_first_kernel",
     "outside_sphere",
@@ -86,6 +87,33 @@ if numba.config.DISABLE_JIT:
         return arr
 else:
     borrow = _borrow
+
+
+@intrinsic
+def _claim(typingctx, counter):
+    """counter[0] += 1, atomically; returns the value before."""
+    if not (isinstance(counter, types.Array) and counter.dtype == types.int64):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(counter)(context, builder, value=args[0])
+        one = context.get_constant(types.int64, 1)
+        return builder.atomic_rmw("add", ary.data, one, "monotonic")
+
+    return types.int64(counter), codegen
+
+
+# claim(counter): the next work item of a parallel loop, counter (1,) int64 shared by its
+# threads. The batched kernels run one loop iteration per thread and each thread claims chunks
+# of rays in image order until none is left: both threads stay busy to the end (a static split
+# gives one thread the middle of the screen, where rays cost ten times more) and work on
+# neighbouring rays, which touch the same nodes (a scattered order costs 20 % on one thread).
+if numba.config.DISABLE_JIT:
+    def claim(counter):
+        counter[0] += 1
+        return counter[0] - 1
+else:
+    claim = _claim
 
 
 @njit
@@ -242,59 +270,58 @@ def bvh_any(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_m
 
 @pjit
 def _first_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, prim, depth, out_t,
-                  out_face, out_uv):
+                  out_face, out_uv, workers):
     """Closest hits of many rays: out_t (r,) float64 (inf where none), out_face (r,) int32
     face ids (-1), out_uv (r, 2) float64 barycentric weights of corners 1 and 2.
 
     origins, directions (r, 3) float64; t_min, t_max (r,) or (1,) float64 (one for all);
     boxes, links, tri, sphere as in bvh_first; prim (m,) int32 face id per packed triangle; depth
-    the tree depth (stack size).
+    the tree depth (stack size); workers the number of threads (each claims chunks of rays).
     """
     n = origins.shape[0]
     one_min, one_max = t_min.shape[0] == 1, t_max.shape[0] == 1
-    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
+    n_chunks, counter = (n + _CHUNK - 1) // _CHUNK, np.zeros(1, np.int64)
+    for _ in prange(workers):
         stack = np.empty(depth + 1, np.int32)
         tstack = np.empty(depth + 1, np.float64)
-        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
-            t, k, u, v = bvh_first(boxes, links, tri, sphere, stack, tstack, origins[i, 0],
-                                   origins[i, 1], origins[i, 2], directions[i, 0],
-                                   directions[i, 1], directions[i, 2],
-                                   t_min[0 if one_min else i], t_max[0 if one_max else i])
-            out_t[i] = t if k >= 0 else np.inf
-            out_face[i] = prim[k] if k >= 0 else -1
-            out_uv[i, 0] = u
-            out_uv[i, 1] = v
+        chunk = claim(counter)
+        while chunk < n_chunks:
+            for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+                t, k, u, v = bvh_first(boxes, links, tri, sphere, stack, tstack, origins[i, 0],
+                                       origins[i, 1], origins[i, 2], directions[i, 0],
+                                       directions[i, 1], directions[i, 2],
+                                       t_min[0 if one_min else i], t_max[0 if one_max else i])
+                out_t[i] = t if k >= 0 else np.inf
+                out_face[i] = prim[k] if k >= 0 else -1
+                out_uv[i, 0] = u
+                out_uv[i, 1] = v
+            chunk = claim(counter)
 
 
 @pjit
-def _any_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, depth, out):
+def _any_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, depth, out, workers):
     """Any-hit of many rays: out (r,) bool, True where a triangle lies in (t_min, t_max)."""
     n = origins.shape[0]
     one_min, one_max = t_min.shape[0] == 1, t_max.shape[0] == 1
-    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
+    n_chunks, counter = (n + _CHUNK - 1) // _CHUNK, np.zeros(1, np.int64)
+    for _ in prange(workers):
         stack = np.empty(depth + 1, np.int32)
-        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
-            out[i] = bvh_any(boxes, links, tri, sphere, stack, origins[i, 0], origins[i, 1],
-                             origins[i, 2], directions[i, 0], directions[i, 1],
-                             directions[i, 2], t_min[0 if one_min else i],
-                             t_max[0 if one_max else i])
-
-
-def scheduled(kernel, chunk, *args):
-    """Run a parallel kernel with its prange iterations handed out ``chunk`` at a time, as
-    threads become free: rays differ in cost, so an even static split leaves a thread idle."""
-    old = numba.set_parallel_chunksize(chunk)
-    try:
-        return kernel(*args)
-    finally:
-        numba.set_parallel_chunksize(old)
+        chunk = claim(counter)
+        while chunk < n_chunks:
+            for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+                out[i] = bvh_any(boxes, links, tri, sphere, stack, origins[i, 0], origins[i, 1],
+                                 origins[i, 2], directions[i, 0], directions[i, 1],
+                                 directions[i, 2], t_min[0 if one_min else i],
+                                 t_max[0 if one_max else i])
+            chunk = claim(counter)
 
 
 def intersect_first_kernel(*args):
-    """:func:`_first_kernel` with a dynamic schedule (see its docstring for the arguments)."""
-    return scheduled(_first_kernel, 4, *args)
+    """:func:`_first_kernel` (see its docstring for the arguments); its threads share out the
+    rays themselves (:func:`claim`)."""
+    return _first_kernel(*args, numba.get_num_threads())
 
 
 def intersect_any_kernel(*args):
-    """:func:`_any_kernel` with a dynamic schedule."""
-    return scheduled(_any_kernel, 4, *args)
+    """:func:`_any_kernel`; its threads share out the rays themselves (:func:`claim`)."""
+    return _any_kernel(*args, numba.get_num_threads())

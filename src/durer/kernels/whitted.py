@@ -36,13 +36,14 @@ and DEPTH give what the rasterizer gives. Textures are read at their finest leve
 from __future__ import annotations
 
 
+import numba
 import numpy as np
 
 from durer.kernels._jit import inline, njit, pjit, prange
 from durer.kernels.intersect import (
     MISS,
     borrow,
-    scheduled,
+    claim,
 )
 from durer.kernels.layout import (
     M_IOR,
@@ -306,7 +307,7 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
             prim, depth, shape_type, shape_inv, shape_material, shape_object, shape_bound,
             shape_fast, materials, lights,
             ambient, texels, levels, textures, cam_table, view_row, params, color, alpha,
-            zbuf, normal, object_id, counts):
+            zbuf, normal, object_id, counts, workers):
     """Trace the pixels listed in pixels (P,) int64 (row-major ids) with n x n samples each.
 
     Geometry as in RenderScene (tangents, bitangents (M, 3) or (0, 3)); boxes, links, tri,
@@ -318,24 +319,31 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
     (h w, 3) float32 and alpha (h w,) float32 (mode MODE_COLOR or MODE_BOTH), zbuf (h w,)
     float32 view depth, normal (h w, 3) float32 and object_id (h w,) int32 (MODE_AOV,
     MODE_BOTH); counts (chunks, 3) int64: rays traced per work item (camera, secondary,
-    shadow).
+    shadow); workers the number of threads.
     """
     cap = 3 * int(params[P_MAX_DEPTH]) + 3  # each level leaves at most two siblings pending
     n_pix = pixels.shape[0]
-    for ch in prange((n_pix + CHUNK - 1) // CHUNK):
+    n_chunks, counter = (n_pix + CHUNK - 1) // CHUNK, np.zeros(1, np.int64)
+    for _ in prange(workers):  # the threads share out the chunks (claim)
         rays = np.empty((cap, RAY_FIELDS))
         bstack = np.empty(depth + 1, np.int32)
         tstack = np.empty(depth + 1)
-        _trace_chunk(ch * CHUNK, min(n_pix, (ch + 1) * CHUNK), pixels, width, height, n, jitter,
-                     seed, mode, positions, normals, uvs, colors, faces, face_material,
-                     face_object, tangents, bitangents, boxes, links, tri, sphere, prim,
-                     shape_type, shape_inv, shape_material, shape_object, shape_bound,
-                     shape_fast, materials, lights, ambient, texels, levels, textures, cam_table,
-                     view_row, params, rays, bstack, tstack, color, alpha, zbuf, normal,
-                     object_id, counts[ch])
+        tally = np.zeros(3, np.int64)  # this thread's, not a row that shares a cache line
+        ch = claim(counter)
+        while ch < n_chunks:
+            tally[0], tally[1], tally[2] = 0, 0, 0
+            _trace_chunk(ch * CHUNK, min(n_pix, (ch + 1) * CHUNK), pixels, width, height, n,
+                         jitter, seed, mode, positions, normals, uvs, colors, faces,
+                         face_material, face_object, tangents, bitangents, boxes, links, tri,
+                         sphere, prim, shape_type, shape_inv, shape_material, shape_object,
+                         shape_bound, shape_fast, materials, lights, ambient, texels, levels,
+                         textures, cam_table, view_row, params, rays, bstack, tstack, color,
+                         alpha, zbuf, normal, object_id, tally)
+            counts[ch, 0], counts[ch, 1], counts[ch, 2] = tally[0], tally[1], tally[2]
+            ch = claim(counter)
 
 
 def render_kernel(*args):
-    """:func:`_render` with pixels handed out ``CHUNK`` at a time as threads become free:
-    pixels differ in cost (glass, mirrors, background), a static split leaves a thread idle."""
-    return scheduled(_render, 1, *args)
+    """:func:`_render`: its threads claim ``CHUNK`` pixels at a time as they become free
+    (pixels differ in cost: glass, mirrors, background; a static split leaves a thread idle)."""
+    return _render(*args, numba.get_num_threads())
