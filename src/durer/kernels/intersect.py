@@ -21,7 +21,7 @@ import numpy as np
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, njit, pjit, prange
 from durer.kernels.shapes import (  # re-exported: the shapes are part of the intersection API
     MISS,
     outside_sphere,
@@ -166,9 +166,12 @@ def _slab(n0, n1, n2, f0, f1, f2, ox, oy, oz, ix, iy, iz, t_min, t_max):
 
 # The traversals below index their arrays themselves and call only helpers that take scalars:
 # a call that passes an array from inside a loop costs an atomic reference-count update per
-# call when numba cannot prune it, which is slow and makes threads contend.
+# call when numba cannot prune it, which is slow and makes threads contend. bvh_first is
+# inlined into its callers: a call passes six arrays by value, which cost the 87 % of primary
+# rays that miss the mesh more than their bounding-sphere test (15 % of a BUNNY-RT cast).
+# Inlining bvh_any measured 5 % slower on shadow rays, so it stays a call.
 
-@njit
+@inline
 def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, t_min, t_max,
               skip=-1):
     """Closest triangle hit: (t, k, u, v) with k the packed (leaf-order) index, -1 and MISS if none.
