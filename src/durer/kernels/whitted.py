@@ -221,11 +221,13 @@ def trace_sample(geo, acc, shp, tab, params, view_row, rays, bstack, tstack, ox,
 
 @inline
 def _pixel(geo, acc, shp, tab, params, view_row, cam, rays, bstack, tstack, pix,
-           width, height, n, jitter, seed, counts):
+           width, height, n, jitter, seed, counts, centre):
     """Pixel pix over n x n sub-pixel samples (a grid, or jittered within its cells): mean
     clamped colour (3), coverage, and the centre sample's (view depth, normal (3), object),
-    object -2 when no sample lies at the centre (n even, or jittered)."""
-    i = pix // width  # one integer division: it costs as much as a box test
+    object -2 when no sample lies at the centre (n even, or jittered). centre: the camera ray
+    through the pixel centre (7,) (see camera_ray), used for one sample, not jittered."""
+    one = n == 1 and not jitter
+    i = 0 if one else pix // width  # one integer division: it costs as much as a box test
     j = pix - i * width
     r = g = b = cover = 0.0
     aov = (np.inf, 0.0, 0.0, 0.0, -2)
@@ -235,7 +237,8 @@ def _pixel(geo, acc, shp, tab, params, view_row, cam, rays, bstack, tstack, pix,
             k = a * n + c
             sx = hash_uniform(seed, pix, 2 * k) if jitter else 0.5
             sy = hash_uniform(seed, pix, 2 * k + 1) if jitter else 0.5
-            o = camera_ray(cam, j + (c + sx) * step, i + (a + sy) * step)
+            o = ((centre[0], centre[1], centre[2], centre[3], centre[4], centre[5], centre[6])
+                 if one else camera_ray(cam, j + (c + sx) * step, i + (a + sy) * step))
             res = trace_sample(geo, acc, shp, tab, params, view_row, rays, bstack, tstack,
                                o[0], o[1], o[2], o[3], o[4], o[5], o[6], counts)
             r += _clamp01(res[0])
@@ -274,8 +277,12 @@ def _trace_chunk(q0, q1, pixels, width, height, n, jitter, seed, mode, positions
                  uvs, colors, faces, face_material, face_object, tangents, bitangents, boxes, links,
                  tri, sphere, prim, shape_type, shape_inv, shape_material, shape_object,
                  shape_bound, shape_fast, materials, lights, ambient, texels, levels, textures, cam_table, view_row,
-                 params, rays, bstack, tstack, color, alpha, zbuf, normal, object_id, counts):
-    """Pixels pixels[q0:q1]: one call per work item, every per-ray step inlined into it."""
+                 params, rays, bstack, tstack, centres, color, alpha, zbuf, normal, object_id,
+                 counts):
+    """Pixels pixels[q0:q1] (q0..q1 - 1 themselves when pixels is empty): one call per work
+    item, every per-ray step inlined into it. centres (CHUNK, 7) scratch: with one sample per
+    pixel, the camera rays of the chunk are made first, in a loop of their own, whose square
+    roots and divisions overlap (in the tracing loop each waits for the previous ray)."""
     geo = (borrow(positions), borrow(normals), borrow(uvs), borrow(colors), borrow(faces),
            borrow(face_material), borrow(face_object), borrow(tangents), borrow(bitangents))
     acc = (borrow(boxes), borrow(links), borrow(tri), borrow(sphere), borrow(prim))
@@ -285,12 +292,21 @@ def _trace_chunk(q0, q1, pixels, width, height, n, jitter, seed, mode, positions
            borrow(textures))
     m, vr, prm = borrow(cam_table), borrow(view_row), borrow(params)
     rs, bs, ts, cnt = borrow(rays), borrow(bstack), borrow(tstack), borrow(counts)
+    listed = pixels.shape[0] > 0
+    cr = borrow(centres)
+    if n == 1 and not jitter and mode != MODE_AOV:
+        for q in range(q0, q1):
+            pix = pixels[q] if listed else q
+            i = pix // width
+            o = camera_ray(m, (pix - i * width) + 0.5, i + 0.5)
+            for f in range(7):
+                cr[q - q0, f] = o[f]
     for q in range(q0, q1):
-        pix = pixels[q]
+        pix = pixels[q] if listed else q
         aov = (np.inf, 0.0, 0.0, 0.0, -2)
         if mode != MODE_AOV:
             r, g, b, cov, aov = _pixel(geo, acc, shp, tab, prm, vr, m, rs, bs, ts, pix, width,
-                                       height, n, jitter, seed, cnt)
+                                       height, n, jitter, seed, cnt, cr[q - q0])
             color[pix, 0], color[pix, 1], color[pix, 2] = r, g, b
             alpha[pix] = cov
         if mode != MODE_COLOR:
@@ -308,7 +324,8 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
             shape_fast, materials, lights,
             ambient, texels, levels, textures, cam_table, view_row, params, color, alpha,
             zbuf, normal, object_id, counts, workers):
-    """Trace the pixels listed in pixels (P,) int64 (row-major ids) with n x n samples each.
+    """Trace the pixels listed in pixels (P,) int64 (row-major ids), all of them when it is
+    empty, with n x n samples each.
 
     Geometry as in RenderScene (tangents, bitangents (M, 3) or (0, 3)); boxes, links, tri,
     sphere, prim, depth the BVH over the triangles that are not analytic shapes; shape_inv
@@ -322,13 +339,14 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
     shadow); workers the number of threads.
     """
     cap = 3 * int(params[P_MAX_DEPTH]) + 3  # each level leaves at most two siblings pending
-    n_pix = pixels.shape[0]
+    n_pix = pixels.shape[0] if pixels.shape[0] > 0 else width * height
     n_chunks, counter = (n_pix + CHUNK - 1) // CHUNK, np.zeros(1, np.int64)
     for _ in prange(workers):  # the threads share out the chunks (claim)
         rays = np.empty((cap, RAY_FIELDS))
         bstack = np.empty(depth + 1, np.int32)
         tstack = np.empty(depth + 1)
         tally = np.zeros(3, np.int64)  # this thread's, not a row that shares a cache line
+        centres = np.empty((CHUNK, 7))
         ch = claim(counter)
         while ch < n_chunks:
             tally[0], tally[1], tally[2] = 0, 0, 0
@@ -337,8 +355,8 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
                          face_material, face_object, tangents, bitangents, boxes, links, tri,
                          sphere, prim, shape_type, shape_inv, shape_material, shape_object,
                          shape_bound, shape_fast, materials, lights, ambient, texels, levels,
-                         textures, cam_table, view_row, params, rays, bstack, tstack, color,
-                         alpha, zbuf, normal, object_id, tally)
+                         textures, cam_table, view_row, params, rays, bstack, tstack, centres,
+                         color, alpha, zbuf, normal, object_id, tally)
             counts[ch, 0], counts[ch, 1], counts[ch, 2] = tally[0], tally[1], tally[2]
             ch = claim(counter)
 

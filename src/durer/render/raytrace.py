@@ -251,12 +251,17 @@ def _frozen(a):
     return out
 
 
+_ALL = np.zeros(0, np.int64)  # the pixel list that stands for every pixel
+
+
 def _trace(pixels, n, jitter, mode, st, inputs, out):
-    chunks = (len(pixels) + kw.CHUNK - 1) // kw.CHUNK
+    """Trace the pixels listed (every one when pixels is None); returns the rays counted."""
+    count = st.width * st.height if pixels is None else len(pixels)
+    chunks = (count + kw.CHUNK - 1) // kw.CHUNK
     counts = np.zeros((max(chunks, 1), 3), np.int64)
-    if len(pixels):
-        kw.render_kernel(pixels, st.width, st.height, n, jitter, st.seed, mode, *inputs, *out,
-                         counts)
+    if count:
+        kw.render_kernel(_ALL if pixels is None else pixels, st.width, st.height, n, jitter,
+                         st.seed, mode, *inputs, *out, counts)
     return counts.sum(axis=0)
 
 
@@ -272,8 +277,7 @@ def _lazy_aovs(st, inputs, n_pixels):
             normal = np.zeros((n_pixels, 3), np.float32)
             object_id = np.full(n_pixels, -1, np.int32)
             none = np.zeros((0, 3), np.float32), np.zeros(0, np.float32)
-            _trace(np.arange(n_pixels, dtype=np.int64), 1, False, kw.MODE_AOV, st, inputs,
-                   (*none, depth, normal, object_id))
+            _trace(None, 1, False, kw.MODE_AOV, st, inputs, (*none, depth, normal, object_id))
             done.update(depth=depth.reshape(h, w), normal=normal.reshape(h, w, 3),
                         object_id=object_id.reshape(h, w))
         return done
@@ -288,8 +292,7 @@ def _render(scene, camera, st):
     alpha = np.empty(h * w, np.float32)
     nothing = np.zeros(0, np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
     out = (color, alpha, *nothing)
-    counts = _trace(np.arange(h * w, dtype=np.int64), st.samples, st.sampling == "jittered",
-                    kw.MODE_COLOR, st, inputs, out)
+    counts = _trace(None, st.samples, st.sampling == "jittered", kw.MODE_COLOR, st, inputs, out)
     refined = 0
     if st.adaptive:
         edges = kw.edge_pixels(color, w, h, st.adaptive_threshold)
