@@ -221,8 +221,8 @@ def test_traversals_do_no_reference_counting():
     made two threads slower than one) may be left in the compiled traversal."""
     import numba
 
-    boxes = np.zeros((1, 12))
-    links = np.array([[0, 1, 0, 1]], np.int32)
+    boxes = np.zeros(12)
+    links = np.array([0, 1, 0, 1], np.int32)
     args = (boxes, links, np.zeros((1, 9)), np.array([0, 0, 0, 1.0]), np.zeros(4, np.int32))
     for fn, extra in ((ki.bvh_first, (np.zeros(4),)), (ki.bvh_any, ())):
         fresh = numba.njit(fn.py_func)

@@ -327,16 +327,16 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
     """Trace the pixels listed in pixels (P,) int64 (row-major ids), all of them when it is
     empty, with n x n samples each.
 
-    Geometry as in RenderScene (tangents, bitangents (M, 3) or (0, 3)); boxes, links, tri,
-    sphere, prim, depth the BVH over the triangles that are not analytic shapes; shape_inv
-    (s, 4, 4) object_from_world, shape_bound (s, 4) a bounding ball per shape (radius < 0:
-    none), shape_fast (s, 6) the world-space forms (see FAST_SPHERE); the tables of
-    durer.kernels.layout with the ambient lights folded into ambient (3,); cam_table (6, 3)
-    (see camera_ray); view_row (4,); params (P_FIELDS,). Fills, at each listed pixel, color
-    (h w, 3) float32 and alpha (h w,) float32 (mode MODE_COLOR or MODE_BOTH), zbuf (h w,)
-    float32 view depth, normal (h w, 3) float32 and object_id (h w,) int32 (MODE_AOV,
-    MODE_BOTH); counts (chunks, 3) int64: rays traced per work item (camera, secondary,
-    shadow); workers the number of threads.
+    Geometry as in RenderScene (tangents, bitangents (M, 3) or (0, 3)); boxes, links (both
+    flattened), tri, sphere, prim, depth the BVH over the triangles that are not analytic
+    shapes; shape_inv (s, 4, 4) object_from_world, shape_bound (s, 4) a bounding ball per shape
+    (radius < 0: none), shape_fast (s, 6) the world-space forms (see FAST_SPHERE); the tables of
+    durer.kernels.layout with the ambient lights folded into ambient (3,); cam_table (6, 3) (see
+    camera_ray); view_row (4,); params (P_FIELDS,). Fills, at each listed pixel, color (h w, 3)
+    float32 and alpha (h w,) float32 (mode MODE_COLOR or MODE_BOTH), zbuf (h w,) float32 view
+    depth, normal (h w, 3) float32 and object_id (h w,) int32 (MODE_AOV, MODE_BOTH); counts
+    (chunks, 3) int64: rays traced per work item (camera, secondary, shadow); workers the number
+    of threads.
     """
     cap = 3 * int(params[P_MAX_DEPTH]) + 3  # each level leaves at most two siblings pending
     n_pix = pixels.shape[0] if pixels.shape[0] > 0 else width * height

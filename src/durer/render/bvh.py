@@ -188,8 +188,8 @@ def intersect_first(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf, out=
                    (((), np.float64), ((), np.int32), ((2,), np.float64)))
     t, face, uv = given or (np.empty(n), np.empty(n, np.int32), np.empty((n, 2)))
     if n:
-        ki.intersect_first_kernel(o, d, lo, hi, bvh.boxes, bvh.links, bvh.triangles,
-                                  bvh.sphere, bvh.prim, bvh.depth, t, face, uv)
+        ki.intersect_first_kernel(o, d, lo, hi, bvh.boxes.reshape(-1), bvh.links.reshape(-1),
+                                  bvh.triangles, bvh.sphere, bvh.prim, bvh.depth, t, face, uv)
     return out if given else Hits(t, face, uv)
 
 
@@ -200,6 +200,6 @@ def intersect_any(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf, out=No
     given = _reuse(out, len(o), (((), np.bool_),))
     result = given[0] if given else np.empty(len(o), np.bool_)
     if len(o):
-        ki.intersect_any_kernel(o, d, lo, hi, bvh.boxes, bvh.links, bvh.triangles,
-                                bvh.sphere, bvh.depth, result)
+        ki.intersect_any_kernel(o, d, lo, hi, bvh.boxes.reshape(-1), bvh.links.reshape(-1),
+                                bvh.triangles, bvh.sphere, bvh.depth, result)
     return result

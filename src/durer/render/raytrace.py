@@ -230,7 +230,8 @@ def _kernel_inputs(scene, camera, st):
     params[kw.P_NEAR], params[kw.P_FAR] = camera.near, camera.far
     geometry = (scene.positions, scene.normals, scene.uvs, scene.colors, scene.faces,
                 scene.face_material, scene.face_object, tangents, bitangents)
-    accel = (bvh.boxes, bvh.links, bvh.triangles, bvh.sphere, bvh.prim, bvh.depth)
+    accel = (bvh.boxes.reshape(-1), bvh.links.reshape(-1), bvh.triangles, bvh.sphere, bvh.prim,
+             bvh.depth)  # the traversal reads the pair records flattened
     table_args = (tables.materials, lights, ambient, tables.texels, tables.levels, tables.textures)
     view = (camera_table(camera, st.width, st.height),
             np.ascontiguousarray(camera.view_from_world[2]), params)
