@@ -295,12 +295,19 @@ def _trace_chunk(q0, q1, pixels, width, height, n, jitter, seed, mode, positions
     listed = pixels.shape[0] > 0
     cr = borrow(centres)
     if n == 1 and not jitter and mode != MODE_AOV:
+        i = q0 // width  # the row and column of pixel q0, then of the next ones
+        j = q0 - i * width
         for q in range(q0, q1):
-            pix = pixels[q] if listed else q
-            i = pix // width
-            o = camera_ray(m, (pix - i * width) + 0.5, i + 0.5)
+            if listed:
+                pix = pixels[q]
+                i = pix // width
+                j = pix - i * width
+            o = camera_ray(m, j + 0.5, i + 0.5)
             for f in range(7):
                 cr[q - q0, f] = o[f]
+            j += 1
+            if j == width:
+                i, j = i + 1, 0
     for q in range(q0, q1):
         pix = pixels[q] if listed else q
         aov = (np.inf, 0.0, 0.0, 0.0, -2)
