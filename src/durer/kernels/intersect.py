@@ -201,10 +201,10 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
 
     boxes (12 k,) float64 and links (4 k,) int32: the pair records of :mod:`durer.kernels.bvh`,
     flattened (record r at 12 r and 4 r: a constant stride, which indexes faster than a 2-D
-    array's run-time one; 10 % on shadow rays); tri (m, 9) float64 packed triangles; sphere (4,) float64 a bounding sphere; stack (D,)
-    int32 and tstack (D,) float64 scratch of at least the tree depth. A hit leaf is
-    intersected at once; of two hit interior children the nearer is visited first, and a
-    popped node farther than the best hit is skipped.
+    array's run-time one; 10 % on shadow rays); tri (m, 9) float64 packed triangles; sphere (4,)
+    float64 a bounding sphere; stack (D,) int32 and tstack (D,) float64 scratch of at least the
+    tree depth. A hit leaf is intersected at once; of two hit interior children the nearer is
+    visited first, and a popped node farther than the best hit is skipped.
     """
     best, bu, bv, bk = t_max, 0.0, 0.0, -1
     outside = outside_sphere(sphere[0], sphere[1], sphere[2], sphere[3], ox, oy, oz, dx, dy, dz,
@@ -292,8 +292,8 @@ def _first_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, 
 
     origins, directions (r, 3) float64; t_min, t_max (r,) or (1,) float64 (one for all);
     boxes, links (flattened), tri, sphere as in bvh_first; prim (m,) int32 face id per packed
-    triangle; depth
-    the tree depth (stack size); workers the number of threads (each claims chunks of rays).
+    triangle; depth the tree depth (stack size); workers the number of threads (each claims
+    chunks of rays).
     """
     n = origins.shape[0]
     one_min, one_max = t_min.shape[0] == 1, t_max.shape[0] == 1
