@@ -21,7 +21,7 @@ import numpy as np
 from numba.core import cgutils, types
 from numba.extending import intrinsic
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, njit, pjit, prange
 from durer.kernels.shapes import (  # re-exported: the shapes are part of the intersection API
     MISS,
     outside_sphere,
@@ -40,6 +40,7 @@ __all__ = [
     "borrow",
     "bvh_any",
     "bvh_first",
+    "claim",
     "intersect_any_kernel",
     "intersect_first_kernel",
     "outside_sphere",
@@ -88,6 +89,33 @@ else:
     borrow = _borrow
 
 
+@intrinsic
+def _claim(typingctx, counter):
+    """counter[0] += 1, atomically; returns the value before."""
+    if not (isinstance(counter, types.Array) and counter.dtype == types.int64):
+        return None
+
+    def codegen(context, builder, signature, args):
+        ary = context.make_array(counter)(context, builder, value=args[0])
+        one = context.get_constant(types.int64, 1)
+        return builder.atomic_rmw("add", ary.data, one, "monotonic")
+
+    return types.int64(counter), codegen
+
+
+# claim(counter): the next work item of a parallel loop, counter (1,) int64 shared by its
+# threads. The batched kernels run one loop iteration per thread and each thread claims chunks
+# of rays in image order until none is left: both threads stay busy to the end (a static split
+# gives one thread the middle of the screen, where rays cost ten times more) and work on
+# neighbouring rays, which touch the same nodes (a scattered order costs 20 % on one thread).
+if numba.config.DISABLE_JIT:
+    def claim(counter):
+        counter[0] += 1
+        return counter[0] - 1
+else:
+    claim = _claim
+
+
 @njit
 def _inv(d):
     """1 / d, with |d| raised to _TINY: a slab test then never computes 0 * inf."""
@@ -105,26 +133,33 @@ def _inv3(dx, dy, dz, node):
 def ray_triangle(v0x, v0y, v0z, e1x, e1y, e1z, e2x, e2y, e2z, ox, oy, oz, dx, dy, dz, t_min,
                  t_max):
     """(t, u, v) of the ray's hit with triangle (v0, v0 + e1, v0 + e2); u, v the weights of the
-    second and third corners; t = MISS if none (Moller and Trumbore 1997)."""
+    second and third corners; t = MISS if none, and then u, v mean nothing (Moller and
+    Trumbore 1997). Every test is made and the verdict combined at the end, without early
+    exits: the arithmetic they skipped cost less than their branches (BUNNY-RT primary rays
+    2 % faster)."""
     px = dy * e2z - dz * e2y  # P = d x e2
     py = dz * e2x - dx * e2z
     pz = dx * e2y - dy * e2x
     det = e1x * px + e1y * py + e1z * pz
-    t, u, v = MISS, 0.0, 0.0
-    if det != 0.0:  # else the ray is parallel to the plane
-        inv = 1.0 / det
-        tx, ty, tz = ox - v0x, oy - v0y, oz - v0z
-        u = (tx * px + ty * py + tz * pz) * inv
-        if u >= -BARY_TOL and u <= 1.0 + BARY_TOL:
-            qx = ty * e1z - tz * e1y  # Q = T x e1
-            qy = tz * e1x - tx * e1z
-            qz = tx * e1y - ty * e1x
-            v = (dx * qx + dy * qy + dz * qz) * inv
-            if v >= -BARY_TOL and u + v <= 1.0 + BARY_TOL:
-                s = (e2x * qx + e2y * qy + e2z * qz) * inv
-                if s > t_min and s < t_max:
-                    t = s
-    return t, u, v
+    inv = 1.0 / det if det != 0.0 else 0.0  # det = 0: the ray is parallel to the plane
+    tx, ty, tz = ox - v0x, oy - v0y, oz - v0z
+    u = (tx * px + ty * py + tz * pz) * inv
+    qx = ty * e1z - tz * e1y  # Q = T x e1
+    qy = tz * e1x - tx * e1z
+    qz = tx * e1y - ty * e1x
+    v = (dx * qx + dy * qy + dz * qz) * inv
+    s = (e2x * qx + e2y * qy + e2z * qz) * inv
+    inside = ((det != 0.0) & (u >= -BARY_TOL) & (u <= 1.0 + BARY_TOL) & (v >= -BARY_TOL)
+              & (u + v <= 1.0 + BARY_TOL) & (s > t_min) & (s < t_max))
+    return (s if inside else MISS), u, v
+
+
+@njit
+def _planes(ix, iy, iz):
+    """Offsets in a box (lo x, y, z, hi x, y, z) of the near planes x, y, z, then the far ones,
+    for a ray of inverse direction i: the lower plane is the near one where i >= 0."""
+    sx, sy, sz = 3 if ix < 0.0 else 0, 3 if iy < 0.0 else 0, 3 if iz < 0.0 else 0
+    return sx, 1 + sy, 2 + sz, 3 - sx, 4 - sy, 5 - sz
 
 
 @njit(fastmath={"contract"})
@@ -136,35 +171,49 @@ def _slab(n0, n1, n2, f0, f1, f2, ox, oy, oz, ix, iy, iz, t_min, t_max):
     return t0 if t0 <= t1 else MISS
 
 
+@inline
+def _record(boxes, links, node, planes, q, inv, t_min, t_max):
+    """Pair record ``node`` against a ray: (entry into child A or MISS, the same for B, A's
+    index and count, B's). planes: _planes of the ray; q: origin times inv, the inverse
+    direction."""
+    r, c = 12 * node, 4 * node
+    nx, ny, nz, fx, fy, fz = planes
+    ta = _slab(boxes[r + nx], boxes[r + ny], boxes[r + nz], boxes[r + fx], boxes[r + fy],
+               boxes[r + fz], q[0], q[1], q[2], inv[0], inv[1], inv[2], t_min, t_max)
+    r += 6
+    tb = _slab(boxes[r + nx], boxes[r + ny], boxes[r + nz], boxes[r + fx], boxes[r + fy],
+               boxes[r + fz], q[0], q[1], q[2], inv[0], inv[1], inv[2], t_min, t_max)
+    return ta, tb, links[c], links[c + 1], links[c + 2], links[c + 3]
+
+
 # The traversals below index their arrays themselves and call only helpers that take scalars:
 # a call that passes an array from inside a loop costs an atomic reference-count update per
-# call when numba cannot prune it, which is slow and makes threads contend.
+# call when numba cannot prune it, which is slow and makes threads contend. bvh_first is
+# inlined into its callers: a call passes six arrays by value, which cost the 87 % of primary
+# rays that miss the mesh more than their bounding-sphere test (15 % of a BUNNY-RT cast).
+# Inlining bvh_any measured 5 % slower on shadow rays, so it stays a call.
 
-@njit
+@inline
 def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, t_min, t_max,
               skip=-1):
     """Closest triangle hit: (t, k, u, v) with k the packed (leaf-order) index, -1 and MISS if none.
     The packed triangle ``skip`` is ignored (a ray continuing through the surface it just hit).
 
-    boxes (k, 12) float64 and links (k, 4) int32: the pair records of :mod:`durer.kernels.bvh`;
-    tri (m, 9) float64 packed triangles; sphere (4,) float64 a bounding sphere; stack (D,)
-    int32 and tstack (D,) float64 scratch of at least the tree depth. A hit leaf is
-    intersected at once; of two hit interior children the nearer is visited first, and a
-    popped node farther than the best hit is skipped.
+    boxes (12 k,) float64 and links (4 k,) int32: the pair records of :mod:`durer.kernels.bvh`,
+    flattened (record r at 12 r and 4 r: a constant stride, which indexes faster than a 2-D
+    array's run-time one; 10 % on shadow rays); tri (m, 9) float64 packed triangles; sphere (4,)
+    float64 a bounding sphere; stack (D,) int32 and tstack (D,) float64 scratch of at least the
+    tree depth. A hit leaf is intersected at once; of two hit interior children the nearer is
+    visited first, and a popped node farther than the best hit is skipped.
     """
     best, bu, bv, bk = t_max, 0.0, 0.0, -1
     outside = outside_sphere(sphere[0], sphere[1], sphere[2], sphere[3], ox, oy, oz, dx, dy, dz,
                              t_max)
     node, sp = (0 if tri.shape[0] > 0 and not outside else -1), 0
     ix, iy, iz = _inv3(dx, dy, dz, node)
-    sx, sy, sz = 3 if ix < 0.0 else 0, 3 if iy < 0.0 else 0, 3 if iz < 0.0 else 0
-    qx, qy, qz = ox * ix, oy * iy, oz * iz
+    inv, q, planes = (ix, iy, iz), (ox * ix, oy * iy, oz * iz), _planes(ix, iy, iz)
     while node >= 0:
-        ta = _slab(boxes[node, sx], boxes[node, 1 + sy], boxes[node, 2 + sz], boxes[node, 3 - sx],
-                   boxes[node, 4 - sy], boxes[node, 5 - sz], qx, qy, qz, ix, iy, iz, t_min, best)
-        tb = _slab(boxes[node, 6 + sx], boxes[node, 7 + sy], boxes[node, 8 + sz],
-                   boxes[node, 9 - sx], boxes[node, 10 - sy], boxes[node, 11 - sz], qx, qy, qz, ix, iy, iz, t_min, best)
-        ia, ca, ib, cb = links[node, 0], links[node, 1], links[node, 2], links[node, 3]
+        ta, tb, ia, ca, ib, cb = _record(boxes, links, node, planes, q, inv, t_min, best)
         for side in range(2):
             first, count, hit = (ia, ca, ta < MISS) if side == 0 else (ib, cb, tb < MISS)
             if count > 0 and hit:
@@ -200,17 +249,12 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
 def bvh_any(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_max):
     """Whether any triangle is hit with t in (t_min, t_max): the shadow-ray query."""
     ix, iy, iz = _inv(dx), _inv(dy), _inv(dz)
-    sx, sy, sz = 3 if ix < 0.0 else 0, 3 if iy < 0.0 else 0, 3 if iz < 0.0 else 0
-    qx, qy, qz = ox * ix, oy * iy, oz * iz
+    inv, q, planes = (ix, iy, iz), (ox * ix, oy * iy, oz * iz), _planes(ix, iy, iz)
     outside = outside_sphere(sphere[0], sphere[1], sphere[2], sphere[3], ox, oy, oz, dx, dy, dz,
                              t_max)
     node, sp, hit = (0 if tri.shape[0] > 0 and not outside else -1), 0, False
     while node >= 0:
-        ta = _slab(boxes[node, sx], boxes[node, 1 + sy], boxes[node, 2 + sz], boxes[node, 3 - sx],
-                   boxes[node, 4 - sy], boxes[node, 5 - sz], qx, qy, qz, ix, iy, iz, t_min, t_max)
-        tb = _slab(boxes[node, 6 + sx], boxes[node, 7 + sy], boxes[node, 8 + sz],
-                   boxes[node, 9 - sx], boxes[node, 10 - sy], boxes[node, 11 - sz], qx, qy, qz, ix, iy, iz, t_min, t_max)
-        ia, ca, ib, cb = links[node, 0], links[node, 1], links[node, 2], links[node, 3]
+        ta, tb, ia, ca, ib, cb = _record(boxes, links, node, planes, q, inv, t_min, t_max)
         for side in range(2):
             first, count, near = (ia, ca, ta < MISS) if side == 0 else (ib, cb, tb < MISS)
             if count > 0 and near and not hit:
@@ -242,59 +286,59 @@ def bvh_any(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_m
 
 @pjit
 def _first_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, prim, depth, out_t,
-                  out_face, out_uv):
+                  out_face, out_uv, workers):
     """Closest hits of many rays: out_t (r,) float64 (inf where none), out_face (r,) int32
     face ids (-1), out_uv (r, 2) float64 barycentric weights of corners 1 and 2.
 
     origins, directions (r, 3) float64; t_min, t_max (r,) or (1,) float64 (one for all);
-    boxes, links, tri, sphere as in bvh_first; prim (m,) int32 face id per packed triangle; depth
-    the tree depth (stack size).
+    boxes, links (flattened), tri, sphere as in bvh_first; prim (m,) int32 face id per packed
+    triangle; depth the tree depth (stack size); workers the number of threads (each claims
+    chunks of rays).
     """
     n = origins.shape[0]
     one_min, one_max = t_min.shape[0] == 1, t_max.shape[0] == 1
-    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
+    n_chunks, counter = (n + _CHUNK - 1) // _CHUNK, np.zeros(1, np.int64)
+    for _ in prange(workers):
         stack = np.empty(depth + 1, np.int32)
         tstack = np.empty(depth + 1, np.float64)
-        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
-            t, k, u, v = bvh_first(boxes, links, tri, sphere, stack, tstack, origins[i, 0],
-                                   origins[i, 1], origins[i, 2], directions[i, 0],
-                                   directions[i, 1], directions[i, 2],
-                                   t_min[0 if one_min else i], t_max[0 if one_max else i])
-            out_t[i] = t if k >= 0 else np.inf
-            out_face[i] = prim[k] if k >= 0 else -1
-            out_uv[i, 0] = u
-            out_uv[i, 1] = v
+        chunk = claim(counter)
+        while chunk < n_chunks:
+            for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+                t, k, u, v = bvh_first(boxes, links, tri, sphere, stack, tstack, origins[i, 0],
+                                       origins[i, 1], origins[i, 2], directions[i, 0],
+                                       directions[i, 1], directions[i, 2],
+                                       t_min[0 if one_min else i], t_max[0 if one_max else i])
+                out_t[i] = t if k >= 0 else np.inf
+                out_face[i] = prim[k] if k >= 0 else -1
+                out_uv[i, 0] = u
+                out_uv[i, 1] = v
+            chunk = claim(counter)
 
 
 @pjit
-def _any_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, depth, out):
+def _any_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, depth, out, workers):
     """Any-hit of many rays: out (r,) bool, True where a triangle lies in (t_min, t_max)."""
     n = origins.shape[0]
     one_min, one_max = t_min.shape[0] == 1, t_max.shape[0] == 1
-    for chunk in prange((n + _CHUNK - 1) // _CHUNK):
+    n_chunks, counter = (n + _CHUNK - 1) // _CHUNK, np.zeros(1, np.int64)
+    for _ in prange(workers):
         stack = np.empty(depth + 1, np.int32)
-        for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
-            out[i] = bvh_any(boxes, links, tri, sphere, stack, origins[i, 0], origins[i, 1],
-                             origins[i, 2], directions[i, 0], directions[i, 1],
-                             directions[i, 2], t_min[0 if one_min else i],
-                             t_max[0 if one_max else i])
-
-
-def scheduled(kernel, chunk, *args):
-    """Run a parallel kernel with its prange iterations handed out ``chunk`` at a time, as
-    threads become free: rays differ in cost, so an even static split leaves a thread idle."""
-    old = numba.set_parallel_chunksize(chunk)
-    try:
-        return kernel(*args)
-    finally:
-        numba.set_parallel_chunksize(old)
+        chunk = claim(counter)
+        while chunk < n_chunks:
+            for i in range(chunk * _CHUNK, min(n, (chunk + 1) * _CHUNK)):
+                out[i] = bvh_any(boxes, links, tri, sphere, stack, origins[i, 0], origins[i, 1],
+                                 origins[i, 2], directions[i, 0], directions[i, 1],
+                                 directions[i, 2], t_min[0 if one_min else i],
+                                 t_max[0 if one_max else i])
+            chunk = claim(counter)
 
 
 def intersect_first_kernel(*args):
-    """:func:`_first_kernel` with a dynamic schedule (see its docstring for the arguments)."""
-    return scheduled(_first_kernel, 4, *args)
+    """:func:`_first_kernel` (see its docstring for the arguments); its threads share out the
+    rays themselves (:func:`claim`)."""
+    return _first_kernel(*args, numba.get_num_threads())
 
 
 def intersect_any_kernel(*args):
-    """:func:`_any_kernel` with a dynamic schedule."""
-    return scheduled(_any_kernel, 4, *args)
+    """:func:`_any_kernel`; its threads share out the rays themselves (:func:`claim`)."""
+    return _any_kernel(*args, numba.get_num_threads())
