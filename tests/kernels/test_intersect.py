@@ -77,6 +77,30 @@ def test_any_hit_matches_brute_force_within_the_interval(seed):
     np.testing.assert_array_equal(intersect_any(bvh, o, d, t_max=t_max), expected)
 
 
+@settings(max_examples=10, deadline=None)
+@given(seed=st.integers(0, 2**31 - 1), n=st.integers(1, 70))
+def test_rays_of_one_direction_match_brute_force(seed, n):
+    """Rays sharing a direction are traced in packets (ki.bvh_any_packet): the same answers as
+    brute force and as the one-ray traversal, whatever the batch length, per-ray intervals,
+    rays that miss the bounding sphere and non-finite origins."""
+    rng = np.random.default_rng(seed)
+    positions, faces = soup(rng, 150)
+    bvh = build_bvh(positions, faces, max_leaf=int(rng.choice([1, 4])))
+    o = rng.uniform(-1.5, 1.5, (n, 3))
+    o[rng.random(n) < 0.1] += 20.0  # far away: outside the bounding sphere
+    o[rng.random(n) < 0.05, 1] = np.nan
+    d = np.repeat(unit(rng.normal(size=(1, 3))), n, axis=0)
+    t_max = rng.uniform(0.1, 4.0, n)
+    expected = np.array([brute_any(positions, faces, o[k:k + 1], d[k:k + 1], 0.0, t_max[k])[0]
+                         for k in range(n)])
+    got = intersect_any(bvh, o, d, t_max=t_max)
+    np.testing.assert_array_equal(got, expected)
+    one_by_one = np.array([ki.bvh_any(bvh.boxes.reshape(-1), bvh.links.reshape(-1),
+                                      bvh.triangles, bvh.sphere, np.empty(bvh.depth + 1, np.int32),
+                                      *o[k], *d[k], 0.0, t_max[k]) for k in range(n)])
+    np.testing.assert_array_equal(got, one_by_one)
+
+
 def test_t_min_and_t_max_bound_the_closest_hit():
     positions = np.array([[-1, -1, 0], [1, -1, 0], [0, 1, 0]], float)
     bvh = build_bvh(np.vstack([positions, positions + [0, 0, -2]]), [[0, 1, 2], [3, 4, 5]])
@@ -229,3 +253,10 @@ def test_traversals_do_no_reference_counting():
         fresh(*args[:4], args[4], *extra, 0.0, 0.0, 2.0, 0.0, 0.0, -1.0, 0.0, 10.0)
         ir = next(iter(fresh.inspect_llvm().values())).split("define")[1]
         assert "NRT_incref" not in ir and "NRT_decref" not in ir
+    fresh = numba.njit(ki.bvh_any_packet.py_func)
+    lanes = np.zeros((8, ki.LANES))
+    lanes[4] = 10.0
+    fresh(boxes, links, np.zeros((1, 9)), np.zeros(4, np.int32), np.zeros(4, np.int64), lanes, 1,
+          0.0, 0.0, -1.0)
+    ir = next(iter(fresh.inspect_llvm().values())).split("define")[1]
+    assert "NRT_incref" not in ir and "NRT_decref" not in ir
