@@ -42,28 +42,24 @@ def ipow_fixed(x, n):
     Written out: a loop over the bits, even of constant length, would be the innermost loop,
     and LLVM vectorizes only innermost loops, so the loop over fragments around it would not.
     """
-    r = x if n & 1 else 1.0
-    x *= x
-    r *= x if n & 2 else 1.0
-    x *= x
-    r *= x if n & 4 else 1.0
-    x *= x
-    r *= x if n & 8 else 1.0
-    x *= x
-    r *= x if n & 16 else 1.0
-    x *= x
-    r *= x if n & 32 else 1.0
-    x *= x
-    r *= x if n & 64 else 1.0
-    x *= x
-    r *= x if n & 128 else 1.0
-    x *= x
-    r *= x if n & 256 else 1.0
-    x *= x
-    r *= x if n & 512 else 1.0
-    x *= x
-    r *= x if n & 1024 else 1.0
+    r, x = _square_step(1.0, x, n & 1)
+    r, x = _square_step(r, x, n & 2)
+    r, x = _square_step(r, x, n & 4)
+    r, x = _square_step(r, x, n & 8)
+    r, x = _square_step(r, x, n & 16)
+    r, x = _square_step(r, x, n & 32)
+    r, x = _square_step(r, x, n & 64)
+    r, x = _square_step(r, x, n & 128)
+    r, x = _square_step(r, x, n & 256)
+    r, x = _square_step(r, x, n & 512)
+    r, _ = _square_step(r, x, n & 1024)
     return r
+
+
+@njit(inline="always")
+def _square_step(r, x, bit):
+    """One step of repeated squaring: (r x where the exponent's bit is set, else r; x^2)."""
+    return (r * x if bit else r), x * x
 
 
 # The batch's work array: per-fragment values, a row of BATCH each (structure of arrays), one
