@@ -259,6 +259,9 @@ def read_description(f: GltfFile) -> dict:
     render = f.dict_of(extras, "render", "extras.durer")
     if render:
         desc["render"] = {k: v for k, v in render.items() if k in ("width", "height", "background", "ssaa")}
+    hmd = f.dict_of(extras, "hmd", "extras.durer")
+    if hmd:
+        desc["hmd"] = dict(hmd)  # checked against the optics when the scene is built
     return desc
 
 

@@ -350,7 +350,7 @@ def build_document(desc: dict) -> tuple[dict, bytes]:
     extras = {}
     if w.ambient:
         extras["ambient"] = w.ambient
-    for key in ("active_camera", "render"):
+    for key in ("active_camera", "render", "hmd"):
         if desc.get(key):
             extras[key] = {k: _plain(v) if not isinstance(v, str) else v for k, v in desc[key].items()
                            if not k.startswith("_")} if isinstance(desc[key], dict) else desc[key]

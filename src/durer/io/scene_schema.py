@@ -85,9 +85,15 @@ NODE_KEYS = {
     "camera": {"kind": ck.choice("perspective", "frustum", "orthographic"), "near": ck.number(),
                "far": ck.number(), **{k: _ANY for v in _CAMERA_KEYS.values() for k in v}},
 }
-_TOP_KEYS = ("name", "camera", "render", "materials", "meshes", "nodes", "animations")
+_TOP_KEYS = ("name", "camera", "render", "hmd", "materials", "meshes", "nodes", "animations")
 _RENDER_KEYS = {"width": ck.integer(1), "height": ck.integer(1), "background": ck.color,
                 "ssaa": ck.integer(1)}
+#: A head-mounted display (durer.scene.hmd.HMD's fields, millimetres); the optics' own rules
+#: (d' < f, the lens within its half-screen, ...) are checked when the scene is built.
+HMD_KEYS = {"preset": ck.text, "name": ck.text, "resolution": ck.vector(2), "chromatic": ck.vector(3),
+            "k1": ck.number(), "k2": ck.number(),
+            **{k: _POSITIVE for k in ("focal_length", "lens_diameter", "ipd", "lens_to_screen", "eye_relief",
+                                      "screen_width", "screen_height", "meters_per_unit")}}
 
 
 class _Reader:
@@ -340,9 +346,26 @@ def scene_description(doc, source) -> dict:
     if "render" in doc:
         out["render"] = r.keys(r.mapping(doc["render"], doc.lines["render"], "scene", "render"),
                                "render", _RENDER_KEYS, ())
+    if "hmd" in doc:
+        out["hmd"] = _hmd(r, doc)
     if "camera" in doc:
         out["active_camera"] = ck.node_name(doc["camera"], r.at(doc, "camera", "scene"))
     _check_references(r, out, doc)
+    return out
+
+
+def _hmd(r: _Reader, doc):
+    """``hmd: NAME`` (a preset) or a mapping of HMD parameters."""
+    value, line = doc["hmd"], doc.lines["hmd"]
+    if isinstance(value, str):
+        return {"preset": value, "_line": line}
+    out = r.keys(r.mapping(value, line, "scene", "hmd"), "hmd", HMD_KEYS, ())
+    if "resolution" in out:
+        res = out["resolution"]
+        if any(v != int(v) for v in res):
+            raise r.fail(value.lines.get("resolution", line), "hmd", f"resolution must be two whole "
+                         f"numbers of pixels, got {list(res)}")
+        out["resolution"] = tuple(int(v) for v in res)
     return out
 
 

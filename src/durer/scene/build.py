@@ -21,12 +21,14 @@ import numpy as np
 from durer.errors import DurerError, DurerWarning, SceneError
 from durer.io.gltf import read_gltf, write_gltf
 from durer.io.image import read_image
+from durer.io.scene_check import scene_error
 from durer.io.scene_file import read_scene_yaml, write_scene_yaml
 from durer.io.scene_geometry import ANALYTIC, geometry_mesh, resolve_path, source_folder
 from durer.io.vrml_scene import read_vrml_scene
 from durer.scene.animation import Animation, ParameterTrack, RotationTrack, ScaleTrack, TranslationTrack
 from durer.scene.export import scene_description
 from durer.scene.graph import Scene, light_from_dict
+from durer.scene.hmd import HMD
 from durer.scene.lod import LOD
 from durer.scene.material import Material
 from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Shape, Switch,
@@ -249,7 +251,18 @@ def build_scene(description: dict) -> Scene:
     except SceneError as e:
         raise SceneError(f"{b.source}: camera {cam!r}: {e}") from None
     scene.render_settings = dict(_fields(description.get("render", {})))
+    scene.hmd = _hmd(b, description.get("hmd"))
     return scene
+
+
+def _hmd(b: _Builder, desc):
+    """The scene file's head-mounted display (an HMD), or None."""
+    if desc is None:
+        return None
+    try:
+        return HMD.from_dict(_fields(desc))
+    except SceneError as e:
+        raise scene_error(b.source, desc.get("_line"), str(e)) from None
 
 
 def read_description(path) -> dict:

@@ -167,4 +167,7 @@ def scene_description(scene: Scene) -> dict:
     settings = getattr(scene, "render_settings", None)
     if settings:
         desc["render"] = {k: _plain(v) for k, v in settings.items()}
+    hmd = getattr(scene, "hmd", None)
+    if hmd is not None:
+        desc["hmd"] = hmd.to_dict()
     return desc

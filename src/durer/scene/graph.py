@@ -73,6 +73,7 @@ class Scene:
         self.animations = list(animations)
         self.name = name
         self.time = None  # the time of the last advance, in seconds
+        self.hmd = None  # a head-mounted display (durer.scene.hmd.HMD) the scene is meant for
         self._active = None
         self.active_camera = active_camera
 
