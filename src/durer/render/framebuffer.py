@@ -86,6 +86,15 @@ class Framebuffer:
     normal = property(lambda self: self._get("normal"), lambda self, v: self._set("normal", v))
     object_id = property(lambda self: self._get("object_id"), lambda self, v: self._set("object_id", v))
 
+    def covered_pixels(self):
+        """(pixel (n,) int64 flat row-major indices, background (3,) float32) when the renderer
+        handed over its image as opaque fragments over a plain background (every other pixel
+        is exactly the background colour, as rendered); None otherwise. Nothing is computed."""
+        if self._sparse is None:  # a colour buffer that was set replaces the fragments
+            return None
+        pixel, _, background = self._sparse
+        return pixel, background
+
     @property
     def width(self) -> int:
         return self._size[1]

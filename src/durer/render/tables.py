@@ -110,7 +110,9 @@ def scene_tables(scene, shading_override=None) -> Tables:
     key = ("tables", shading_override)
     if key not in scene._cache:
         mats, images, srgb = material_table(scene.materials, shading_override)
-        texels, levels, textures = pack_textures(images, srgb=srgb)
+        # only trilinear filtering reads the mipmap levels: without it, level 0 alone
+        trilinear = bool(np.any(mats[:, L.M_FILTER] == L.FILTER_TRILINEAR))
+        texels, levels, textures = pack_textures(images, srgb=srgb, mipmaps=trilinear)
         textured = (mats[:, L.M_DIFFUSE_TEX] >= 0) | (mats[:, L.M_NORMAL_TEX] >= 0)
         derivatives = bool(np.any(textured & (mats[:, L.M_FILTER] == L.FILTER_TRILINEAR)))
         opaque = mats[:, L.M_OPACITY][scene.face_material] >= 1.0

@@ -1,0 +1,297 @@
+"""Radial lens warps: each output pixel looks up its source through the lens mapping.
+
+The mapping is radial about a lens centre in tan-angle units, t = (pixel - centre) * (ax, ay):
+the lens shows a point at t as ``t (1 + k1 |t|^2 + k2 |t|^4)``, and channel c scaled by s_c.
+
+- forward (pre-distortion, ``inverse=0``): output pixel p reads the source at
+  ``c + (p - c) (1 + k1 |t|^2 + k2 |t|^4) s_c``: the image a magnifier's pincushion will
+  stretch is drawn barrel-shaped, so it is seen straight.
+- inverse (what the eye sees through the lens, ``inverse=1``): output pixel q reads the source
+  at the screen point the lens shows at q, ``undistort(t_q / s_c)``, found by Newton's method.
+
+Either way a pixel whose screen point lies farther than the lens radius from the centre, or
+whose sample falls outside the source, gets the border colour (alpha 0). Samples are bilinear
+with texel centres at k + 0.5 (the rasterizer's texture convention), edge texels held to the
+source's edge. Parameters travel in one float64 array, laid out by the W_* indices below.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from durer.kernels._jit import inline, njit, pjit, prange
+
+__all__ = ["radial_warp", "inverse_radius", "inverse_radii", "mark_blocks", "differing_blocks", "W_SIZE"]
+
+W_CX, W_CY = 0, 1          # lens centre, output pixels (of the whole output image)
+W_AX, W_AY = 2, 3          # tan-angle units per pixel, x and y
+W_K1, W_K2 = 4, 5          # radial coefficients
+W_SR, W_SG, W_SB = 6, 7, 8  # per-channel radial scales
+W_R2 = 9                   # squared lens radius, tan units
+W_BX, W_BY = 10, 11        # where the source's pixel (0, 0) corner lies, output pixels
+W_BORDER = 12              # border colour, 3 values
+W_SIZE = 15
+
+
+@njit
+def inverse_radius(rho, k1, k2):
+    """The r >= 0 with r (1 + k1 r^2 + k2 r^4) = rho (the mapping increasing on [0, r]), by
+    Newton's method from r = rho, to double precision."""
+    r = rho
+    for _ in range(40):
+        r2 = r * r
+        g = r * (1.0 + r2 * (k1 + k2 * r2)) - rho
+        dg = 1.0 + r2 * (3.0 * k1 + 5.0 * k2 * r2)
+        step = g / dg
+        r -= step
+        if abs(step) <= 1e-16 * (1.0 + rho):
+            break
+    return r
+
+
+@njit
+def inverse_radii(rho, k1, k2, out):
+    """inverse_radius over an array: rho (n,) float64 -> out (n,) float64."""
+    for i in range(rho.shape[0]):
+        out[i] = inverse_radius(rho[i], k1, k2)
+
+
+_TILE_H, _TILE_W = 16, 128  # output pixels of the tiles the threads share out: the curved band of
+# source rows a tile reads stays in cache (whole output rows at a time: 1.8x slower)
+
+
+@njit
+def mark_blocks(pixel, ws, block, out):
+    """out[by, bx] = 1 for each block of block x block source pixels that holds one of the
+    flat pixel indices ``pixel`` (row-major, ws wide)."""
+    for i in range(pixel.shape[0]):
+        q = pixel[i]
+        out[(q // ws) // block, (q % ws) // block] = 1
+
+
+@pjit
+def differing_blocks(src, ws, hs, nc, fill, block, out):
+    """out[by, bx] = 1 where a block of the flat (hs * ws * nc) image holds a pixel that is
+    not exactly ``fill`` (nc,)."""
+    nby, nbx = out.shape
+    for by in prange(nby):
+        for bx in range(nbx):
+            differ = False
+            for y in range(by * block, min((by + 1) * block, hs)):
+                for x in range(bx * block, min((bx + 1) * block, ws)):
+                    q = (y * ws + x) * nc
+                    for c in range(nc):
+                        differ |= src[q + c] != fill[c]
+            out[by, bx] = 1 if differ else 0
+
+
+@njit
+def _chord(row, y0, c0, c1, x0, cx, cy, ax, ay, r2max):
+    """The columns [a, b) of one row of a tile that lie within the lens, (x + 0.5 - cx)^2 ax^2
+    + (y + 0.5 - cy)^2 ay^2 <= r2max: the row's chord of the disc, an interval, found roughly
+    and then by that test per pixel at its ends."""
+    dy = y0 + row + 0.5 - cy
+    ty2 = (dy * ay) * (dy * ay)
+    a, b = c1, c1
+    if r2max - ty2 >= 0.0:
+        reach = math.sqrt(r2max - ty2) / ax + 1.0
+        a = min(max(c0, int(math.floor(cx - reach)) - x0), c1)
+        b = max(min(c1, int(math.ceil(cx + reach)) - x0), a)
+        while a < b and ((x0 + a + 0.5 - cx) * ax) ** 2 + ty2 > r2max:
+            a += 1
+        while b > a and ((x0 + b - 1 + 0.5 - cx) * ax) ** 2 + ty2 > r2max:
+            b -= 1
+    return a, b
+
+
+@njit
+def _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans, cx, cy, ax, ay, k1, k2, s_lo, s_hi,
+                     ocx, ocy):
+    """Whether every source pixel that the tile's in-lens pixels read (forward mapping) lies
+    in a block of ``blocks`` marked 0, inside the source.
+
+    spans[i] = (a, b): the in-lens columns of row r0 + i. The map is continuous and one to one,
+    so the image of those pixels lies within the image of their region's boundary: the ends of
+    every row's span and the whole first and last rows that have one, for the smallest and
+    largest channel scale, widened by two pixels (one for the bilinear taps, one for the gaps
+    between neighbouring pixels' images)."""
+    lo_x = lo_y = 1e300
+    hi_x = hi_y = -1e300
+    first, last = -1, -1
+    for i in range(spans.shape[0]):
+        if spans[i, 1] > spans[i, 0]:
+            if first < 0:
+                first = i
+            last = i
+    if first < 0:
+        return True  # no pixel of the tile is within the lens
+    for i in range(first, last + 1):
+        a, b = spans[i, 0], spans[i, 1]
+        whole = i == first or i == last
+        step = 1 if whole else max(b - 1 - a, 1)
+        for j in range(a, b, step):
+            dx = x0 + j + 0.5 - cx
+            dy = y0 + r0 + i + 0.5 - cy
+            t2 = (dx * ax) ** 2 + (dy * ay) ** 2
+            g = 1.0 + t2 * (k1 + k2 * t2)
+            for s in (s_lo, s_hi):
+                sx = ocx + dx * g * s
+                sy = ocy + dy * g * s
+                lo_x = min(lo_x, sx)
+                hi_x = max(hi_x, sx)
+                lo_y = min(lo_y, sy)
+                hi_y = max(hi_y, sy)
+        if not whole and b - 1 > a:  # the last pixel of the span, if the step skipped it
+            j = b - 1
+            dx = x0 + j + 0.5 - cx
+            dy = y0 + r0 + i + 0.5 - cy
+            t2 = (dx * ax) ** 2 + (dy * ay) ** 2
+            g = 1.0 + t2 * (k1 + k2 * t2)
+            for s in (s_lo, s_hi):
+                lo_x = min(lo_x, ocx + dx * g * s)
+                hi_x = max(hi_x, ocx + dx * g * s)
+                lo_y = min(lo_y, ocy + dy * g * s)
+                hi_y = max(hi_y, ocy + dy * g * s)
+    lo_x -= 2.0
+    lo_y -= 2.0
+    hi_x += 2.0
+    hi_y += 2.0
+    if lo_x < 0.0 or lo_y < 0.0 or hi_x > ws or hi_y > hs:
+        return False  # some samples may fall outside the source (the border) or on its edge
+    for by in range(int(lo_y) // block, min(int(hi_y) // block + 1, blocks.shape[0])):
+        for bx in range(int(lo_x) // block, min(int(hi_x) // block + 1, blocks.shape[1])):
+            if blocks[by, bx]:
+                return False
+    return True
+
+
+@pjit
+def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
+                prefilled):
+    """Fill rows y0..y0+h, columns x0..x0+w of the output from the source through the radial
+    mapping (see the module notes).
+
+    src (hs * ws * nc,) float32: the source image, flat, nc channels; out (H * W * nc,)
+    float32: the output image, flat, W wide; p: the W_* parameters (its scales and border are
+    not read); scales (nc,) the radial scale of each channel, border (nc,) the value of each
+    outside; inverse: 0 forward, 1 inverse.
+    blocks (nby, nbx) uint8, block: which block x block squares of the source hold anything
+    but the value ``fill`` (nc,) (see mark_blocks, differing_blocks); a tile whose samples all
+    read unmarked squares is ``fill`` inside the lens without sampling (bilinear samples of
+    equal texels are that value exactly). A (1, 1) array of 1 turns this off.
+    prefilled: 1 when the output already holds the border colour (written by a memset, which
+    is much faster than the stores here): pixels outside the lens are left alone, and so are
+    those of unmarked squares when ``fill`` is the border.
+
+    For each row of a tile, the columns within the lens circle are found first (the others
+    get the border); then, channel by channel, the radial factor of each such column (a
+    vectorized loop forward, Newton's method inverse), then the samples, in a loop without
+    branches that LLVM vectorizes with gathers. Sampling runs in float32 (a source coordinate
+    of 2000 pixels is exact to 1e-4 pixels).
+    """
+    ntx = (w + _TILE_W - 1) // _TILE_W
+    nty = (h + _TILE_H - 1) // _TILE_H
+    for tile in prange(ntx * nty):
+        _warp_tile(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
+                   prefilled, tile, ntx)
+
+
+@njit
+def _warp_tile(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
+               prefilled, tile, ntx):
+    """One tile of radial_warp: a plain function the parallel loop calls, so that numba's
+    parallel passes see a loop of one call (they are slow on large bodies: 11 s of compiling
+    when this was the loop's body)."""
+    cx, cy, ax, ay = p[W_CX], p[W_CY], p[W_AX], p[W_AY]
+    k1, k2, r2max = p[W_K1], p[W_K2], p[W_R2]
+    fw, fh = np.float32(ws), np.float32(hs)
+    ocx, ocy = np.float32(cx - p[W_BX]), np.float32(cy - p[W_BY])  # lens centre in source pixels
+    half = np.float32(0.5)
+    zero = np.float32(0.0)
+    one = np.float32(1.0)
+    s_lo, s_hi = scales.min(), scales.max()
+    ocx64, ocy64 = cx - p[W_BX], cy - p[W_BY]
+    # the output pixels that can see the lens: within it (forward), or within the lens circle's
+    # image, t = r (1 + k1 r^2 + k2 r^4) s for the largest scale (inverse)
+    r2chord = r2max
+    if inverse != 0:
+        r2chord = r2max * ((1.0 + r2max * (k1 + k2 * r2max)) * s_hi) ** 2
+    skipping = inverse == 0 and blocks.shape[0] * blocks.shape[1] > 1
+    fill_is_border = True
+    for c in range(nc):
+        fill_is_border &= np.float32(fill[c]) == np.float32(border[c])
+    r0 = (tile // ntx) * _TILE_H
+    r1 = min(r0 + _TILE_H, h)
+    c0 = (tile % ntx) * _TILE_W
+    c1 = min(c0 + _TILE_W, w)
+    spans = np.empty((_TILE_H, 2), np.int64)
+    for row in range(r0, r1):
+        spans[row - r0, 0], spans[row - r0, 1] = _chord(row, y0, c0, c1, x0, cx, cy, ax, ay, r2chord)
+    empty = skipping and _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans[:r1 - r0], cx, cy,
+                                          ax, ay, k1, k2, s_lo, s_hi, ocx64, ocy64)
+    f = np.empty(_TILE_W, np.float32)  # the radial factor of each column of the row
+    pat_border = np.empty(_TILE_W * nc, np.float32)  # the border and fill values, repeated
+    pat_fill = np.empty(_TILE_W * nc, np.float32)
+    for j in range(_TILE_W):
+        for c in range(nc):
+            pat_border[j * nc + c] = border[c]
+            pat_fill[j * nc + c] = fill[c]
+    for row in range(r0, r1):
+        y = y0 + row
+        dy = y + 0.5 - cy
+        ty2 = (dy * ay) * (dy * ay)
+        a, b = spans[row - r0, 0], spans[row - r0, 1]
+        base = (y * W + x0) * nc
+        if not prefilled:
+            for k in range(c0 * nc, a * nc):
+                out[base + k] = pat_border[k - c0 * nc]
+            for k in range(b * nc, c1 * nc):
+                out[base + k] = pat_border[k - c0 * nc]
+        if empty:
+            if not (prefilled and fill_is_border):
+                for k in range(a * nc, b * nc):
+                    out[base + k] = pat_fill[k - c0 * nc]
+            continue
+        dyf = np.float32(dy)
+        dx0 = np.float32(x0 + 0.5 - cx)
+        for c in range(nc):
+            bc = np.float32(border[c])
+            s = scales[c]
+            if inverse == 0:
+                for j in range(a, b):
+                    tx = (x0 + j + 0.5 - cx) * ax
+                    t2 = tx * tx + ty2
+                    g = (1.0 + t2 * (k1 + k2 * t2)) * s
+                    f[j - c0] = g if t2 <= r2max else -1.0
+            else:
+                for j in range(a, b):
+                    tx = (x0 + j + 0.5 - cx) * ax
+                    rho = math.sqrt(tx * tx + ty2)
+                    r = inverse_radius(rho / s, k1, k2)
+                    g = r / rho if rho > 0.0 else 1.0 / s
+                    f[j - c0] = g if r * r <= r2max else -1.0
+            for j in range(a, b):
+                fj = f[j - c0]
+                dx = dx0 + np.float32(j)
+                sx = ocx + dx * fj  # source pixel units, edges at 0 and ws
+                sy = ocy + dyf * fj
+                ok = (fj >= zero) & (sx >= zero) & (sx <= fw) & (sy >= zero) & (sy <= fh)
+                fx = min(max(sx - half, zero), fw - one)  # texel centres at k + 0.5
+                fy = min(max(sy - half, zero), fh - one)
+                i0 = np.int32(fx)
+                j0 = np.int32(fy)
+                wx = fx - np.float32(i0)
+                wy = fy - np.float32(j0)
+                i1 = min(i0 + 1, ws - 1)
+                q0 = j0 * ws
+                q1 = min(j0 + 1, hs - 1) * ws
+                t00 = src[(q0 + i0) * nc + c]
+                t10 = src[(q0 + i1) * nc + c]
+                t01 = src[(q1 + i0) * nc + c]
+                t11 = src[(q1 + i1) * nc + c]
+                top = t00 + wx * (t10 - t00)
+                bottom = t01 + wx * (t11 - t01)
+                v = top + wy * (bottom - top)
+                out[base + j * nc + c] = v if ok else bc
