@@ -20,6 +20,7 @@ from durer.scene.graph import Scene
 from durer.scene.light import AmbientLight, DirectionalLight, PointLight, SpotLight
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
+from durer.stereo import HMD, StereoFrame, render_stereo
 
 __version__ = "0.1.0"
 
@@ -31,6 +32,8 @@ __all__ = [
     "Camera", "Material", "AmbientLight", "DirectionalLight", "PointLight", "SpotLight",
     # rendering
     "render_raster", "RasterSettings", "Framebuffer",
+    # stereo for head-mounted displays (more in durer.stereo)
+    "render_stereo", "HMD", "StereoFrame",
     # mathematics
     "Quaternion", "look_at", "perspective", "translate", "scale", "rotate", "rotate_x", "rotate_y",
     "rotate_z",

@@ -73,7 +73,8 @@ def _done(path: str, width: int, height: int) -> bool:
 
 def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", width: int = 320,
             height: int = 240, renderer=None, progress: bool = True, resume: bool = True, *,
-            camera=None, settings=None, start: float = 0.0, keep_frames: bool = False) -> AnimationResult:
+            camera=None, settings=None, start: float = 0.0, keep_frames: bool = False,
+            stereo=None) -> AnimationResult:
     """Render ``frames`` frames at ``fps`` and write them to ``output``.
 
     scene_or_builder : a Scene, advanced to t = start + i / fps before frame i (every frame,
@@ -87,6 +88,9 @@ def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", 
     camera : a Camera, or a function t -> Camera (e.g. a camera path's ``camera``); default the
         scene's active camera.
     resume : keep the frames already written (of the right size) instead of rendering them again.
+    stereo : a dict of durer.render.stereo.render_stereo's arguments, ``hmd`` among them: each
+        frame is the side-by-side stereo image of the posed scene with the head at the camera
+        (width x height must then be the HMD's resolution).
     """
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
         raise DurerError(f"frames must be a positive integer, got {frames!r}")
@@ -97,6 +101,8 @@ def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", 
     pattern, kind, folder = _frame_pattern(output)
     Path(pattern).parent.mkdir(parents=True, exist_ok=True)
     settings = _settings(settings, width, height)
+    if stereo is not None:
+        renderer = _stereo_renderer(dict(stereo), width, height, renderer)
     if renderer is None:
         from durer.render.raster import render_raster as renderer
     paths = [pattern % i for i in range(frames)]
@@ -110,7 +116,7 @@ def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", 
             if done[i]:
                 continue
             began = time.perf_counter()
-            rs, cam = _frame_scene(scene_or_builder, t, camera, width, height)
+            rs, cam = _frame_scene(scene_or_builder, t, camera, width, height, flat=stereo is None)
             write_png(path, _image(renderer(rs, cam, settings), width, height))
             bar.step(time.perf_counter() - began)
     finally:
@@ -133,8 +139,20 @@ def _settings(settings, width, height):
     return settings.replace(width=width, height=height)
 
 
-def _frame_scene(source, t, camera, width, height):
-    """(RenderScene, Camera) of the frame at time ``t``."""
+def _stereo_renderer(options, width, height, renderer):
+    from durer.render.stereo import render_stereo
+
+    hmd = options.pop("hmd", None)
+    if hmd is None or tuple(hmd.resolution) != (width, height):
+        raise DurerError(f"stereo frames need an hmd whose resolution is the frame size {width}x{height}")
+    if renderer is not None:
+        raise DurerError("stereo frames are rendered by durer's own renderers: give no renderer")
+    return lambda scene, cam, settings: render_stereo(scene, hmd, head=cam, settings=settings, **options)
+
+
+def _frame_scene(source, t, camera, width, height, flat=True):
+    """(RenderScene, Camera) of the frame at time ``t``; the posed Scene itself unless ``flat``
+    (a stereo frame flattens it for each eye)."""
     cam = camera(t) if callable(camera) and not isinstance(camera, Camera) else camera
     scene = source if isinstance(source, Scene) else source(t)
     if isinstance(scene, tuple) and len(scene) == 2 and isinstance(scene[0], RenderScene):
@@ -145,7 +163,7 @@ def _frame_scene(source, t, camera, width, height):
     if scene is not source and scene.time != t:
         scene.advance(t)
     cam = cam if cam is not None else scene.camera()
-    return flatten(scene, cam, width, height), cam
+    return (flatten(scene, cam, width, height) if flat else scene), cam
 
 
 def _image(result, width, height) -> np.ndarray:

@@ -83,10 +83,53 @@ def _parser():
     an.add_argument("--frames", type=int, default=48, help="number of frames (default 48)")
     an.add_argument("--fps", type=float, default=24.0, help="frames per second (default 24)")
     an.add_argument("-o", "--output", default="out.gif", help="out.mp4, out.gif or frames/%%04d.png")
-    an.add_argument("--size", type=_size, default=(320, 240), help="frame size WIDTHxHEIGHT (default 320x240)")
+    an.add_argument("--size", type=_size, help="frame size WIDTHxHEIGHT (default 320x240)")
     an.add_argument("--ssaa", type=int, default=1, metavar="N", help="anti-aliasing: N x N samples per pixel")
     an.add_argument("--no-resume", action="store_true", help="render every frame again")
     an.add_argument("--no-progress", action="store_true", help="no progress bar")
+    an.add_argument("--stereo", action="store_true", help="side-by-side stereo frames for a head-mounted "
+                    "display, at its resolution (see durer stereo)")
+    an.add_argument("--hmd", help="with --stereo: an HMD preset or YAML file (default: the scene's "
+                    "hmd block, else viewmaster)")
+    an.add_argument("--no-distortion", action="store_true", help="with --stereo: no lens pre-distortion")
+
+    st = sub.add_parser("stereo", help="render a side-by-side stereo image for a head-mounted display",
+                        description="Render both eyes of a head-mounted display (a phone in a "
+                                    "magnifier headset) side by side at the display's resolution, "
+                                    "pre-distorted for its lenses; or an anaglyph or a free-viewing "
+                                    "pair for an ordinary screen.")
+    st.add_argument("input", nargs="?", help="mesh or scene file; none: the showcase")
+    st.add_argument("-o", "--output", default="stereo.png", help="output image, .png or .npy "
+                    "(default stereo.png)")
+    st.add_argument("--hmd", help="an HMD preset (viewmaster, viewmaster-ideal) or a YAML file of its "
+                    "parameters; default: the scene file's hmd block, else viewmaster")
+    st.add_argument("--ipd", type=float, metavar="MM", help="inter-pupillary distance in mm")
+    st.add_argument("--k1", type=float, metavar="K", help="radial distortion coefficient k1")
+    st.add_argument("--k2", type=float, metavar="K", help="radial distortion coefficient k2")
+    st.add_argument("--meters-per-unit", type=float, metavar="M", help="metres per scene unit "
+                    "(default 1: the scene is in metres)")
+    st.add_argument("--no-distortion", action="store_true", help="no lens pre-distortion")
+    st.add_argument("--no-chromatic", action="store_true", help="no chromatic aberration correction")
+    st.add_argument("--method", choices=["fragment", "vertex"], default="fragment",
+                    help="distortion correction per fragment (default) or by a distortion mesh")
+    st.add_argument("--mesh-size", type=int, default=40, metavar="N", help="vertices a side of the "
+                    "distortion mesh (default 40)")
+    st.add_argument("--eye-buffer-scale", type=float, metavar="S", help="render each eye's image S times "
+                    "its half-screen (default: just large enough for the distortion)")
+    st.add_argument("--toe-in", action="store_true", help="converging (toe-in) cameras instead of the "
+                    "correct off-axis frusta, to see why they are wrong")
+    st.add_argument("--anaglyph", action="store_true", help="write a red/cyan anaglyph instead (Dubois)")
+    st.add_argument("--free-viewing", choices=["parallel", "cross"], help="write a free-viewing pair instead")
+    st.add_argument("--preview-lens", metavar="PATH", help="also write what the eyes see through the "
+                    "lenses (.png or .npy)")
+    st.add_argument("--renderer", choices=["raster", "raytrace"], default="raster",
+                    help="rasterizer (default) or the recursive ray tracer")
+    st.add_argument("--ssaa", type=int, default=1, metavar="N", help="anti-aliasing: N x N samples per pixel")
+    st.add_argument("--background", type=_rgb, help="background colour, #rrggbb or r,g,b (default black)")
+    st.add_argument("--border", type=_rgb, help="colour outside the lenses (default black)")
+    st.add_argument("--fov", type=float, default=40.0, help="vertical field of view in degrees of the "
+                    "framing camera that places the head (bare meshes)")
+    st.add_argument("--threads", type=int, help="threads for the kernels (default: all cores)")
 
     i = sub.add_parser("info", help="print a mesh's statistics", description="Print a mesh's counts, "
                        "topology (Euler characteristic, genus, closed, manifold), area, volume and bounds.")
@@ -150,6 +193,79 @@ def _cmd_render(a):
     print(f"wrote {out} ({fb.width}x{fb.height}, {time.perf_counter() - t0:.2f} s)")
 
 
+def _hmd(a, scene=None):
+    """The HMD the command line asks for: --hmd, else the scene's, else viewmaster; then the
+    parameters given one by one."""
+    from durer.stereo import as_hmd
+
+    hmd = as_hmd(a.hmd if a.hmd else (getattr(scene, "hmd", None) or "viewmaster"))
+    changes = {k: v for k, v in (("ipd", getattr(a, "ipd", None)), ("k1", getattr(a, "k1", None)),
+                                 ("k2", getattr(a, "k2", None)),
+                                 ("meters_per_unit", getattr(a, "meters_per_unit", None))) if v is not None}
+    return hmd.replace(**changes) if changes else hmd
+
+
+def _output_path(path, what="output"):
+    """Check an output path before anything is rendered: a .png or .npy in a folder that exists."""
+    p = Path(path)
+    if p.suffix.lower() not in (".png", ".npy"):
+        raise _UserError(f"{p}: the {what} must be a .png or .npy file")
+    if not p.parent.is_dir():
+        raise _UserError(f"{p}: the folder {p.parent} does not exist")
+    return p
+
+
+def _cmd_stereo(a):
+    import numpy as np
+
+    from durer.api import SCENE_SUFFIXES, load_scene, save_image
+    from durer.render.distortion import preview_lens
+    from durer.render.framebuffer import Framebuffer
+    from durer.stereo import anaglyph, free_viewing, render_stereo
+
+    out = _output_path(a.output)
+    preview = _output_path(a.preview_lens, "lens preview") if a.preview_lens else None
+    flat = a.anaglyph or a.free_viewing
+    if a.anaglyph and a.free_viewing:
+        raise _UserError("--anaglyph and --free-viewing are two different outputs: choose one")
+    if flat and preview:
+        raise _UserError("--preview-lens shows a head-mounted display's image; it does not go with "
+                         f"--{'anaglyph' if a.anaglyph else 'free-viewing'}")
+    if a.ssaa < 1:
+        raise _UserError(f"--ssaa must be a positive integer, got {a.ssaa}")
+    what = a.input
+    if what is not None and Path(what).suffix.lower() in SCENE_SUFFIXES:
+        what = load_scene(what)
+    hmd = _hmd(a, what)
+    options = dict(threads=a.threads, background=a.background or (0.0, 0.0, 0.0))
+    if a.renderer == "raytrace":
+        options["samples"] = a.ssaa
+    else:
+        options["ssaa"] = a.ssaa
+    if not _kernels_compiled():
+        print("durer: compiling kernels (first run only)...", file=sys.stderr, flush=True)
+    t0 = time.perf_counter()
+    mode = "toe-in" if a.toe_in else ("screen" if flat else "off-axis")
+    frame = render_stereo(what, hmd, a.renderer, mode=mode,
+                          distortion=not (a.no_distortion or flat), chromatic=not a.no_chromatic,
+                          method=a.method, mesh_size=a.mesh_size, eye_buffer_scale=a.eye_buffer_scale,
+                          border=a.border or (0.0, 0.0, 0.0), fov_y_deg=a.fov, **options)
+    if flat:
+        rgb = anaglyph(frame) if a.anaglyph else free_viewing(frame, cross=a.free_viewing == "cross")
+        result = Framebuffer(rgb, np.ones(rgb.shape[:2], np.float32))
+    else:
+        result = frame
+    save_image(result, out)
+    if preview:
+        rgb, alpha = preview_lens(frame.color, frame.alpha, hmd, a.border or (0.0, 0.0, 0.0),
+                                  chromatic=not a.no_chromatic)
+        save_image(Framebuffer(rgb, alpha), preview)
+    kind = ("anaglyph" if a.anaglyph else f"{a.free_viewing} pair") if flat else (
+        "side by side" + ("" if a.no_distortion else ", pre-distorted"))
+    print(f"wrote {out} ({result.width}x{result.height}, {kind}, {time.perf_counter() - t0:.2f} s)"
+          + (f" and {preview}" if preview else ""))
+
+
 def _cmd_info(a):
     from durer.io import load
 
@@ -176,8 +292,16 @@ def _cmd_animate(a):
     from durer.render.settings import RasterSettings
 
     scene = load_scene(a.scene)
-    result = animate(scene, a.frames, a.fps, a.output, a.size[0], a.size[1], progress=not a.no_progress,
-                     resume=not a.no_resume, settings=RasterSettings(ssaa=a.ssaa))
+    stereo = None
+    if a.stereo:
+        if a.size is not None:
+            raise _UserError("--size does not go with --stereo: stereo frames have the HMD's resolution")
+        stereo = dict(hmd=_hmd(a, scene), distortion=not a.no_distortion)
+    elif a.hmd or a.no_distortion:
+        raise _UserError("--hmd and --no-distortion need --stereo")
+    width, height = stereo["hmd"].resolution if stereo else (a.size or (320, 240))
+    result = animate(scene, a.frames, a.fps, a.output, width, height, progress=not a.no_progress,
+                     resume=not a.no_resume, settings=RasterSettings(ssaa=a.ssaa), stereo=stereo)
     print(f"wrote {result.output} ({a.frames} frames, {result.rendered} rendered, {result.reused} reused)")
 
 
@@ -214,7 +338,7 @@ def main(argv=None) -> int:
     warnings.formatwarning = lambda msg, cat, *rest: f"durer: warning: {msg}\n"
     try:
         {"render": _cmd_render, "info": _cmd_info, "convert": _cmd_convert,
-         "animate": _cmd_animate}[a.command](a)
+         "animate": _cmd_animate, "stereo": _cmd_stereo}[a.command](a)
     except (DurerError, _UserError, OSError) as exc:
         text = str(exc) if not isinstance(exc, OSError) else f"{exc.filename or ''}: {exc.strerror or exc}"
         print(f"durer: error: {text}", file=sys.stderr)

@@ -37,7 +37,7 @@ from durer.kernels._jit import get_num_threads
 __all__ = ["Fragments", "ClippedTriangles", "VisibilityBuffer", "vertex_processing", "clip_triangles",
            "window_transform", "signed_area", "cull_mask", "rasterize_visibility", "resolve", "rasterize",
            "rasterize_fragments", "painter_order", "mesh_edges", "draw_edges", "draw_mesh_edges",
-           "CULL_MODES", "DEPTH_COMPARES", "LINE_DEPTH_BIAS"]
+           "work_buffer", "CULL_MODES", "DEPTH_COMPARES", "LINE_DEPTH_BIAS"]
 
 CULL_MODES = ("none", "back", "front")  # index = kernels.raster_bin.CULL_* id
 DEPTH_COMPARES = kraster.COMPARES
@@ -314,6 +314,12 @@ def _scratch() -> ksetup.Scratch:
     if not hasattr(_local, "scratch"):
         _local.scratch = ksetup.Scratch()
     return _local.scratch
+
+
+def work_buffer(name: str, shape, dtype) -> np.ndarray:
+    """An uninitialised array from this thread's work buffers (see ``_scratch``): memory that
+    earlier frames have faulted in, never one that a kept result still refers to."""
+    return _scratch().take(name, shape, dtype)
 
 
 def resolve(vis: VisibilityBuffer, *, derivatives=False) -> Fragments:

@@ -111,9 +111,15 @@ def _render(scene, camera, st):
 
 def _compose(pixel, rgba, background, W, H):
     """Output merging of the opaque pass: background, then each pixel's visible fragment."""
-    color = np.empty((H * W, 3), np.float32)
-    alpha = np.empty(H * W, np.float32)
-    merge.clear(color, alpha, background, np.empty(0, np.float32), np.float32(0))
+    color = pipeline.work_buffer("color", (H * W, 3), np.float32)
+    alpha = pipeline.work_buffer("alpha", H * W, np.float32)
+    if background[0] == background[1] == background[2]:
+        # one value everywhere: numpy's fill is a memset, which writes without first reading
+        # each cache line (the kernel's stores do, at half the speed on large frames)
+        color.reshape(-1).fill(background[0])
+        alpha.fill(0.0)
+    else:
+        merge.clear(color, alpha, background, np.empty(0, np.float32), np.float32(0))
     if rgba is not None:
         merge.write_opaque(pixel, rgba, color, alpha)
     return color, alpha
