@@ -17,6 +17,10 @@ BUNNY):
 - the largest difference (8-bit levels) between the per-fragment and per-vertex images over the
   lens area, more than two pixels inside the lens border, for the bunny and for a smooth test image.
 
+With ``--process``, also the first-run cost: whole-process seconds of ``durer stereo bunny.obj``
+with a fresh numba cache that ``durer render bunny.obj`` has filled first (what stereo adds to a
+user's first runs), and warm (median of three).
+
 Images go to <out>/stereo_*.png; the figures to <out>/stereo.json.
 """
 
@@ -24,8 +28,12 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
 import sys
+import tempfile
+import time
 from pathlib import Path
 
 import numpy as np
@@ -94,11 +102,33 @@ def smooth_eyes(frame):
     return out
 
 
+def process_times(warm_runs: int = 3) -> dict:
+    """Seconds of whole ``durer`` processes on the bunny with one fresh numba cache: render
+    (cold), then stereo (its own kernels cold), then stereo again (warm, median)."""
+    model = scenes.find_model("stanford-bunny.obj")
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        env = dict(os.environ, NUMBA_CACHE_DIR=f"{tmp}/cache",
+                   PYTHONPATH=os.pathsep.join([str(SRC)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
+        runs = [("render_cold_s", "render"), ("stereo_after_render_s", "stereo")] + \
+               [(f"stereo_warm_{i}", "stereo") for i in range(warm_runs)]
+        for key, command in runs:
+            t0 = time.perf_counter()
+            proc = subprocess.run([sys.executable, "-m", "durer", command, str(model), "-o", f"{tmp}/x.png"],
+                                  capture_output=True, text=True, env=env, cwd=tmp)
+            out[key] = time.perf_counter() - t0
+            if proc.returncode != 0:
+                return {"error": (proc.stderr.strip().splitlines() or ["failed"])[-1]}
+    out["stereo_warm_s"] = statistics.median(out.pop(f"stereo_warm_{i}") for i in range(warm_runs))
+    return out
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--frames", type=int, default=10)
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--out", default=str(scenes.REPO_ROOT / "bench" / "out"))
+    ap.add_argument("--process", action="store_true", help="also time whole durer processes (first runs)")
     args = ap.parse_args(argv)
     import numba
 
@@ -173,6 +203,13 @@ def main(argv=None) -> int:
     print(f"per-fragment vs per-vertex, inside the lenses (2 px margin): bunny max "
           f"{fig['bunny_max_diff_levels']} levels ({fig['bunny_pixels_over_1_level']} pixels over 1), "
           f"smooth image max {fig['smooth_max_diff_levels']} levels")
+    if args.process:
+        fig["process"] = pt = process_times()
+        if "error" in pt:
+            print(f"durer processes: {pt['error']}")
+        else:
+            print(f"durer render bunny.obj, cold cache: {pt['render_cold_s']:.1f} s; then durer stereo bunny.obj: "
+                  f"{pt['stereo_after_render_s']:.1f} s (its own kernels compiled); warm: {pt['stereo_warm_s']:.2f} s")
     (out / "stereo.json").write_text(json.dumps(fig, indent=2))
     return 0
 

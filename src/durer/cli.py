@@ -143,8 +143,9 @@ def _parser():
     return p
 
 
-def _kernels_compiled() -> bool:
-    """Whether the rasterizer's kernels are already in numba's on-disk cache."""
+def _kernels_compiled(module: str = "raster") -> bool:
+    """Whether a kernel module's machine code (the rasterizer's by default) is already in
+    numba's on-disk cache."""
     import numba
 
     import durer.kernels
@@ -153,7 +154,7 @@ def _kernels_compiled() -> bool:
         places = [Path(numba.config.CACHE_DIR)]
     else:
         places = [Path(durer.kernels.__file__).parent / "__pycache__"]
-    return any(any(p.rglob("raster*.nbi")) for p in places if p.is_dir())
+    return any(any(p.rglob(f"{module}*.nbi")) for p in places if p.is_dir())
 
 
 def _cmd_render(a):

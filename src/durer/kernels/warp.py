@@ -21,9 +21,10 @@ import math
 
 import numpy as np
 
-from durer.kernels._jit import inline, njit, pjit, prange
+from durer.kernels._jit import njit
 
-__all__ = ["radial_warp", "inverse_radius", "inverse_radii", "mark_blocks", "differing_blocks", "W_SIZE"]
+__all__ = ["radial_warp", "tile_count", "inverse_radius", "inverse_radii", "mark_blocks", "differing_blocks",
+           "W_SIZE", "TILE_H", "TILE_W"]
 
 W_CX, W_CY = 0, 1          # lens centre, output pixels (of the whole output image)
 W_AX, W_AY = 2, 3          # tan-angle units per pixel, x and y
@@ -58,8 +59,12 @@ def inverse_radii(rho, k1, k2, out):
         out[i] = inverse_radius(rho[i], k1, k2)
 
 
-_TILE_H, _TILE_W = 16, 128  # output pixels of the tiles the threads share out: the curved band of
-# source rows a tile reads stays in cache (whole output rows at a time: 1.8x slower)
+TILE_H, TILE_W = 16, 128  # output pixels a side of radial_warp's tiles
+
+
+def tile_count(w, h):
+    """The number of radial_warp tiles over a w x h rectangle."""
+    return ((w + TILE_W - 1) // TILE_W) * ((h + TILE_H - 1) // TILE_H)
 
 
 @njit
@@ -71,12 +76,12 @@ def mark_blocks(pixel, ws, block, out):
         out[(q // ws) // block, (q % ws) // block] = 1
 
 
-@pjit
+@njit
 def differing_blocks(src, ws, hs, nc, fill, block, out):
     """out[by, bx] = 1 where a block of the flat (hs * ws * nc) image holds a pixel that is
     not exactly ``fill`` (nc,)."""
     nby, nbx = out.shape
-    for by in prange(nby):
+    for by in range(nby):
         for bx in range(nbx):
             differ = False
             for y in range(by * block, min((by + 1) * block, hs)):
@@ -167,9 +172,9 @@ def _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans, cx, cy, ax, ay, k
     return True
 
 
-@pjit
+@njit
 def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
-                prefilled):
+                prefilled, t0, t1):
     """Fill rows y0..y0+h, columns x0..x0+w of the output from the source through the radial
     mapping (see the module notes).
 
@@ -185,25 +190,16 @@ def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, invers
     is much faster than the stores here): pixels outside the lens are left alone, and so are
     those of unmarked squares when ``fill`` is the border.
 
+    Tiles [t0, t1) of TILE_H x TILE_W output pixels, numbered row by row (``tile_count``): the
+    caller shares the tiles out between threads (the kernel releases the GIL). The source rows
+    a tile reads, a curved band, stay in cache (whole output rows at a time: 1.8x slower).
+
     For each row of a tile, the columns within the lens circle are found first (the others
     get the border); then, channel by channel, the radial factor of each such column (a
     vectorized loop forward, Newton's method inverse), then the samples, in a loop without
     branches that LLVM vectorizes with gathers. Sampling runs in float32 (a source coordinate
     of 2000 pixels is exact to 1e-4 pixels).
     """
-    ntx = (w + _TILE_W - 1) // _TILE_W
-    nty = (h + _TILE_H - 1) // _TILE_H
-    for tile in prange(ntx * nty):
-        _warp_tile(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
-                   prefilled, tile, ntx)
-
-
-@njit
-def _warp_tile(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
-               prefilled, tile, ntx):
-    """One tile of radial_warp: a plain function the parallel loop calls, so that numba's
-    parallel passes see a loop of one call (they are slow on large bodies: 11 s of compiling
-    when this was the loop's body)."""
     cx, cy, ax, ay = p[W_CX], p[W_CY], p[W_AX], p[W_AY]
     k1, k2, r2max = p[W_K1], p[W_K2], p[W_R2]
     fw, fh = np.float32(ws), np.float32(hs)
@@ -222,76 +218,78 @@ def _warp_tile(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse
     fill_is_border = True
     for c in range(nc):
         fill_is_border &= np.float32(fill[c]) == np.float32(border[c])
-    r0 = (tile // ntx) * _TILE_H
-    r1 = min(r0 + _TILE_H, h)
-    c0 = (tile % ntx) * _TILE_W
-    c1 = min(c0 + _TILE_W, w)
-    spans = np.empty((_TILE_H, 2), np.int64)
-    for row in range(r0, r1):
-        spans[row - r0, 0], spans[row - r0, 1] = _chord(row, y0, c0, c1, x0, cx, cy, ax, ay, r2chord)
-    empty = skipping and _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans[:r1 - r0], cx, cy,
-                                          ax, ay, k1, k2, s_lo, s_hi, ocx64, ocy64)
-    f = np.empty(_TILE_W, np.float32)  # the radial factor of each column of the row
-    pat_border = np.empty(_TILE_W * nc, np.float32)  # the border and fill values, repeated
-    pat_fill = np.empty(_TILE_W * nc, np.float32)
-    for j in range(_TILE_W):
+    ntx = (w + TILE_W - 1) // TILE_W
+    spans = np.empty((TILE_H, 2), np.int64)  # each row's columns within the lens
+    f = np.empty(TILE_W, np.float32)  # the radial factor of each column of a row
+    pat_border = np.empty(TILE_W * nc, np.float32)  # the border and fill values, repeated
+    pat_fill = np.empty(TILE_W * nc, np.float32)
+    for j in range(TILE_W):
         for c in range(nc):
             pat_border[j * nc + c] = border[c]
             pat_fill[j * nc + c] = fill[c]
-    for row in range(r0, r1):
-        y = y0 + row
-        dy = y + 0.5 - cy
-        ty2 = (dy * ay) * (dy * ay)
-        a, b = spans[row - r0, 0], spans[row - r0, 1]
-        base = (y * W + x0) * nc
-        if not prefilled:
-            for k in range(c0 * nc, a * nc):
-                out[base + k] = pat_border[k - c0 * nc]
-            for k in range(b * nc, c1 * nc):
-                out[base + k] = pat_border[k - c0 * nc]
-        if empty:
-            if not (prefilled and fill_is_border):
-                for k in range(a * nc, b * nc):
-                    out[base + k] = pat_fill[k - c0 * nc]
-            continue
-        dyf = np.float32(dy)
-        dx0 = np.float32(x0 + 0.5 - cx)
-        for c in range(nc):
-            bc = np.float32(border[c])
-            s = scales[c]
-            if inverse == 0:
+    for tile in range(t0, t1):
+        r0 = (tile // ntx) * TILE_H
+        r1 = min(r0 + TILE_H, h)
+        c0 = (tile % ntx) * TILE_W
+        c1 = min(c0 + TILE_W, w)
+        for row in range(r0, r1):
+            spans[row - r0, 0], spans[row - r0, 1] = _chord(row, y0, c0, c1, x0, cx, cy, ax, ay, r2chord)
+        empty = skipping and _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans[:r1 - r0], cx, cy,
+                                              ax, ay, k1, k2, s_lo, s_hi, ocx64, ocy64)
+        for row in range(r0, r1):
+            y = y0 + row
+            dy = y + 0.5 - cy
+            ty2 = (dy * ay) * (dy * ay)
+            a, b = spans[row - r0, 0], spans[row - r0, 1]
+            base = (y * W + x0) * nc
+            if not prefilled:
+                for k in range(c0 * nc, a * nc):
+                    out[base + k] = pat_border[k - c0 * nc]
+                for k in range(b * nc, c1 * nc):
+                    out[base + k] = pat_border[k - c0 * nc]
+            if empty:
+                if not (prefilled and fill_is_border):
+                    for k in range(a * nc, b * nc):
+                        out[base + k] = pat_fill[k - c0 * nc]
+                continue
+            dyf = np.float32(dy)
+            dx0 = np.float32(x0 + 0.5 - cx)
+            for c in range(nc):
+                bc = np.float32(border[c])
+                s = scales[c]
+                if inverse == 0:
+                    for j in range(a, b):
+                        tx = (x0 + j + 0.5 - cx) * ax
+                        t2 = tx * tx + ty2
+                        g = (1.0 + t2 * (k1 + k2 * t2)) * s
+                        f[j - c0] = g if t2 <= r2max else -1.0
+                else:
+                    for j in range(a, b):
+                        tx = (x0 + j + 0.5 - cx) * ax
+                        rho = math.sqrt(tx * tx + ty2)
+                        r = inverse_radius(rho / s, k1, k2)
+                        g = r / rho if rho > 0.0 else 1.0 / s
+                        f[j - c0] = g if r * r <= r2max else -1.0
                 for j in range(a, b):
-                    tx = (x0 + j + 0.5 - cx) * ax
-                    t2 = tx * tx + ty2
-                    g = (1.0 + t2 * (k1 + k2 * t2)) * s
-                    f[j - c0] = g if t2 <= r2max else -1.0
-            else:
-                for j in range(a, b):
-                    tx = (x0 + j + 0.5 - cx) * ax
-                    rho = math.sqrt(tx * tx + ty2)
-                    r = inverse_radius(rho / s, k1, k2)
-                    g = r / rho if rho > 0.0 else 1.0 / s
-                    f[j - c0] = g if r * r <= r2max else -1.0
-            for j in range(a, b):
-                fj = f[j - c0]
-                dx = dx0 + np.float32(j)
-                sx = ocx + dx * fj  # source pixel units, edges at 0 and ws
-                sy = ocy + dyf * fj
-                ok = (fj >= zero) & (sx >= zero) & (sx <= fw) & (sy >= zero) & (sy <= fh)
-                fx = min(max(sx - half, zero), fw - one)  # texel centres at k + 0.5
-                fy = min(max(sy - half, zero), fh - one)
-                i0 = np.int32(fx)
-                j0 = np.int32(fy)
-                wx = fx - np.float32(i0)
-                wy = fy - np.float32(j0)
-                i1 = min(i0 + 1, ws - 1)
-                q0 = j0 * ws
-                q1 = min(j0 + 1, hs - 1) * ws
-                t00 = src[(q0 + i0) * nc + c]
-                t10 = src[(q0 + i1) * nc + c]
-                t01 = src[(q1 + i0) * nc + c]
-                t11 = src[(q1 + i1) * nc + c]
-                top = t00 + wx * (t10 - t00)
-                bottom = t01 + wx * (t11 - t01)
-                v = top + wy * (bottom - top)
-                out[base + j * nc + c] = v if ok else bc
+                    fj = f[j - c0]
+                    dx = dx0 + np.float32(j)
+                    sx = ocx + dx * fj  # source pixel units, edges at 0 and ws
+                    sy = ocy + dyf * fj
+                    ok = (fj >= zero) & (sx >= zero) & (sx <= fw) & (sy >= zero) & (sy <= fh)
+                    fx = min(max(sx - half, zero), fw - one)  # texel centres at k + 0.5
+                    fy = min(max(sy - half, zero), fh - one)
+                    i0 = np.int32(fx)
+                    j0 = np.int32(fy)
+                    wx = fx - np.float32(i0)
+                    wy = fy - np.float32(j0)
+                    i1 = min(i0 + 1, ws - 1)
+                    q0 = j0 * ws
+                    q1 = min(j0 + 1, hs - 1) * ws
+                    t00 = src[(q0 + i0) * nc + c]
+                    t10 = src[(q0 + i1) * nc + c]
+                    t01 = src[(q1 + i0) * nc + c]
+                    t11 = src[(q1 + i1) * nc + c]
+                    top = t00 + wx * (t10 - t00)
+                    bottom = t01 + wx * (t11 - t01)
+                    v = top + wy * (bottom - top)
+                    out[base + j * nc + c] = v if ok else bc

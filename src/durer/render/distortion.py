@@ -23,11 +23,13 @@ comes out undistorted again. The eye image is rendered larger than its half of t
 from __future__ import annotations
 
 import math
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
 from durer.errors import RenderError
 from durer.kernels import warp as kw
+from durer.kernels._jit import get_num_threads
 from durer.math.color import srgb_from_linear
 from durer.scene.hmd import EYES, HMD
 
@@ -173,21 +175,51 @@ def content_blocks(image, fill=None, block: int = BLOCK):
 
 def _warp(src, alpha, ws, hs, out_rgb, out_alpha, hmd, eye, origin, border, chromatic, inverse,
           content=None, prefilled=0):
-    """One eye's viewport of the output, colour and (when asked) coverage, through the kernel."""
+    """The radial_warp jobs (argument tuples, less the tile range) that fill one eye's
+    viewport of the output, colour and (when asked) coverage."""
     x, y, w, h = hmd.viewport(eye)
     W = hmd.resolution[0]
     p = _params(hmd, eye, origin, border, chromatic)
     scales = p[kw.W_SR:kw.W_SB + 1].copy()
     blocks, block, fill = content[:3] if content is not None else (_NO_BLOCKS, 1, np.zeros(3, np.float32))
     border = np.asarray(border, np.float64)
+    jobs = []
     if out_rgb is not None:
-        kw.radial_warp(src.reshape(-1), ws, hs, out_rgb.reshape(-1), W, 3, x, y, w, h, p, scales,
-                       border, inverse, blocks, block, fill, prefilled)
+        jobs.append((src.reshape(-1), ws, hs, out_rgb.reshape(-1), W, 3, x, y, w, h, p, scales, border, inverse,
+                     blocks, block, fill, prefilled))
     if out_alpha is not None:  # coverage follows the green channel; 0 outside, prefilled
         known = content is not None and content[3]  # uncovered pixels have alpha 0 exactly
-        kw.radial_warp(alpha.reshape(-1), ws, hs, out_alpha.reshape(-1), W, 1, x, y, w, h, p,
-                       scales[1:2].copy(), np.zeros(1), inverse, blocks if known else _NO_BLOCKS,
-                       block if known else 1, np.zeros(1, np.float32), 1)
+        jobs.append((alpha.reshape(-1), ws, hs, out_alpha.reshape(-1), W, 1, x, y, w, h, p, scales[1:2].copy(),
+                     np.zeros(1), inverse, blocks if known else _NO_BLOCKS, block if known else 1,
+                     np.zeros(1, np.float32), 1))
+    return jobs
+
+
+_POOL = []
+
+
+def _run(jobs):
+    """Run radial_warp jobs, their tiles shared out in chunks between durer's threads (the
+    kernel releases the GIL). A serial kernel on a thread pool compiles in half the time of a
+    numba parallel loop, and the two eyes' viewports make even halves for two threads."""
+    n = max(1, get_num_threads())
+    chunks = []
+    for args in jobs:
+        tiles = kw.tile_count(args[8], args[9])
+        k = max(1, min(tiles, 4 * n // max(len(jobs), 1)))  # a few chunks a thread: some are empty
+        edges = np.linspace(0, tiles, k + 1).astype(np.int64)
+        chunks += [(args, int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
+    if n == 1 or len(chunks) == 1:
+        for args, a, b in chunks:
+            kw.radial_warp(*args, a, b)
+        return
+    if not _POOL or _POOL[0][0] < n:
+        if _POOL:
+            _POOL.pop()[1].shutdown(wait=False)
+        _POOL.append((n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="durer-warp")))
+    pool = _POOL[0][1]
+    for f in [pool.submit(kw.radial_warp, *args, a, b) for args, a, b in chunks]:
+        f.result()
 
 
 def _prefill(rgb, alpha, border) -> int:
@@ -231,10 +263,12 @@ def predistort(eyes: dict, hmd: HMD, border=(0.0, 0.0, 0.0), chromatic: bool = T
         alpha_out = None
     b = _border(border)
     prefilled = _prefill(rgb_out, alpha_out, b)
+    jobs = []
     for eye in EYES:
         src, a, origin = _eye_source(hmd, eye, eyes[eye])
-        _warp(src, a, src.shape[1], src.shape[0], rgb_out, alpha_out, hmd, eye, origin, b, chromatic, 0,
-              None if content is None else content[eye], prefilled)
+        jobs += _warp(src, a, src.shape[1], src.shape[0], rgb_out, alpha_out, hmd, eye, origin, b, chromatic,
+                      0, None if content is None else content[eye], prefilled)
+    _run(jobs)
     return rgb_out, alpha_out
 
 
@@ -245,10 +279,12 @@ def predistort_alpha(eyes: dict, hmd: HMD, content=None) -> np.ndarray:
     out = np.empty((H, W), np.float32)
     _prefill(None, out, None)
     zero = np.zeros(3)
+    jobs = []
     for eye in EYES:
         src, a, origin = _eye_source(hmd, eye, eyes[eye])
-        _warp(src, a, src.shape[1], src.shape[0], None, out, hmd, eye, origin, zero, True, 0,
-              None if content is None else content[eye])
+        jobs += _warp(src, a, src.shape[1], src.shape[0], None, out, hmd, eye, origin, zero, True, 0,
+                      None if content is None else content[eye])
+    _run(jobs)
     return out
 
 
@@ -264,8 +300,10 @@ def preview_lens(rgb, alpha, hmd: HMD, border=(0.0, 0.0, 0.0), chromatic: bool =
     b = _border(border)
     out_rgb, out_alpha = _outputs(H, W, None, True)
     prefilled = _prefill(out_rgb, out_alpha, b)
+    jobs = []
     for eye in EYES:
-        _warp(src, a, W, H, out_rgb, out_alpha, hmd, eye, (0.0, 0.0), b, chromatic, 1, None, prefilled)
+        jobs += _warp(src, a, W, H, out_rgb, out_alpha, hmd, eye, (0.0, 0.0), b, chromatic, 1, None, prefilled)
+    _run(jobs)
     return out_rgb, out_alpha
 
 
