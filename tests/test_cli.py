@@ -111,6 +111,9 @@ def test_stereo_options_change_the_picture(cube_obj, small_hmd, tmp_path):
     (["--anaglyph", "--free-viewing", "cross"], "choose one"),
     (["--hmd", "oculus"], "unknown hmd 'oculus'"),
     (["--eye-buffer-scale", "9"], "between 1 and 4"),
+    (["--no-distortion", "--method", "vertex"], "--method: no lens correction with --no-distortion"),
+    (["--anaglyph", "--border", "#ff0000", "--no-chromatic"], "--no-chromatic, --border: no lens correction"),
+    (["--mesh-size", "20"], "give method='vertex'"),
 ])
 def test_stereo_refuses_bad_options_in_one_line(cube_obj, tmp_path, capsys, args, words, monkeypatch):
     monkeypatch.chdir(tmp_path)

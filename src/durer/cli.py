@@ -110,9 +110,9 @@ def _parser():
                     "(default 1: the scene is in metres)")
     st.add_argument("--no-distortion", action="store_true", help="no lens pre-distortion")
     st.add_argument("--no-chromatic", action="store_true", help="no chromatic aberration correction")
-    st.add_argument("--method", choices=["fragment", "vertex"], default="fragment",
+    st.add_argument("--method", choices=["fragment", "vertex"],
                     help="distortion correction per fragment (default) or by a distortion mesh")
-    st.add_argument("--mesh-size", type=int, default=40, metavar="N", help="vertices a side of the "
+    st.add_argument("--mesh-size", type=int, metavar="N", help="with --method vertex: vertices a side of the "
                     "distortion mesh (default 40)")
     st.add_argument("--eye-buffer-scale", type=float, metavar="S", help="render each eye's image S times "
                     "its half-screen (default: just large enough for the distortion)")
@@ -124,8 +124,10 @@ def _parser():
                     "lenses (.png or .npy)")
     st.add_argument("--renderer", choices=["raster", "raytrace"], default="raster",
                     help="rasterizer (default) or the recursive ray tracer")
-    st.add_argument("--ssaa", type=int, default=1, metavar="N", help="anti-aliasing: N x N samples per pixel")
-    st.add_argument("--background", type=_rgb, help="background colour, #rrggbb or r,g,b (default black)")
+    st.add_argument("--ssaa", type=int, metavar="N", help="anti-aliasing: N x N samples per pixel (default: "
+                    "the scene file's, else 1)")
+    st.add_argument("--background", type=_rgb, help="background colour, #rrggbb or r,g,b (default: the scene "
+                    "file's, else black)")
     st.add_argument("--border", type=_rgb, help="colour outside the lenses (default black)")
     st.add_argument("--fov", type=float, default=40.0, help="vertical field of view in degrees of the "
                     "framing camera that places the head (bare meshes)")
@@ -232,25 +234,32 @@ def _cmd_stereo(a):
     if flat and preview:
         raise _UserError("--preview-lens shows a head-mounted display's image; it does not go with "
                          f"--{'anaglyph' if a.anaglyph else 'free-viewing'}")
-    if a.ssaa < 1:
+    if a.ssaa is not None and a.ssaa < 1:
         raise _UserError(f"--ssaa must be a positive integer, got {a.ssaa}")
     what = a.input
+    file_settings = {}
     if what is not None and Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what)
+        file_settings = dict(what.render_settings or {})
     hmd = _hmd(a, what)
-    options = dict(threads=a.threads, background=a.background or (0.0, 0.0, 0.0))
-    if a.renderer == "raytrace":
-        options["samples"] = a.ssaa
-    else:
-        options["ssaa"] = a.ssaa
+    background = a.background if a.background is not None else tuple(file_settings.get("background", (0, 0, 0)))
+    ssaa = a.ssaa if a.ssaa is not None else int(file_settings.get("ssaa", 1))
+    options = dict(threads=a.threads, background=background)
+    options["samples" if a.renderer == "raytrace" else "ssaa"] = ssaa
     if not _kernels_compiled():
         print("durer: compiling kernels (first run only)...", file=sys.stderr, flush=True)
     t0 = time.perf_counter()
     mode = "toe-in" if a.toe_in else ("screen" if flat else "off-axis")
-    frame = render_stereo(what, hmd, a.renderer, mode=mode,
-                          distortion=not (a.no_distortion or flat), chromatic=not a.no_chromatic,
-                          method=a.method, mesh_size=a.mesh_size, eye_buffer_scale=a.eye_buffer_scale,
-                          border=a.border or (0.0, 0.0, 0.0), fov_y_deg=a.fov, **options)
+    distortion = not (a.no_distortion or flat)
+    lens = {"--no-chromatic": a.no_chromatic or None, "--method": a.method, "--mesh-size": a.mesh_size,
+            "--border": a.border}
+    if not distortion and any(v is not None for v in lens.values()):
+        why = "--no-distortion" if a.no_distortion else ("--anaglyph" if a.anaglyph else "--free-viewing")
+        raise _UserError(f"{', '.join(k for k, v in lens.items() if v is not None)}: no lens correction "
+                         f"with {why}")
+    frame = render_stereo(what, hmd, a.renderer, mode=mode, distortion=distortion,
+                          chromatic=False if a.no_chromatic else None, method=a.method, mesh_size=a.mesh_size,
+                          eye_buffer_scale=a.eye_buffer_scale, border=a.border, fov_y_deg=a.fov, **options)
     if flat:
         rgb = anaglyph(frame) if a.anaglyph else free_viewing(frame, cross=a.free_viewing == "cross")
         result = Framebuffer(rgb, np.ones(rgb.shape[:2], np.float32))

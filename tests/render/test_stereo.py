@@ -181,6 +181,10 @@ def test_refused_options():
         render_stereo(scene, SMALL, head=HEAD, mode="parallel")
     with pytest.raises(RenderError, match="needs an HMD"):
         render_stereo(scene, "viewmaster", head=HEAD)
+    with pytest.raises(RenderError, match="method, border have no effect without lens distortion"):
+        render_stereo(scene, SMALL, head=HEAD, distortion=False, method="vertex", border=(1, 0, 0))
+    with pytest.raises(RenderError, match="mesh_size"):
+        render_stereo(scene, SMALL, head=HEAD, mesh_size=20)
 
 
 def test_the_short_way_in_and_a_scene_files_hmd(tmp_path):
@@ -199,3 +203,29 @@ def test_the_short_way_in_and_a_scene_files_hmd(tmp_path):
     assert frame.left.mask.any() and frame.right.mask.any()
     mesh_frame = durer.render_stereo(icosphere(0.1, 2), "viewmaster-ideal", eye_buffer_scale=1.0)
     assert (mesh_frame.width, mesh_frame.height) == (1920, 1080)
+
+
+def test_a_rendered_straight_bar_is_seen_straight_through_the_lens():
+    from durer.geometry.primitives import box
+
+    hmd = HMD.preset("viewmaster")
+    m = np.eye(4)
+    m[:3, 3] = (0.55, 0.0, -2.0)  # a thin upright bar right of the head, 2 m ahead
+    bar = Instance(box((0.02, 3.0, 0.02)), Material(color=(1, 1, 1), shading="unlit"), m)
+    scene = RenderScene.from_instances([bar])
+    frame = render_stereo(scene, hmd, head=HEAD, ssaa=2)
+    seen, _ = dist.preview_lens(frame.color, frame.alpha, hmd)
+    vx, _, vw, vh = hmd.viewport("left")
+    cam = stereo_cameras(hmd, HEAD)["left"]
+    x_at = project_pixels([(0.55, 0.0, -2.0)], cam, vw, vh)[0, 0] + vx  # where the eye image has it
+    cx, cy = hmd.lens_center("left")
+    assert 150 < x_at - cx < 350
+    rows = np.arange(int(cy) - 250, int(cy) + 250)
+    lo, hi = int(x_at) - 25, int(x_at) + 25
+    band = seen[rows, lo:hi, 1].astype(np.float64)
+    centres = (band * (np.arange(lo, hi) + 0.5)).sum(1) / band.sum(1)
+    fit = np.polyval(np.polyfit(rows, centres, 1), rows)
+    assert np.abs(centres - fit).max() < 0.5 and np.abs(centres - x_at).max() < 0.5
+    shown = frame.color[rows, int(x_at) - 120:hi, 1].astype(np.float64)  # on the screen: bowed
+    on_screen = (shown * (np.arange(int(x_at) - 120, hi) + 0.5)).sum(1) / shown.sum(1)
+    assert np.ptp(on_screen) > 10

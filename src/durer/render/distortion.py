@@ -22,6 +22,7 @@ comes out undistorted again. The eye image is rendered larger than its half of t
 
 from __future__ import annotations
 
+import functools
 import math
 from concurrent.futures import ThreadPoolExecutor
 
@@ -74,6 +75,7 @@ def _lens_pixels(hmd: HMD, eye: str):
     return (cx, cy), (1.0 / (px * dp), 1.0 / (py * dp)), (r * px, r * py)
 
 
+@functools.lru_cache(maxsize=64)
 def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -> tuple:
     """(x0, y0, x1, y1), whole screen pixels, of the area an eye image must cover.
 
@@ -81,7 +83,8 @@ def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -
     that holds every point the pre-distortion reads (the distorted lens disc within the
     viewport, for every colour channel's scale) plus a pixel of margin; for the viewmaster that
     is 1103 x 1103 pixels for a 960 x 1080 half-screen. ``scale`` instead enlarges the viewport
-    about the lens centre by that factor (the classic "eye buffer scale").
+    about the lens centre by that factor (the classic "eye buffer scale"). Kept per HMD (they
+    are immutable).
     """
     vx, vy, vw, vh = hmd.viewport(eye)
     if not distortion and scale is None:

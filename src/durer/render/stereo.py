@@ -131,17 +131,19 @@ def vertical_parallax(points, left: Camera, right: Camera, width: int, height: i
 
 
 def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode: str = "off-axis",
-                  distortion: bool = True, chromatic: bool = True, method: str = "fragment",
-                  mesh_size: int = 40, eye_buffer_scale=None, near=None, far=None,
-                  border=(0.0, 0.0, 0.0), settings=None, **options) -> StereoFrame:
+                  distortion: bool = True, chromatic=None, method=None, mesh_size=None,
+                  eye_buffer_scale=None, near=None, far=None, border=None, settings=None,
+                  **options) -> StereoFrame:
     """Render both eyes and compose the display's side-by-side image.
 
     scene : a RenderScene, or a scene graph (flattened for each eye's camera).
     renderer : "raster" or "raytrace"; ``settings``/``options`` are its settings (width and
         height come from the HMD and are refused here).
-    distortion : pre-distort for the lenses (with ``chromatic`` aberration correction), by
-        ``method`` "fragment" (a per-pixel warp) or "vertex" (a mesh_size x mesh_size
-        distortion mesh drawn by the rasterizer); False composes the eye images as they are.
+    distortion : pre-distort for the lenses (with ``chromatic`` aberration correction, default
+        True), by ``method`` "fragment" (a per-pixel warp, the default) or "vertex" (a
+        mesh_size x mesh_size distortion mesh drawn by the rasterizer, default 40), with
+        ``border`` (linear RGB, default black) outside the lenses; False composes the eye images
+        as they are (and refuses those four options, which would have no effect).
     eye_buffer_scale : None renders each eye image just large enough for the warp (see
         :func:`durer.render.distortion.eye_buffer_region`), or the viewport scaled by this.
     """
@@ -151,8 +153,20 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
         raise RenderError(f"render_stereo needs an HMD, got {type(hmd).__name__}")
     if renderer not in ("raster", "raytrace"):
         raise RenderError(f"renderer must be 'raster' or 'raytrace', got {renderer!r}")
+    lens_options = {"chromatic": chromatic, "method": method, "mesh_size": mesh_size, "border": border}
+    if not distortion:
+        given = [k for k, v in lens_options.items() if v is not None]
+        if given:
+            raise RenderError(f"{', '.join(given)} {'has' if len(given) == 1 else 'have'} no effect without "
+                              f"lens distortion correction (distortion=False)")
+    chromatic = True if chromatic is None else bool(chromatic)
+    method = "fragment" if method is None else method
+    border = (0.0, 0.0, 0.0) if border is None else border
     if method not in _METHODS:
         raise RenderError(f"distortion method must be one of {', '.join(_METHODS)}, got {method!r}")
+    if mesh_size is not None and method != "vertex":
+        raise RenderError("mesh_size is the per-vertex correction's: give method='vertex' with it")
+    mesh_size = 40 if mesh_size is None else mesh_size
     for key in ("width", "height"):
         if key in options:
             raise RenderError(f"{key} of a stereo frame comes from the HMD's resolution "
