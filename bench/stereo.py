@@ -9,13 +9,16 @@ camera (framed for that size); the viewmaster HMD at 1920 x 1080. Medians of N f
 warm-up frame, each frame read back as 8-bit (``to_uint8(srgb=False)``, as bench/raster.py times
 BUNNY):
 
-- mono BUNNY: the BUNNY scene (unscaled) at 1920 x 1080, ``render_raster`` + readback;
+- mono BUNNY: the BUNNY scene (unscaled) at 1920 x 1080, ``render_raster`` + readback, each frame
+  taken in turn with a corrected stereo frame (the ratio is the median of the pairs' ratios);
 - stereo: both eyes + composition + readback, with no distortion, with per-fragment distortion
   and chromatic aberration correction (the goal: under 2x mono), and with the per-vertex
   distortion mesh (40 x 40);
 - the per-fragment distortion pass alone (goal: under 8 ms), and the per-vertex one alone;
 - the largest difference (8-bit levels) between the per-fragment and per-vertex images over the
-  lens area, more than two pixels inside the lens border, for the bunny and for a smooth test image.
+  lens area, more than two pixels inside the lens border, for the bunny and for a smooth test image
+  (and for the bunny with a 160 x 160 mesh: the 40 x 40 mesh's linear pieces move samples by up to
+  a quarter pixel, which shows at sharp edges).
 
 With ``--process``, also the first-run cost: whole-process seconds of ``durer stereo bunny.obj``
 with a fresh numba cache that ``durer render bunny.obj`` has filled first (what stereo adds to a
@@ -153,7 +156,21 @@ def main(argv=None) -> int:
         return result
 
     settings = durer.RasterSettings(width=W, height=H)
-    mono = timed("mono_ms", lambda: durer.render_raster(mono_scene, mono_cam, settings).to_uint8(srgb=False))
+    mono_frame = lambda: durer.render_raster(mono_scene, mono_cam, settings).to_uint8(srgb=False)  # noqa: E731
+    stereo_frame = lambda: render_stereo(scene, hmd, head=head).to_uint8(srgb=False)  # noqa: E731
+    # the ratio from frames taken in turn, mono then stereo, so that both see the same moment of
+    # a shared machine (its speed drifts by tens of percent within a minute)
+    mono_frame(), stereo_frame()
+    pairs = []
+    for _ in range(args.frames):
+        t0 = time.perf_counter()
+        mono_frame()
+        t1 = time.perf_counter()
+        stereo_frame()
+        pairs.append((t1 - t0, time.perf_counter() - t1))
+    fig["mono_ms"] = 1e3 * statistics.median(m for m, _ in pairs)
+    fig["stereo_fragment_paired_ms"] = 1e3 * statistics.median(s for _, s in pairs)
+    fig["ratio_fragment_to_mono"] = statistics.median(s / m for m, s in pairs)
     variants = {"plain": dict(distortion=False), "fragment": dict(), "vertex": dict(method="vertex")}
     frames = {}
     for name, kw in variants.items():
@@ -175,6 +192,9 @@ def main(argv=None) -> int:
     a, b = (frames[k].to_uint8().astype(np.int16) for k in ("fragment", "vertex"))
     fig["bunny_max_diff_levels"] = int(np.abs(a - b)[inside].max())
     fig["bunny_pixels_over_1_level"] = int((np.abs(a - b).max(-1) > 1)[inside].sum())
+    fine = durer.Framebuffer(*distortion.predistort_mesh(eyes, hmd, n=160)).to_uint8().astype(np.int16)
+    fig["bunny_mesh160_max_diff_levels"] = int(np.abs(a - fine)[inside].max())
+    fig["bunny_mesh160_pixels_over_1_level"] = int((np.abs(a - fine).max(-1) > 1)[inside].sum())
     smooth = smooth_eyes(f)
     sa = durer.Framebuffer(*distortion.predistort(smooth, hmd)).to_uint8().astype(np.int16)
     sb = durer.Framebuffer(*distortion.predistort_mesh(smooth, hmd)).to_uint8().astype(np.int16)
@@ -182,8 +202,6 @@ def main(argv=None) -> int:
     for name, fr in frames.items():
         durer.save_image(fr, out / f"stereo_{name}.png")
     fig["eye_buffer"] = {e: list(f.regions[e]) for e in ("left", "right")}
-    fig["ratio_fragment_to_mono"] = fig["stereo_fragment_readback_ms"] / fig["mono_ms"]
-    del mono
 
     print(f"{'what':44s} {'median':>9s}")
     rows = [("mono BUNNY 1920x1080 (+ readback)", "mono_ms"),
@@ -198,11 +216,14 @@ def main(argv=None) -> int:
     r0, r1 = f.regions["left"], f.regions["right"]
     print(f"eye buffers {r0[2] - r0[0]}x{r0[3] - r0[1]} (left), {r1[2] - r1[0]}x{r1[3] - r1[1]} (right) "
           f"for 960x1080 half-screens")
-    print(f"corrected stereo frame / mono frame: {fig['ratio_fragment_to_mono']:.2f}x (goal < 2); "
+    print(f"corrected stereo frame / mono frame (median of {args.frames} pairs taken in turn: "
+          f"{fig['stereo_fragment_paired_ms']:.1f} / {fig['mono_ms']:.1f} ms): "
+          f"{fig['ratio_fragment_to_mono']:.2f}x (goal < 2); "
           f"per-fragment pass {fig['pass_fragment_ms']:.1f} ms (goal < 8)")
     print(f"per-fragment vs per-vertex, inside the lenses (2 px margin): bunny max "
           f"{fig['bunny_max_diff_levels']} levels ({fig['bunny_pixels_over_1_level']} pixels over 1), "
-          f"smooth image max {fig['smooth_max_diff_levels']} levels")
+          f"smooth image max {fig['smooth_max_diff_levels']} levels; bunny with a 160 x 160 mesh max "
+          f"{fig['bunny_mesh160_max_diff_levels']} levels ({fig['bunny_mesh160_pixels_over_1_level']} pixels over 1)")
     if args.process:
         fig["process"] = pt = process_times()
         if "error" in pt:

@@ -58,11 +58,11 @@ def test_radial_warp_matches_the_oracle(inverse, scales):
     border = np.array([0.1, 0.2, 0.3])
     out = np.full(H * W * 3, -1.0, np.float32)
     n = kw.tile_count(*rect[2:])
-    assert n == 3  # 60 x 44 pixels: three rows of one 128 x 16 tile
-    for a, b in ((0, 1), (1, 2), (2, n)):  # tiles in any pieces, as threads take them
+    assert n == -(-60 // kw.TILE_W) * -(-44 // kw.TILE_H) and n >= 3
+    for a, b, step in ((0, 1, 1), (1, n - 1, 2), (2, n - 1, 2), (n - 1, n, 1)):  # in pieces, as threads take them
         kw.radial_warp(src.reshape(-1), 45, 37, out, W, 3, *rect, params(cx, cy, ax, ay, k1, k2, r_max, origin),
                        np.array(scales), border, inverse, np.ones((1, 1), np.uint8), 1, np.zeros(3, np.float32),
-                       0, a, b)
+                       0, a, b, step)
     want = oracle(src.astype(np.float64), W, H, rect, cx, cy, ax, ay, k1, k2, r_max, origin, scales, border,
                   inverse)
     got = out.reshape(H, W, 3)
@@ -91,13 +91,18 @@ def test_skipping_plain_squares_and_prefilled_output_change_nothing():
         args = (80, 0, 0, 80, 64, p, np.array([0.99, 1.0, 1.01]), border, 0)
         n = kw.tile_count(80, 64)
         kw.radial_warp(src.reshape(-1), 80, 64, a, *args[:1], 3, *args[1:], np.ones((1, 1), np.uint8), 1,
-                       np.full(3, 0.5, np.float32), 0, 0, n)
+                       np.full(3, 0.5, np.float32), 0, 0, n, 1)
         kw.radial_warp(src.reshape(-1), 80, 64, b, *args[:1], 3, *args[1:], blocks, 16,
-                       np.full(3, 0.5, np.float32), 1, 0, n)
+                       np.full(3, 0.5, np.float32), 1, 0, n, 1)
         kw.radial_warp(src.reshape(-1), 80, 64, c, *args[:1], 3, *args[1:], blocks, 16,
-                       np.full(3, 0.5, np.float32), 0, 0, n)
+                       np.full(3, 0.5, np.float32), 0, 0, n, 1)
         np.testing.assert_array_equal(a, b)
         np.testing.assert_array_equal(a, c)
+        for threads in (2, 3):  # the parallel driver deals the same tiles out to threads
+            d = np.full_like(a, 7.0)
+            kw.radial_warp_parallel(src.reshape(-1), 80, 64, d, *args[:1], 3, *args[1:], blocks, 16,
+                                    np.full(3, 0.5, np.float32), 0, threads)
+            np.testing.assert_array_equal(a, d)
 
 
 def test_inverse_radius_solves_the_polynomial():

@@ -21,9 +21,9 @@ import math
 
 import numpy as np
 
-from durer.kernels._jit import njit
+from durer.kernels._jit import njit, pjit, prange
 
-__all__ = ["radial_warp", "tile_count", "inverse_radius", "inverse_radii", "mark_blocks", "differing_blocks",
+__all__ = ["radial_warp", "radial_warp_parallel", "tile_count", "inverse_radius", "inverse_radii", "mark_blocks", "differing_blocks",
            "W_SIZE", "TILE_H", "TILE_W"]
 
 W_CX, W_CY = 0, 1          # lens centre, output pixels (of the whole output image)
@@ -59,9 +59,10 @@ def inverse_radii(rho, k1, k2, out):
         out[i] = inverse_radius(rho[i], k1, k2)
 
 
-TILE_H, TILE_W = 16, 128  # output pixels a side of radial_warp's tiles
+TILE_H, TILE_W = 32, 32  # output pixels a side of radial_warp's tiles
 
 
+@njit
 def tile_count(w, h):
     """The number of radial_warp tiles over a w x h rectangle."""
     return ((w + TILE_W - 1) // TILE_W) * ((h + TILE_H - 1) // TILE_H)
@@ -112,57 +113,34 @@ def _chord(row, y0, c0, c1, x0, cx, cy, ax, ay, r2max):
 
 
 @njit
-def _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans, cx, cy, ax, ay, k1, k2, s_lo, s_hi,
-                     ocx, ocy):
-    """Whether every source pixel that the tile's in-lens pixels read (forward mapping) lies
-    in a block of ``blocks`` marked 0, inside the source.
+def _footprint_empty(blocks, block, ws, hs, dx0, dx1, dy0, dy1, ax, ay, k1, k2, r2max, s_lo, s_hi, ocx, ocy):
+    """Whether every source pixel that a tile's in-lens pixels read (forward mapping) lies in
+    a block of ``blocks`` marked 0, inside the source; (True when none of them is in the lens).
 
-    spans[i] = (a, b): the in-lens columns of row r0 + i. The map is continuous and one to one,
-    so the image of those pixels lies within the image of their region's boundary: the ends of
-    every row's span and the whole first and last rows that have one, for the smallest and
-    largest channel scale, widened by two pixels (one for the bilinear taps, one for the gaps
-    between neighbouring pixels' images)."""
-    lo_x = lo_y = 1e300
-    hi_x = hi_y = -1e300
-    first, last = -1, -1
-    for i in range(spans.shape[0]):
-        if spans[i, 1] > spans[i, 0]:
-            if first < 0:
-                first = i
-            last = i
-    if first < 0:
+    The tile's pixel centres lie at offsets [dx0, dx1] x [dy0, dy1] from the lens centre (output
+    pixels). A sample is at offset d g(|t|^2) s with t the offset in tan units, g(u) = 1 + k1 u
+    + k2 u^2 and s a channel's scale: bounding u over the box (within the lens), then g and s,
+    bounds each coordinate by interval arithmetic, widened by two pixels for the bilinear taps
+    and rounding."""
+    nx = 0.0 if dx0 <= 0.0 <= dx1 else min(abs(dx0), abs(dx1))
+    ny = 0.0 if dy0 <= 0.0 <= dy1 else min(abs(dy0), abs(dy1))
+    u_lo = (nx * ax) ** 2 + (ny * ay) ** 2
+    if u_lo > r2max:
         return True  # no pixel of the tile is within the lens
-    for i in range(first, last + 1):
-        a, b = spans[i, 0], spans[i, 1]
-        whole = i == first or i == last
-        step = 1 if whole else max(b - 1 - a, 1)
-        for j in range(a, b, step):
-            dx = x0 + j + 0.5 - cx
-            dy = y0 + r0 + i + 0.5 - cy
-            t2 = (dx * ax) ** 2 + (dy * ay) ** 2
-            g = 1.0 + t2 * (k1 + k2 * t2)
-            for s in (s_lo, s_hi):
-                sx = ocx + dx * g * s
-                sy = ocy + dy * g * s
-                lo_x = min(lo_x, sx)
-                hi_x = max(hi_x, sx)
-                lo_y = min(lo_y, sy)
-                hi_y = max(hi_y, sy)
-        if not whole and b - 1 > a:  # the last pixel of the span, if the step skipped it
-            j = b - 1
-            dx = x0 + j + 0.5 - cx
-            dy = y0 + r0 + i + 0.5 - cy
-            t2 = (dx * ax) ** 2 + (dy * ay) ** 2
-            g = 1.0 + t2 * (k1 + k2 * t2)
-            for s in (s_lo, s_hi):
-                lo_x = min(lo_x, ocx + dx * g * s)
-                hi_x = max(hi_x, ocx + dx * g * s)
-                lo_y = min(lo_y, ocy + dy * g * s)
-                hi_y = max(hi_y, ocy + dy * g * s)
-    lo_x -= 2.0
-    lo_y -= 2.0
-    hi_x += 2.0
-    hi_y += 2.0
+    u_hi = min((max(abs(dx0), abs(dx1)) * ax) ** 2 + (max(abs(dy0), abs(dy1)) * ay) ** 2, r2max)
+    g_lo = min(1.0 + u_lo * (k1 + k2 * u_lo), 1.0 + u_hi * (k1 + k2 * u_hi))
+    g_hi = max(1.0 + u_lo * (k1 + k2 * u_lo), 1.0 + u_hi * (k1 + k2 * u_hi))
+    if k2 != 0.0:
+        v = -k1 / (2.0 * k2)  # the vertex of g
+        if u_lo < v < u_hi:
+            g_v = 1.0 + v * (k1 + k2 * v)
+            g_lo = min(g_lo, g_v)
+            g_hi = max(g_hi, g_v)
+    f_lo, f_hi = g_lo * s_lo, g_hi * s_hi  # > 0: the mapping increases over the lens
+    lo_x = ocx + min(dx0 * f_lo, dx0 * f_hi) - 2.0
+    hi_x = ocx + max(dx1 * f_lo, dx1 * f_hi) + 2.0
+    lo_y = ocy + min(dy0 * f_lo, dy0 * f_hi) - 2.0
+    hi_y = ocy + max(dy1 * f_lo, dy1 * f_hi) + 2.0
     if lo_x < 0.0 or lo_y < 0.0 or hi_x > ws or hi_y > hs:
         return False  # some samples may fall outside the source (the border) or on its edge
     for by in range(int(lo_y) // block, min(int(hi_y) // block + 1, blocks.shape[0])):
@@ -174,7 +152,7 @@ def _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans, cx, cy, ax, ay, k
 
 @njit
 def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
-                prefilled, t0, t1):
+                prefilled, t0, t1, step):
     """Fill rows y0..y0+h, columns x0..x0+w of the output from the source through the radial
     mapping (see the module notes).
 
@@ -190,8 +168,9 @@ def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, invers
     is much faster than the stores here): pixels outside the lens are left alone, and so are
     those of unmarked squares when ``fill`` is the border.
 
-    Tiles [t0, t1) of TILE_H x TILE_W output pixels, numbered row by row (``tile_count``): the
-    caller shares the tiles out between threads (the kernel releases the GIL). The source rows
+    Tiles t0, t0 + step, ... below t1 of TILE_H x TILE_W output pixels, numbered row by row
+    (``tile_count``): the caller shares the tiles out between threads (the kernel releases the
+    GIL), every step-th tile to one call, so that each gets its share of the busy ones. The source rows
     a tile reads, a curved band, stay in cache (whole output rows at a time: 1.8x slower).
 
     For each row of a tile, the columns within the lens circle are found first (the others
@@ -227,15 +206,18 @@ def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, invers
         for c in range(nc):
             pat_border[j * nc + c] = border[c]
             pat_fill[j * nc + c] = fill[c]
-    for tile in range(t0, t1):
+    for tile in range(t0, t1, step):
         r0 = (tile // ntx) * TILE_H
         r1 = min(r0 + TILE_H, h)
         c0 = (tile % ntx) * TILE_W
         c1 = min(c0 + TILE_W, w)
+        empty = skipping and _footprint_empty(blocks, block, ws, hs, x0 + c0 + 0.5 - cx, x0 + c1 - 0.5 - cx,
+                                              y0 + r0 + 0.5 - cy, y0 + r1 - 0.5 - cy, ax, ay, k1, k2, r2max,
+                                              s_lo, s_hi, ocx64, ocy64)
+        if empty and prefilled and fill_is_border:
+            continue  # every pixel of the tile is already right
         for row in range(r0, r1):
             spans[row - r0, 0], spans[row - r0, 1] = _chord(row, y0, c0, c1, x0, cx, cy, ax, ay, r2chord)
-        empty = skipping and _footprint_empty(blocks, block, ws, hs, x0, y0, r0, spans[:r1 - r0], cx, cy,
-                                              ax, ay, k1, k2, s_lo, s_hi, ocx64, ocy64)
         for row in range(r0, r1):
             y = y0 + row
             dy = y + 0.5 - cy
@@ -293,3 +275,14 @@ def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, invers
                     bottom = t01 + wx * (t11 - t01)
                     v = top + wy * (bottom - top)
                     out[base + j * nc + c] = v if ok else bc
+
+
+@pjit
+def radial_warp_parallel(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block,
+                         fill, prefilled, n):
+    """radial_warp over all the tiles, on n of numba's threads, every n-th tile to one: the
+    threads the rasterizer uses, so that none waits on the other's spinning workers."""
+    tiles = tile_count(w, h)
+    for i in prange(n):
+        radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, inverse, blocks, block, fill,
+                    prefilled, np.int64(i), tiles, n)

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import functools
 import math
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
@@ -198,31 +197,15 @@ def _warp(src, alpha, ws, hs, out_rgb, out_alpha, hmd, eye, origin, border, chro
     return jobs
 
 
-_POOL = []
-
-
 def _run(jobs):
-    """Run radial_warp jobs, their tiles shared out in chunks between durer's threads (the
-    kernel releases the GIL). A serial kernel on a thread pool compiles in half the time of a
-    numba parallel loop, and the two eyes' viewports make even halves for two threads."""
+    """Run radial_warp jobs on durer's threads, each job's tiles dealt out like cards (every
+    n-th tile to one thread) so that the threads are even however the scene's content lies."""
     n = max(1, get_num_threads())
-    chunks = []
     for args in jobs:
-        tiles = kw.tile_count(args[8], args[9])
-        k = max(1, min(tiles, 4 * n // max(len(jobs), 1)))  # a few chunks a thread: some are empty
-        edges = np.linspace(0, tiles, k + 1).astype(np.int64)
-        chunks += [(args, int(a), int(b)) for a, b in zip(edges[:-1], edges[1:]) if b > a]
-    if n == 1 or len(chunks) == 1:
-        for args, a, b in chunks:
-            kw.radial_warp(*args, a, b)
-        return
-    if not _POOL or _POOL[0][0] < n:
-        if _POOL:
-            _POOL.pop()[1].shutdown(wait=False)
-        _POOL.append((n, ThreadPoolExecutor(max_workers=n, thread_name_prefix="durer-warp")))
-    pool = _POOL[0][1]
-    for f in [pool.submit(kw.radial_warp, *args, a, b) for args, a, b in chunks]:
-        f.result()
+        if n == 1:
+            kw.radial_warp(*args, 0, kw.tile_count(args[8], args[9]), 1)
+        else:
+            kw.radial_warp_parallel(*args, n)
 
 
 def _prefill(rgb, alpha, border) -> int:
