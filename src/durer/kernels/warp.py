@@ -23,8 +23,8 @@ import numpy as np
 
 from durer.kernels._jit import njit, pjit, prange
 
-__all__ = ["radial_warp", "radial_warp_parallel", "tile_count", "inverse_radius", "inverse_radii", "mark_blocks", "differing_blocks",
-           "W_SIZE", "TILE_H", "TILE_W"]
+__all__ = ["radial_warp", "radial_warp_parallel", "tile_count", "inverse_radius", "inverse_radii",
+           "mark_blocks", "differing_blocks", "W_SIZE", "TILE_H", "TILE_W"]
 
 W_CX, W_CY = 0, 1          # lens centre, output pixels (of the whole output image)
 W_AX, W_AY = 2, 3          # tan-angle units per pixel, x and y
@@ -32,8 +32,7 @@ W_K1, W_K2 = 4, 5          # radial coefficients
 W_SR, W_SG, W_SB = 6, 7, 8  # per-channel radial scales
 W_R2 = 9                   # squared lens radius, tan units
 W_BX, W_BY = 10, 11        # where the source's pixel (0, 0) corner lies, output pixels
-W_BORDER = 12              # border colour, 3 values
-W_SIZE = 15
+W_SIZE = 12
 
 
 @njit
@@ -157,8 +156,8 @@ def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, invers
     mapping (see the module notes).
 
     src (hs * ws * nc,) float32: the source image, flat, nc channels; out (H * W * nc,)
-    float32: the output image, flat, W wide; p: the W_* parameters (its scales and border are
-    not read); scales (nc,) the radial scale of each channel, border (nc,) the value of each
+    float32: the output image, flat, W wide; p: the W_* parameters (its scales are not read);
+    scales (nc,) the radial scale of each channel, border (nc,) the value of each
     outside; inverse: 0 forward, 1 inverse.
     blocks (nby, nbx) uint8, block: which block x block squares of the source hold anything
     but the value ``fill`` (nc,) (see mark_blocks, differing_blocks); a tile whose samples all

@@ -107,7 +107,7 @@ def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -
             max(vx + vw, math.ceil(sx.max()) + 1), max(vy + vh, math.ceil(sy.max()) + 1))
 
 
-def _params(hmd, eye, origin, border, chromatic=True):
+def _params(hmd, eye, origin, chromatic=True):
     (cx, cy), (ax, ay), _ = _lens_pixels(hmd, eye)
     p = np.zeros(kw.W_SIZE, np.float64)
     p[kw.W_CX], p[kw.W_CY], p[kw.W_AX], p[kw.W_AY] = cx, cy, ax, ay
@@ -115,7 +115,6 @@ def _params(hmd, eye, origin, border, chromatic=True):
     p[kw.W_SR:kw.W_SB + 1] = hmd.chromatic if chromatic else (1.0, 1.0, 1.0)
     p[kw.W_R2] = hmd.lens_radius_tan ** 2
     p[kw.W_BX], p[kw.W_BY] = origin
-    p[kw.W_BORDER:kw.W_BORDER + 3] = border
     return p
 
 
@@ -181,7 +180,7 @@ def _warp(src, alpha, ws, hs, out_rgb, out_alpha, hmd, eye, origin, border, chro
     viewport of the output, colour and (when asked) coverage."""
     x, y, w, h = hmd.viewport(eye)
     W = hmd.resolution[0]
-    p = _params(hmd, eye, origin, border, chromatic)
+    p = _params(hmd, eye, origin, chromatic)
     scales = p[kw.W_SR:kw.W_SB + 1].copy()
     blocks, block, fill = content[:3] if content is not None else (_NO_BLOCKS, 1, np.zeros(3, np.float32))
     border = np.asarray(border, np.float64)
