@@ -228,7 +228,11 @@ def radial_warp(src, ws, hs, out, W, nc, x0, y0, w, h, p, scales, border, invers
                     out[base + k] = pat_border[k - c0 * nc]
                 for k in range(b * nc, c1 * nc):
                     out[base + k] = pat_border[k - c0 * nc]
-            if empty:
+            # the row's own footprint, when the tile's is not empty: rows away from the content
+            # need no samples either
+            if empty or (skipping and a < b and _footprint_empty(
+                    blocks, block, ws, hs, x0 + a + 0.5 - cx, x0 + b - 0.5 - cx, dy, dy, ax, ay, k1, k2,
+                    r2max, s_lo, s_hi, ocx64, ocy64)):
                 if not (prefilled and fill_is_border):
                     for k in range(a * nc, b * nc):
                         out[base + k] = pat_fill[k - c0 * nc]
