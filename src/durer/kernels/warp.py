@@ -70,10 +70,15 @@ def tile_count(w, h):
 @njit
 def mark_blocks(pixel, ws, block, out):
     """out[by, bx] = 1 for each block of block x block source pixels that holds one of the
-    flat pixel indices ``pixel`` (row-major, ws wide)."""
+    flat pixel indices ``pixel`` (row-major, ws wide, ascending: a rasterizer's fragments)."""
+    y = 0
+    row_end = ws  # the first index past row y
     for i in range(pixel.shape[0]):
         q = pixel[i]
-        out[(q // ws) // block, (q % ws) // block] = 1
+        while q >= row_end:  # ascending: the row only moves forward
+            y += 1
+            row_end += ws
+        out[y // block, (q - (row_end - ws)) // block] = 1
 
 
 @njit
