@@ -13,6 +13,10 @@ Either way a pixel whose screen point lies farther than the lens radius from the
 whose sample falls outside the source, gets the border colour (alpha 0). Samples are bilinear
 with texel centres at k + 0.5 (the rasterizer's texture convention), edge texels held to the
 source's edge. Parameters travel in one float64 array, laid out by the W_* indices below.
+
+``radial_warp`` fills a set of tiles on one thread; ``radial_warp_parallel`` deals the tiles
+out to numba's threads (the ones the rasterizer uses: a pool of Python threads here waited on
+their spinning workers and took 11.2 ms where this takes 6.2).
 """
 
 from __future__ import annotations
