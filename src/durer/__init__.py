@@ -20,9 +20,21 @@ from durer.scene.graph import Scene
 from durer.scene.light import AmbientLight, DirectionalLight, PointLight, SpotLight
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
-from durer.stereo import HMD, StereoFrame, render_stereo
 
 __version__ = "0.1.0"
+
+_LAZY = {"render_stereo": "durer.stereo", "HMD": "durer.stereo", "StereoFrame": "durer.stereo"}
+
+
+def __getattr__(name):
+    """The stereo names, imported when first used (``import durer`` stays light)."""
+    if name in _LAZY:
+        import importlib
+
+        value = getattr(importlib.import_module(_LAZY[name]), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'durer' has no attribute {name!r}")
 
 __all__ = [
     # files and the short way in
