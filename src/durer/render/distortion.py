@@ -28,10 +28,17 @@ import math
 import numpy as np
 
 from durer.errors import RenderError
+from durer.geometry.mesh import TriangleMesh
 from durer.kernels import warp as kw
 from durer.kernels._jit import get_num_threads
 from durer.math.color import srgb_from_linear
+from durer.math.transform import translate
+from durer.render.framebuffer import Framebuffer
+from durer.render.raster import render_raster
+from durer.scene.camera import Camera
 from durer.scene.hmd import EYES, HMD
+from durer.scene.material import Material
+from durer.scene.render_scene import Instance, RenderScene
 
 __all__ = ["distort", "undistort", "eye_buffer_region", "predistort", "predistort_mesh",
            "distortion_mesh", "preview_lens", "content_blocks", "predistort_alpha", "BLOCK"]
@@ -81,14 +88,14 @@ def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -
     Without distortion, the eye's viewport. With it, by default the smallest pixel rectangle
     that holds every point the pre-distortion reads (the distorted lens disc within the
     viewport, for every colour channel's scale) plus a pixel of margin; for the viewmaster that
-    is 1103 x 1103 pixels for a 960 x 1080 half-screen. ``scale`` instead enlarges the viewport
+    is 1109 x 1110 pixels for a 960 x 1080 half-screen. ``scale`` instead enlarges the viewport
     about the lens centre by that factor (the classic "eye buffer scale"). Kept per HMD (they
     are immutable).
     """
     vx, vy, vw, vh = hmd.viewport(eye)
     if not distortion and scale is None:
         return (vx, vy, vx + vw, vy + vh)
-    (cx, cy), _, (rx, ry) = _lens_pixels(hmd, eye)
+    (cx, cy), (ax, ay), (rx, ry) = _lens_pixels(hmd, eye)
     if scale is not None:
         s = float(scale)
         if not (math.isfinite(s) and 1.0 <= s <= 4.0):
@@ -99,7 +106,6 @@ def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -
     a = np.linspace(0.0, 2.0 * np.pi, 4096, endpoint=False)
     x = np.clip(cx + rx * np.cos(a), vx, vx + vw)
     y = np.clip(cy + ry * np.sin(a), vy, vy + vh)
-    _, (ax, ay), _ = _lens_pixels(hmd, eye)
     t = np.stack([(x - cx) * ax, (y - cy) * ay], axis=1)
     d = distort(t, hmd.k1, hmd.k2) * max(hmd.chromatic)
     sx, sy = cx + d[:, 0] / ax, cy + d[:, 1] / ay
@@ -153,8 +159,6 @@ def content_blocks(image, fill=None, block: int = BLOCK):
     image : a Framebuffer (a rasterized one knows its covered pixels: nothing is read) or an
     (h, w, 3) float32 array, with ``fill`` its background colour (each pixel is compared).
     """
-    from durer.render.framebuffer import Framebuffer
-
     if isinstance(image, Framebuffer):
         h, w = image.height, image.width
         shape = ((h + block - 1) // block, (w + block - 1) // block)
@@ -327,12 +331,6 @@ def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), c
     image as its texture (one draw per colour channel when the channel scales differ: the
     channels' meshes sit side by side in one scene, each seen by a camera of its own).
     Returns (rgb, alpha) of the screen, as :func:`predistort`."""
-    from durer.geometry.mesh import TriangleMesh
-    from durer.render.raster import render_raster
-    from durer.scene.camera import Camera
-    from durer.scene.material import Material
-    from durer.scene.render_scene import Instance, RenderScene
-
     W, H = hmd.resolution
     b = _border(border)
     rgb_out = np.empty((H, W, 3), np.float32)
@@ -354,7 +352,7 @@ def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), c
             instances.append(Instance(TriangleMesh(pos, faces, uvs=uv), material))
         scene = RenderScene.from_instances(instances, lights=[])
         for k, (_, channels) in enumerate(passes):
-            camera = Camera(_translate_z(-1.0), kind="orthographic", left=vx + k * shift,
+            camera = Camera(translate((0.0, 0.0, -1.0)), kind="orthographic", left=vx + k * shift,
                             right=vx + vw + k * shift, bottom=-(vy + vh), top=-vy, near=0.5, far=1.5)
             fb = render_raster(scene, camera, width=vw, height=vh, background=tuple(b), cull="none",
                                aovs=(), threads=threads)
@@ -363,9 +361,3 @@ def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), c
             if 1 in channels:
                 alpha_out[vy:vy + vh, vx:vx + vw] = fb.alpha
     return rgb_out, alpha_out
-
-
-def _translate_z(z):
-    m = np.eye(4)
-    m[2, 3] = z
-    return m

@@ -24,7 +24,10 @@ from durer.math.camera import look_at
 from durer.render import distortion as dist
 from durer.render.framebuffer import Framebuffer
 from durer.render.pipeline import work_buffer
+from durer.render.raster import render_raster
 from durer.scene.camera import Camera
+from durer.scene.flatten import flatten
+from durer.scene.graph import Scene
 from durer.scene.hmd import EYES, HMD
 from durer.scene.render_scene import RenderScene
 
@@ -147,8 +150,6 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
     eye_buffer_scale : None renders each eye image just large enough for the warp (see
         :func:`durer.render.distortion.eye_buffer_region`), or the viewport scaled by this.
     """
-    from durer.scene.graph import Scene
-
     if not isinstance(hmd, HMD):
         raise RenderError(f"render_stereo needs an HMD, got {type(hmd).__name__}")
     if renderer not in ("raster", "raytrace"):
@@ -205,16 +206,11 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
 
 
 def _render_eye(scene, camera, renderer, width, height, settings, options):
-    from durer.scene.flatten import flatten
-    from durer.scene.graph import Scene
-
     flat = flatten(scene, camera, width, height) if isinstance(scene, Scene) else scene
     if renderer == "raytrace":
         from durer.render.raytrace import render_raytrace
 
         return render_raytrace(flat, camera, settings, width=width, height=height, **options)
-    from durer.render.raster import render_raster
-
     return render_raster(flat, camera, settings, width=width, height=height, **options)
 
 
