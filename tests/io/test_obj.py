@@ -144,9 +144,20 @@ def test_malformed_lines_are_named(tmp_path, text, line, words):
     assert str(p) in str(e.value) and f":{line}:" in str(e.value)
 
 
-def test_non_utf8_bytes_name_their_line(tmp_path):
-    p = obj(tmp_path, b"v 0 0 0\nv 1 0 0\ng caf\xe9\nv 0 1 0\nf 1 2 3\n")
-    with pytest.raises(MeshFormatError, match="0xe9") as e:
+def test_latin1_names_and_comments_are_read_with_a_warning_naming_the_line(tmp_path):
+    p = obj(tmp_path, b"# export\xe9 par Ma\xeetre\nv 0 0 0\nv 1 0 0\ng caf\xe9 cr\xe8me\n"
+                      b"v 0 1 0\ng \xc3\xa9t\xc3\xa9\nf 1 2 3\ng caf\xe9 cr\xe8me\nf 1 3 2\n")
+    with pytest.warns(DurerWarning, match=r"m.obj:1: text that is not UTF-8 read as Latin-1 "
+                                          r"\(3 lines\)") as record:
+        m = read_obj(p)
+    assert len(record) == 1 and str(p) in str(record[0].message)
+    assert m.group_names == ["\u00e9t\u00e9", "caf\u00e9 cr\u00e8me"]  # UTF-8 lines stay UTF-8
+    assert m.n_faces == 2
+
+
+def test_binary_bytes_are_still_refused(tmp_path):
+    p = obj(tmp_path, b"v 0 0 0\nv 1 0 0\nv 0 \x00\xff\xfe 0\nf 1 2 3\n")
+    with pytest.raises(MeshFormatError, match="0xff") as e:
         read_obj(p)
     assert e.value.line == 3
 

@@ -9,12 +9,13 @@ from __future__ import annotations
 import os
 import stat
 import threading
+import warnings
 
 import numpy as np
 
-from durer.errors import MeshFormatError
+from durer.errors import DurerWarning, MeshFormatError
 
-__all__ = ["read_bytes", "read_reused", "check_utf8", "LineIndex", "parse_block", "token_layout", "IS_SPACE",
+__all__ = ["read_bytes", "read_reused", "check_utf8", "utf8_or_latin1", "LineIndex", "parse_block", "token_layout", "IS_SPACE",
            "blank_comments", "count_tokens"]
 
 #: True for the bytes that separate tokens in every text format here (space, \t, \n, \v, \f, \r).
@@ -268,3 +269,36 @@ def numbers_of_lines(lines: LineIndex, idx: np.ndarray, skip: int, dtype, path, 
         out.extend(number(t, path, i + 1, what, kind) for t in tokens)
         counts[j] = len(tokens)
     return np.array(out, dtype=dtype), counts
+
+
+def utf8_or_latin1(data: bytes, path, stacklevel: int = 3) -> bytes:
+    """``data`` as UTF-8 text, its lines that are not UTF-8 transcoded from Latin-1.
+
+    One DurerWarning names the file, the first such line and how many there are; the other
+    lines' bytes and every line number stay as they were. A file that is not UTF-8 and holds
+    NUL bytes is binary: MeshFormatError naming the first byte that is not UTF-8
+    (:func:`check_utf8`).
+    """
+    try:
+        data.decode("utf-8")
+        return data
+    except UnicodeDecodeError:
+        if b"\0" in data:
+            check_utf8(data, path)
+    arr = np.frombuffer(data, dtype=np.uint8)
+    nl = np.flatnonzero(arr == 10)
+    starts, ends = np.concatenate(([0], nl + 1)), np.append(nl, len(data))
+    pieces, pos, bad = [], 0, []
+    for i in np.unique(np.searchsorted(nl, np.flatnonzero(arr >= 0x80))).tolist():
+        s, e = int(starts[i]), int(ends[i])  # only lines with bytes above 0x7f can be bad
+        try:
+            data[s:e].decode("utf-8")
+        except UnicodeDecodeError:
+            pieces += [data[pos:s], data[s:e].decode("latin-1").encode("utf-8")]
+            pos = e
+            bad.append(i + 1)
+    pieces.append(data[pos:])
+    n = len(bad)
+    warnings.warn(f"{path}:{bad[0]}: text that is not UTF-8 read as Latin-1 ({n} "
+                  f"line{'s' * (n > 1)})", DurerWarning, stacklevel=stacklevel)
+    return b"".join(pieces)

@@ -4,6 +4,20 @@ Read: Ka, Kd, Ks, Ke (rgb; one value means grey), Ns, d or Tr, illum, map_Kd, ma
 Map options (``-bm 0.5``, ``-o u v w``, ``-clamp on``...) are skipped with their arguments;
 the rest of the line is the file name, resolved against the MTL's folder. Other statements
 (Ni, Tf, map_Ks, refl, ...) are ignored.
+
+Opacity: ``d`` is the opacity and wins whenever it is given; a ``Tr`` that disagrees with it
+(Tr != 1 - d) is a DurerWarning. ``Tr`` alone means 1 - opacity, except that ``Tr 1`` (or
+more), which would make the material invisible, is read as the exporters' other convention
+(Tr 1 = opaque): opacity 1, with a DurerWarning.
+
+Highlight: ``Ns`` is the Phong exponent n of ``Ks (R.V)^n``. Ns 0 (or no Ns) would make that
+term the full Ks on every lit pixel, so such a material has no highlight: its Ks is read as
+black. Exponents between 0 and 1 are raised to 1 when the material is rendered
+(:meth:`durer.scene.material.Material.from_mesh_material`).
+
+Text: a line that is not UTF-8 (a Latin-1 name or comment from an older exporter) is read as
+Latin-1, with one DurerWarning naming the file and the first such line; see
+:func:`utf8_or_latin1`.
 """
 
 from __future__ import annotations
@@ -15,10 +29,10 @@ import numpy as np
 
 from durer.errors import DurerWarning, MeshFormatError
 from durer.geometry.mesh import MeshMaterial
-from durer.io._text import check_utf8, number, read_bytes, resolve
+from durer.io._text import number, read_bytes, resolve, utf8_or_latin1
 from durer.io.atomic import atomic_write
 
-__all__ = ["read_mtl", "write_mtl", "load_texture", "token_name"]
+__all__ = ["load_texture", "read_mtl", "token_name", "write_mtl"]
 
 # map options and how many arguments each takes (-o, -s, -t take one to three numbers)
 _OPTION_ARGS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
@@ -78,8 +92,8 @@ def _colour(args, path, line, key):
     return tuple(vals * 3) if len(vals) == 1 else tuple(vals + [vals[-1]] * (3 - len(vals)))
 
 
-def _apply(mat: MeshMaterial, key: str, args, path, line, folder, textures, cache):
-    """Set one statement on ``mat``."""
+def _apply(mat: MeshMaterial, key: str, args, path, line, folder, textures, cache, seen):
+    """Set one statement on ``mat``; ``d`` and ``Tr`` go to ``seen`` as (value, line)."""
     if key in _COLOURS:
         setattr(mat, _COLOURS[key], _colour(args, path, line, key))
     elif key in ("ns", "d", "tr", "illum"):
@@ -95,7 +109,7 @@ def _apply(mat: MeshMaterial, key: str, args, path, line, folder, textures, cach
             if key == "ns":
                 mat.ns = v
             else:
-                mat.opacity = v if key == "d" else 1.0 - v
+                seen[key] = (v, line)
     elif key in ("map_kd", "map_bump", "bump"):
         name = map_file_name(args)
         if name is None:
@@ -108,32 +122,67 @@ def _apply(mat: MeshMaterial, key: str, args, path, line, folder, textures, cach
             mat.bump_map, mat.bump_image = full, image
 
 
+def _finish(mat: MeshMaterial, seen: dict, notes: dict) -> None:
+    """Settle ``mat``'s opacity from its d / Tr and its highlight from Ns (module docstring);
+    the lines of ambiguous statements go to ``notes``."""
+    d, tr = seen.get("d"), seen.get("tr")
+    if d is not None:
+        mat.opacity = d[0]
+        if tr is not None and abs(tr[0] - (1.0 - d[0])) > 1e-6:
+            notes["disagree"].append(tr[1])
+    elif tr is not None:
+        if tr[0] >= 1.0:  # opacity 0 would hide the material: the Tr-as-opacity convention
+            mat.opacity = 1.0
+            notes["tr1"].append(tr[1])
+        else:
+            mat.opacity = 1.0 - tr[0]
+    if mat.ns <= 0.0 and max(mat.ks) > 0.0:  # (R.V)^0 = 1: Ks on every lit pixel
+        mat.ks = (0.0, 0.0, 0.0)
+    seen.clear()
+
+
+def _warn_notes(notes: dict, path) -> None:
+    messages = {"disagree": "'Tr' is not 1 - 'd'; d is used",
+                "tr1": "'Tr 1' alone read as opaque (the exporters that write Tr as opacity)"}
+    for kind, lines in notes.items():
+        if lines:
+            n = len(lines)
+            warnings.warn(f"{path}:{lines[0]}: {messages[kind]} ({n} material{'s' * (n > 1)})",
+                          DurerWarning, stacklevel=3)
+
+
 def read_mtl(path, *, textures: bool = True, cache: dict | None = None) -> dict[str, MeshMaterial]:
     """Materials of the MTL file at ``path``, by name, in file order.
 
     textures : decode the texture images (a missing one is a DurerWarning, the map path stays).
+    d / Tr and Ns are settled as the module docstring says (ambiguous ones warn once per kind).
     Raises MeshFormatError on a malformed statement, naming the line.
     """
-    data = read_bytes(path)
-    check_utf8(data, path)
+    data = utf8_or_latin1(read_bytes(path), path)
     folder = os.path.dirname(os.path.abspath(path))
     cache = {} if cache is None else cache
     mats: dict[str, MeshMaterial] = {}
-    mat = None
-    for n, raw in enumerate(data.decode("utf-8").splitlines(), start=1):
+    mat, seen, notes = None, {}, {"disagree": [], "tr1": []}
+    # split at newlines only: splitlines() also breaks at U+0085, which Latin-1 0x85 becomes
+    for n, raw in enumerate(data.decode("utf-8").split("\n"), start=1):
         text = raw.split("#", 1)[0].strip() if not raw.lstrip().startswith("map") else raw.strip()
         if not text or text.startswith("#"):
             continue
         parts = text.split()
         key, args = parts[0].lower(), parts[1:]
         if key == "newmtl":
+            if mat is not None:
+                _finish(mat, seen, notes)
             name = " ".join(args) or "default"
             mat = mats[name] = MeshMaterial(name=name)
         elif mat is None:
             if key in _COLOURS or key in ("ns", "d", "tr", "illum", "map_kd", "map_bump", "bump"):
                 raise MeshFormatError(f"'{parts[0]}' before any newmtl", path, line=n)
         else:
-            _apply(mat, key, args, path, n, folder, textures, cache)
+            _apply(mat, key, args, path, n, folder, textures, cache, seen)
+    if mat is not None:
+        _finish(mat, seen, notes)
+    _warn_notes(notes, path)
     return mats
 
 

@@ -7,6 +7,10 @@ in bulk per statement kind; a line-by-line pass runs only to name the line of an
 
 Groups: one per distinct (group or object name, material) pair, in order of first use;
 ``face_groups`` indexes both ``group_names`` and ``materials``.
+
+Text is UTF-8; a line that is not (a Latin-1 name or comment from an older exporter) is read
+as Latin-1 with a DurerWarning naming the file and line. A file that is not UTF-8 and holds
+NUL bytes is binary: MeshFormatError.
 """
 
 from __future__ import annotations
@@ -20,8 +24,18 @@ from durer.errors import DurerWarning, MeshFormatError
 from durer.geometry.mesh import MeshMaterial, TriangleMesh
 from durer.io._corners import rows_at, split_corners
 from durer.io._polygon import triangulate_polygons
-from durer.io._text import (IS_SPACE, LineIndex, blank_comments, check_utf8, number,
-                            numbers_of_lines, parse_block, read_bytes, resolve, token_layout)
+from durer.io._text import (
+    IS_SPACE,
+    LineIndex,
+    blank_comments,
+    number,
+    numbers_of_lines,
+    parse_block,
+    read_bytes,
+    resolve,
+    token_layout,
+)
+from durer.io._text import utf8_or_latin1
 from durer.io.mtl import read_mtl
 
 __all__ = ["read_obj"]
@@ -34,10 +48,10 @@ _IGNORED = {"s", "l", "p", "vp", "mg", "cstype", "deg", "bmat", "step", "curv", 
 
 
 def _prepare(data: bytes, path) -> LineIndex:
-    """Validate the text and index its lines (CR as space, so offsets and line numbers hold)."""
+    """Validate the text and index its lines (CR as space, so line numbers hold)."""
     if not data.strip():
         raise MeshFormatError("empty file", path)
-    check_utf8(data, path)
+    data = utf8_or_latin1(data, path, stacklevel=4)  # Latin-1 from older exporters: a warning
     if b"\r" in data:
         data = data.replace(b"\r", b" ")
     if b"\\\n" in data:  # a continued line: join it to the next

@@ -9,11 +9,12 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 from durer.errors import MeshFormatError
 from durer.geometry.mesh import TriangleMesh
+from durer.geometry.orient import orient_outward
 from durer.io.obj import read_obj
 from durer.io.obj_write import write_obj
 from durer.io.off import read_off, write_off
@@ -23,7 +24,7 @@ from durer.io.stl import read_stl, write_stl
 from durer.io.vrml import read_vrml
 from durer.io.vrml_write import write_vrml
 
-__all__ = ["load", "save", "detect_format", "FORMATS"]
+__all__ = ["FORMATS", "detect_format", "load", "save"]
 
 
 @dataclass(frozen=True)
@@ -42,7 +43,8 @@ FORMATS = {f.name: f for f in (
     MeshFormat("vrml", (".wrl", ".vrml"), read_vrml, write_vrml),
 )}
 _BY_EXT = {ext: f.name for f in FORMATS.values() for ext in f.extensions}
-_OFF = re.compile(rb"^\s*(ST)?C?N?4?n?OFF(\s|$)")
+# 'OFF8 6 12' (counts glued on) and geomview's '{ appearance {...} OFF ...}' wrapper count too
+_OFF = re.compile(rb"^\s*(\{\s*)?(appearance\s*\{|(ST)?C?N?4?n?OFF(\s|$|[0-9]))")
 _OBJ_LINE = re.compile(rb"^(v|vt|vn|f|o|g|usemtl|mtllib|s)[ \t]", re.MULTILINE)
 
 
@@ -96,18 +98,23 @@ def detect_format(path) -> str:
     return found
 
 
-def load(path, format: str | None = None, **options) -> TriangleMesh:
+def load(path, format: str | None = None, *, orient: bool = True, **options) -> TriangleMesh:
     """Read the mesh file at ``path``.
 
     format : "obj", "off", "stl", "ply" or "vrml"; by default told from the file's content,
         then its extension. ``options`` go to the reader (e.g. ``textures=False`` for OBJ).
+    orient : turn a mesh that is inside out (closed, consistently wound, negative volume:
+        every face clockwise seen from outside) the right way out, quietly; open meshes are
+        left as they are (see :func:`durer.geometry.orient.orient_outward`). False keeps the
+        file's winding.
     Raises MeshFormatError naming the file (and line or byte offset) on any bad input.
     """
     name = format.lower() if format else detect_format(path)
     if name not in FORMATS:
         raise MeshFormatError(f"unknown mesh format {format!r} (known: {', '.join(FORMATS)})",
                               path)
-    return FORMATS[name].read(path, **options)
+    mesh = FORMATS[name].read(path, **options)
+    return orient_outward(mesh) if orient else mesh
 
 
 def save(mesh: TriangleMesh, path, format: str | None = None, **options) -> None:
