@@ -1,4 +1,7 @@
-"""The VRML97 parser: values by shape, DEF / USE, comments, ROUTEs, Scripts, errors."""
+"""The VRML97 parser: values by shape, DEF / USE, comments, ROUTEs, Scripts, errors.
+
+PROTO and EXTERNPROTO: test_vrml_proto.py; Inline and gzip: test_vrml_inline.py.
+"""
 
 from __future__ import annotations
 
@@ -47,7 +50,7 @@ def test_use_is_the_same_node_and_routes_are_kept():
     ROUTE TS.fraction_changed TO M.set_transparency
     """)
     assert doc.nodes[1].node("appearance").node("material") is doc.nodes[0]
-    assert doc.routes == [("TS", "fraction_changed", "M", "set_transparency")]
+    assert doc.routes == [(doc.defs["TS"], "fraction_changed", doc.nodes[0], "set_transparency")]
     assert doc.nodes[2].flag("loop", False) is True
 
 
@@ -73,10 +76,17 @@ def test_big_numeric_lists_parse_in_bulk_and_count_lines():
 @pytest.mark.parametrize("text, line, words", [
     ("Group {\n children [\n Shape { }\n", 5, "file ends"),
     ("Shape {\n geometry USE Nothing\n}\n", 3, "USE of 'Nothing'"),
-    ("PROTO Thing [ ] { Group { } }\n", 2, "PROTO is not supported"),
-    ("Group {\n EXTERNPROTO X [ ] \"x.wrl\"\n}\n", 3, "EXTERNPROTO"),
+    ("PROTO Thing [ field SFFloat a 1 ] { Group { } }\nThing {\n b 2 }\n", 4,
+     "Thing has no field 'b'"),
+    ("PROTO Thing [ field SFFloat a 1 ] {\n Material { diffuseColor IS c } }\n", 3,
+     "PROTO Thing declares no 'c'"),
+    ("PROTO Thing [ field SFFloat a 1 ] { Group { } }\nThing { a \"x\" }\n", 3,
+     r"Thing.a \(SFFloat\) needs numbers"),
+    ("PROTO Thing [ field SFFloat a 1 ] {\n Group { }\n", 4, "file ends inside the body"),
+    ("Group {\n ROUTE A.x TO B.y\n}\n", 3, "no node is DEF 'A' in this file"),
     ("Coordinate {\n point [ 1 2 3,\n 4 x 6 ]\n}\n", 4, "unexpected 'x'"),
     ("Group }\n", 2, "expected '{'"),
+    ("Script { url \"javascript:\n function f() { }\n\" }\nGroup }\n", 5, "expected '{'"),
     ("Transform { translation 1 2 3 ' }\n", 2, "unexpected character"),
     ("WorldInfo {\n title \"never closed }\n", 3, "unexpected character"),
     ("Material { diffuseColor IS c }\n", 2, "IS"),

@@ -1,246 +1,308 @@
 """VRML97 (VRML 2.0) syntax: a tokenizer and parser into a small generic node tree.
 
-The parser knows the grammar, not the node catalogue: a field's value is read by its shape.
-Numbers become a 1D float64 array (one for ``translation 1 2 3``, one for a whole
-``point [ ... ]`` list), TRUE / FALSE become bools, strings str (a bracketed list of them a
-list), nodes VrmlNode (a bracketed list of them a list), NULL None, ``[]`` an empty list.
-DEF names are kept; USE gives the very node that was defined. ROUTEs are collected. PROTO and
-EXTERNPROTO are refused with a clear error.
+Entry points:
 
-Big numeric lists are the bulk of real files, so a bracketed list holding only numbers is
-handed to numpy's parser in one piece.
+- ``parse_vrml(data, path=None) -> VrmlDocument``: the text or bytes (gzip or not) of a file;
+  ``path`` names it in messages and is the folder that Inline and EXTERNPROTO URLs are
+  relative to (without it they are warned as unresolvable and left out).
+- ``load_vrml(path) -> VrmlDocument``: the same for the file at ``path``.
+
+The parser knows the grammar, not the node catalogue: a field's value is read by its shape
+(see :mod:`durer.io.vrml_node`); a PROTO's fields by the type its interface declares. DEF
+names are kept; USE gives the very node that was defined. What a consumer walks holds only
+built-in nodes: PROTO instances are expanded where they stand (:mod:`durer.io.vrml_proto`),
+an Inline becomes a Group of the inlined file's nodes, an EXTERNPROTO is looked up in a local
+file (:mod:`durer.io.vrml_document`). ROUTEs are resolved to nodes in the scope they stand
+in (the file, or one PROTO body, instanced with it); the DEF may come after the ROUTE, but a
+name that no DEF of the scope defines is an error naming the ROUTE's line. Nodes keep their
+line and their file (``source``), so an error in an inlined file names that file.
+
+Tokens come from :mod:`durer.io.vrml_lex`, which hands a bracketed list of numbers to numpy
+in one piece: the bulk of real files.
 """
 
 from __future__ import annotations
 
-import re
-from dataclasses import dataclass, field
+import os
 
 import numpy as np
 
-from durer.errors import MeshFormatError
-from durer.io._text import count_tokens, parse_block
+from durer.io.vrml_document import Files
+from durer.io.vrml_lex import Lexer, number, string
+from durer.io.vrml_node import VrmlDocument, VrmlNode
+from durer.io.vrml_proto import (
+    FIELD_TYPES,
+    VALUE_ACCESS,
+    ExternProto,
+    Is,
+    interface_field,
+    read_externproto,
+    read_proto,
+    typed,
+)
 
-__all__ = ["VrmlNode", "VrmlDocument", "parse_vrml"]
+__all__ = ["VrmlDocument", "VrmlNode", "load_vrml", "parse_vrml"]
 
-_TOKEN = re.compile(r"""
-    (?P<space>[\s,]+)
-  | (?P<comment>\#[^\n]*)
-  | (?P<string>"(?:[^"\\]|\\.)*")
-  | (?P<punct>[\[\]{}])
-  | (?P<number>[+-]?(?:0[xX][0-9a-fA-F]+|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?))
-  | (?P<word>[^\x00-\x20"\#',\[\\\]{}0-9+\-.][^\x00-\x20"\#',\[\\\]{}]*)
-""", re.VERBOSE)
-_NUMERIC_LIST = re.compile(r"[0-9eE+\-.\s,]*\]")  # a list body with only numbers in it
 _DECLARATIONS = ("eventIn", "eventOut", "field", "exposedField")
+_STATEMENTS = ("ROUTE", "PROTO", "EXTERNPROTO")  # may stand among a node's fields too
 
 
-@dataclass(eq=False)
-class VrmlNode:
-    """One node: its type, its fields as parsed, its DEF name and the line it starts on."""
+class _Scope:
+    """A namespace: a file's top level, or one PROTO body."""
 
-    type: str
-    fields: dict = field(default_factory=dict)
-    name: str | None = None
-    line: int = 0
-
-    def get(self, key: str, default=None):
-        return self.fields.get(key, default)
-
-    def floats(self, key: str, default=None) -> np.ndarray | None:
-        """A numeric field as a float64 array (``[]`` gives an empty one), else ``default``."""
-        v = self.fields.get(key)
-        if isinstance(v, np.ndarray):
-            return v
-        if isinstance(v, list) and not v:
-            return np.zeros(0)
-        return None if default is None else np.asarray(default, dtype=np.float64)
-
-    def node(self, key: str) -> VrmlNode | None:
-        v = self.fields.get(key)
-        return v if isinstance(v, VrmlNode) else None
-
-    def nodes(self, key: str) -> list:
-        v = self.fields.get(key)
-        if isinstance(v, VrmlNode):
-            return [v]
-        return [n for n in v if isinstance(n, VrmlNode)] if isinstance(v, list) else []
-
-    def flag(self, key: str, default: bool) -> bool:
-        v = self.fields.get(key)
-        return v if isinstance(v, bool) else default
-
-    def strings(self, key: str) -> list[str]:
-        v = self.fields.get(key)
-        if isinstance(v, str):
-            return [v]
-        return [s for s in v if isinstance(s, str)] if isinstance(v, list) else []
-
-
-@dataclass
-class VrmlDocument:
-    """A parsed file: its top-level nodes, DEF names and ROUTE statements."""
-
-    nodes: list
-    defs: dict
-    routes: list  # (from node, from field, to node, to field) names
-
-
-class _Lexer:
-    """Tokens on demand, with the line number kept up to date."""
-
-    def __init__(self, text: str, path):
-        self.text, self.path, self.pos, self.line = text, path, 0, 1
-        self.peeked: list = []
-
-    def error(self, message: str, line: int | None = None):
-        return MeshFormatError(message, self.path, line=line or self.line)
-
-    def _scan(self):
-        text = self.text
-        while self.pos < len(text):
-            m = _TOKEN.match(text, self.pos)
-            if m is None:
-                raise self.error(f"unexpected character {text[self.pos]!r}")
-            self.pos = m.end()
-            kind = m.lastgroup
-            if kind in ("space", "comment"):
-                self.line += m.group().count("\n")
-                continue
-            return kind, m.group(), self.line
-        return "eof", "", self.line
-
-    def peek(self, k: int = 0):
-        while len(self.peeked) <= k:
-            self.peeked.append(self._scan())
-        return self.peeked[k]
-
-    def next(self):
-        return self.peeked.pop(0) if self.peeked else self._scan()
-
-    def expect(self, value: str, what: str):
-        kind, tok, line = self.next()
-        if tok != value or kind == "string":
-            raise self.error(f"expected {value!r} {what}, found {tok or 'the end of the file'!r}",
-                             line)
-
-    def numeric_list(self) -> np.ndarray | None:
-        """Right after '[': the whole list if it holds only numbers (then ']' is consumed)."""
-        if self.peeked:
-            return None
-        m = _NUMERIC_LIST.match(self.text, self.pos)
-        if m is None:
-            return None
-        raw = self.text[self.pos:m.end() - 1]
-        body = raw.replace(",", " ").encode("ascii")  # the pattern let only ASCII through
-        n = count_tokens(body)
-        if n == 0:
-            return None  # '[]': its type is unknown, the caller makes it an empty list
-        integral = not any(c in raw for c in ".eE")  # an index list: the faster integer parse
-        values = parse_block(body, np.int64 if integral else np.float64, n)
-        if values is None:
-            return None  # let the token by token path name the bad token
-        self.line += raw.count("\n")
-        self.pos = m.end()
-        return values.astype(np.float64) if integral else values
-
-
-def _number(tok: str) -> float:
-    return float(int(tok, 16)) if tok.lstrip("+-")[:2].lower() == "0x" else float(tok)
-
-
-def _string(tok: str) -> str:
-    return re.sub(r"\\(.)", r"\1", tok[1:-1])
+    def __init__(self, protos: dict, proto=None):
+        self.defs: dict = {}
+        self.events: dict = {}  # DEF name -> (interface, events) of a PROTO instance
+        self.protos = dict(protos)  # a body sees the PROTOs declared before it, then its own
+        self.proto = proto  # the PROTO whose body this is: what IS refers to
+        self.routes: list = []
+        self.pending: list = []  # ROUTEs naming a DEF not seen yet: resolved at the scope's end
 
 
 class _Parser:
-    def __init__(self, lexer: _Lexer):
-        self.lx = lexer
-        self.defs: dict = {}
-        self.routes: list = []
+    def __init__(self, lexer: Lexer, files: Files):
+        self.lx, self.files = lexer, files
+        self.source = None if lexer.path is None else os.fspath(lexer.path)
+        self.scope = _Scope({})
 
-    def document(self) -> list:
+    def document(self) -> VrmlDocument:
         nodes = []
         while True:
-            kind, tok, line = self.lx.peek()
+            kind, tok, _ = self.lx.peek()
             if kind == "eof":
-                return nodes
-            if tok in ("PROTO", "EXTERNPROTO"):
-                raise self.lx.error(f"{tok} is not supported (define the nodes in the file "
-                                    "instead)", line)
-            if tok == "ROUTE":
-                self.route()
-                continue
-            nodes.append(self.statement())
+                break
+            if not self.declaration(kind, tok):
+                node = self.statement()
+                if node is not None:
+                    nodes.append(node)
+        s = self.close(self.scope)
+        return VrmlDocument(nodes, s.defs, s.routes, s.protos, self.files.dropped, self.source)
 
+    def declaration(self, kind, tok) -> bool:
+        """Parse the ROUTE, PROTO or EXTERNPROTO statement starting here, if one does."""
+        if kind != "word" or tok not in _STATEMENTS:
+            return False
+        if tok == "ROUTE":
+            self.route()
+        else:
+            proto = read_proto(self) if tok == "PROTO" else read_externproto(self)
+            self.scope.protos[proto.name] = proto
+        return True
+
+    def body(self, proto) -> tuple[list, list]:
+        """A PROTO body's statements up to '}', in a scope of its own: (nodes, ROUTEs)."""
+        outer, scope = self.scope, _Scope(self.scope.protos, proto)
+        self.scope, nodes = scope, []
+        try:
+            while True:
+                kind, tok, line = self.lx.peek()
+                if kind == "punct" and tok == "}":
+                    self.lx.next()
+                    break
+                if kind == "eof":
+                    raise self.lx.error(f"file ends inside the body of PROTO {proto.name}", line)
+                if not self.declaration(kind, tok):
+                    nodes.append(self.statement())
+            self.close(scope)
+        finally:
+            self.scope = outer
+        return nodes, scope.routes
+
+    # --- ROUTEs -----------------------------------------------------------------------------
     def route(self):
         self.lx.next()
-        src = self.lx.next()[1]
+        src = self.lx.next()
         self.lx.expect("TO", "in a ROUTE")
         dst = self.lx.next()[1]
-        if "." not in src or "." not in dst:
+        if "." not in src[1] or "." not in dst:
             raise self.lx.error("a ROUTE joins node.field TO node.field")
-        self.routes.append(tuple(src.split(".", 1)) + tuple(dst.split(".", 1)))
+        route = (*src[1].split(".", 1), *dst.split(".", 1), src[2])
+        if route[0] in self.scope.defs and route[2] in self.scope.defs:
+            self.connect(self.scope, route)
+        else:
+            self.scope.pending.append(route)
 
+    def connect(self, scope: _Scope, route):
+        a, f, b, g, line = route
+        ends = []
+        for name, fld in ((a, f), (b, g)):
+            if name not in scope.defs:
+                where = f"the body of PROTO {scope.proto.name}" if scope.proto else "this file"
+                raise self.lx.error(f"ROUTE {a}.{f} TO {b}.{g}: no node is DEF {name!r} in "
+                                    f"{where}", line)
+            ends.append(self.ends(scope, name, fld, line))
+        if not (ends[0] and ends[1]):
+            self.files.drop("ROUTE")
+            return
+        scope.routes += [(n, x, m, y) for n, x in ends[0] for m, y in ends[1]]
+
+    def ends(self, scope: _Scope, name: str, fld: str, line: int) -> list:
+        """The (node, field)s a ROUTE's end names: one, or those a PROTO instance's interface
+        field is IS-bound to (none for an instance left out)."""
+        node = scope.defs[name]
+        if node is None or name not in scope.events:
+            return [] if node is None else [(node, fld)]
+        interface, events = scope.events[name]
+        d = interface_field(interface, fld)
+        if d is None:
+            raise self.lx.error(f"ROUTE: {name}, an instance of {node.proto}, has no field "
+                                f"{fld!r}", line)
+        return events.get(d.name, [])
+
+    def close(self, scope: _Scope) -> _Scope:
+        for route in scope.pending:
+            self.connect(scope, route)
+        scope.pending = []
+        return scope
+
+    # --- nodes ------------------------------------------------------------------------------
     def statement(self):
-        """A node, ``DEF name node``, ``USE name`` or ``NULL``."""
+        """A node, ``DEF name node``, ``USE name`` or ``NULL`` (None, as is an instance of an
+        EXTERNPROTO that could not be found)."""
         kind, tok, line = self.lx.next()
         if tok == "NULL":
             return None
         if tok == "USE":
             kind, name, line = self.lx.next()
-            if name not in self.defs:
+            if name not in self.scope.defs:
                 raise self.lx.error(f"USE of {name!r}, which no DEF defined before", line)
-            return self.defs[name]
+            return self.scope.defs[name]
         if tok == "DEF":
             _, name, _ = self.lx.next()
-            node = self.node(*self.lx.next())
-            node.name = name
-            self.defs[name] = node
+            self.scope.events.pop(name, None)
+            node = self.scope.defs[name] = self.node(*self.lx.next(), name=name)
             return node
         return self.node(kind, tok, line)
 
-    def node(self, kind, tok, line) -> VrmlNode:
-        if kind != "word":
-            raise self.lx.error(f"expected a node, found {tok or 'the end of the file'!r}", line)
-        if tok in ("PROTO", "EXTERNPROTO"):
-            raise self.lx.error(f"{tok} is not supported", line)
-        self.lx.expect("{", f"after {tok}")
-        node = VrmlNode(tok, line=line)
+    def fields(self, owner: str):
+        """After '{': (kind, name, line) of each field up to '}', statements among them
+        parsed on the way."""
         while True:
-            kind, name, fline = self.lx.next()
-            if name == "}" and kind == "punct":
-                return node
+            kind, key, line = self.lx.next()
+            if key == "}" and kind == "punct":
+                return
             if kind != "word":
-                raise self.lx.error(f"expected a field name in {tok}, found "
-                                    f"{name or 'the end of the file'!r}", fline)
-            if name == "ROUTE":  # a ROUTE may stand among the fields
-                self.lx.peeked.insert(0, (kind, name, fline))
-                self.route()
+                raise self.lx.error(f"expected a field name in {owner}, found "
+                                    f"{key or 'the end of the file'!r}", line)
+            if key in _STATEMENTS:
+                self.lx.peeked.insert(0, (kind, key, line))
+                self.declaration(kind, key)
                 continue
-            if name in ("PROTO", "EXTERNPROTO"):
-                raise self.lx.error(f"{name} is not supported", fline)
-            if name in _DECLARATIONS:  # a Script's interface: 'field SFFloat x 1'
-                self.lx.next()  # the field type
-                decl, name = name, self.lx.next()[1]
-                if decl in ("eventIn", "eventOut"):
-                    continue  # events carry no value
-            node.fields[name] = self.value(tok, name)
+            yield kind, key, line
+
+    def node(self, kind, tok, line, name=None) -> VrmlNode | None:
+        if kind != "word" or tok in _STATEMENTS:
+            raise self.lx.error(f"expected a node, found {tok or 'the end of the file'!r}", line)
+        proto = self.scope.protos.get(tok)
+        if proto is not None:
+            return self.instance(proto, line, name)
+        self.lx.expect("{", f"after {tok}")
+        node = VrmlNode(tok, name=name, line=line, source=self.source)
+        for _, key, fline in self.fields(tok):
+            ftype = None
+            if key in _DECLARATIONS:  # a Script's interface: 'field SFFloat x 1'
+                access, ftype, key = key, self.field_type(), self.lx.next()[1]
+                if access in ("eventIn", "eventOut"):  # events carry no value
+                    if self.at_is():
+                        self.is_target(key, ftype)[0].append((node, key))
+                    continue
+            if self.at_is():
+                links, d = self.is_target(key, ftype)
+                links.append((node, key))
+                if d.access in VALUE_ACCESS:
+                    node.fields[key] = Is(d.name)
+            elif ftype is None:
+                node.fields[key] = self.value(tok, key)
+            else:
+                node.fields[key] = self.typed_value(ftype, tok, key)
+        if tok == "Inline" and not isinstance(node.fields.get("url"), Is):
+            self.scope.routes += self.files.inline(node)
+        return node
+
+    def instance(self, proto, line: int, name: str | None) -> VrmlNode | None:
+        """``Name { field value ... }`` of a PROTO or EXTERNPROTO, expanded."""
+        self.lx.expect("{", f"after {proto.name}")
+        values, links = {}, []  # links: (links of the enclosing body's field, inner field)
+        for _, key, fline in self.fields(proto.name):
+            d = interface_field(proto.interface, key)
+            if d is None:
+                raise self.lx.error(f"{proto.name} has no field {key!r} (its interface: "
+                                    f"{', '.join(proto.interface) or 'empty'})", fline)
+            if self.at_is():
+                outer, od = self.is_target(key, d.type)
+                links.append((outer, d.name))
+                if od.access in VALUE_ACCESS and d.access in VALUE_ACCESS:
+                    values[d.name] = Is(od.name)
+            elif d.access in VALUE_ACCESS:
+                values[d.name] = self.typed_value(d.type, proto.name, key)
+            else:
+                raise self.lx.error(f"{proto.name}.{key} is an {d.access}: it takes no value",
+                                    fline)
+        target = self.files.extern(proto) if isinstance(proto, ExternProto) else proto
+        made = None if target is None else target.instantiate(values, self.files.inline)
+        if made is None:  # unresolved, or its body's first node was itself left out
+            self.files.drop(f"{'EXTERNPROTO' if target is None else 'PROTO'} {proto.name}")
+            return None
+        for outer, inner in links:
+            outer += made.events.get(inner, [])
+        self.scope.routes += made.routes
+        if name is not None:
+            made.root.name = name
+            self.scope.events[name] = (proto.interface, made.events)
+        return made.root
+
+    def at_is(self) -> bool:
+        kind, tok, _ = self.lx.peek()
+        return kind == "word" and tok == "IS"
+
+    def is_target(self, key: str, ftype: str | None):
+        """``IS name`` after field ``key`` (of type ``ftype`` where known): the enclosing
+        PROTO's link list for ``name`` and its declaration."""
+        _, _, line = self.lx.next()
+        _, name, nline = self.lx.next()
+        proto = self.scope.proto
+        if proto is None:
+            raise self.lx.error(f"{key} IS {name}: IS is only valid inside a PROTO body", line)
+        d = proto.interface.get(name)
+        if d is None:
+            raise self.lx.error(f"{key} IS {name}: PROTO {proto.name} declares no {name!r} "
+                                f"(its interface: {', '.join(proto.interface) or 'empty'})",
+                                nline)
+        if ftype is not None and ftype != d.type:
+            raise self.lx.error(f"{key} IS {name}: a {ftype} cannot stand for the {d.type} "
+                                f"{name}", nline)
+        return proto.links.setdefault(name, []), d
+
+    # --- values -----------------------------------------------------------------------------
+    def field_type(self) -> str:
+        _, t, line = self.lx.next()
+        if t not in FIELD_TYPES:
+            raise self.lx.error(f"unknown field type {t or 'the end of the file'!r}", line)
+        return t
+
+    def typed_value(self, ftype: str, owner: str, name: str):
+        """The value of field ``name`` as its declared type requires, or a MeshFormatError."""
+        line = self.lx.peek()[2]
+        value, problem = typed(ftype, self.value(owner, name))
+        if problem:
+            raise self.lx.error(f"{owner}.{name} ({ftype}) {problem}", line)
+        return value
 
     def value(self, owner: str, name: str):
         kind, tok, line = self.lx.peek()
-        if tok == "IS":
-            raise self.lx.error("IS is only valid inside a PROTO, which is not supported", line)
+        if tok == "IS" and kind == "word":
+            raise self.lx.error(f"{owner}.{name}: IS may only stand for a field's value "
+                                "inside a PROTO body", line)
         if kind == "punct" and tok == "[":
             self.lx.next()
             return self.mf_value(owner, name)
         if kind == "number":
             out = []
             while self.lx.peek()[0] == "number":
-                out.append(_number(self.lx.next()[1]))
+                out.append(number(self.lx.next()[1]))
             return np.array(out, dtype=np.float64)
         if kind == "string":
-            return _string(self.lx.next()[1])
+            return string(self.lx.next()[1])
         if tok in ("TRUE", "FALSE"):
             self.lx.next()
             return tok == "TRUE"
@@ -262,11 +324,11 @@ class _Parser:
             if kind == "eof":
                 raise self.lx.error(f"file ends inside {owner}.{name} [ ... ]", line)
             if kind == "number":
-                numbers.append(_number(self.lx.next()[1]))
+                numbers.append(number(self.lx.next()[1]))
             elif tok == "ROUTE":
                 self.route()
             elif kind == "string":
-                items.append(_string(self.lx.next()[1]))
+                items.append(string(self.lx.next()[1]))
             elif tok in ("TRUE", "FALSE"):
                 items.append(self.lx.next()[1] == "TRUE")
             elif kind == "word" and (tok in ("DEF", "USE", "NULL") or self.lx.peek(1)[1] == "{"):
@@ -278,28 +340,23 @@ class _Parser:
         return np.array(numbers, dtype=np.float64) if numbers else items
 
 
-def parse_vrml(data: bytes | str, path=None) -> VrmlDocument:
-    """Parse a VRML 2.0 file's contents (bytes are decoded as UTF-8).
+def _parse_text(text: str, path, files: Files) -> VrmlDocument:
+    return _Parser(Lexer(text, path), files).document()
 
-    Raises MeshFormatError naming the line: a missing or wrong ``#VRML V2.0`` header, bad
-    syntax, a USE before its DEF, PROTO / EXTERNPROTO, bytes that are not UTF-8.
+
+def parse_vrml(data: bytes | str, path=None) -> VrmlDocument:
+    """Parse a VRML 2.0 file's contents (bytes: UTF-8, or gzip of it), PROTOs and Inlines
+    expanded (see the module notes).
+
+    Raises MeshFormatError naming the file and line: a missing or wrong ``#VRML V2.0``
+    header, bad syntax, a USE before its DEF, a ROUTE naming no DEF, an IS naming no
+    interface field, an instance field its PROTO does not declare, a value not of its
+    declared type, files that inline each other, bytes that are not UTF-8. A remote or
+    missing Inline or EXTERNPROTO file is a DurerWarning (see ``VrmlDocument.dropped``).
     """
-    if isinstance(data, bytes):
-        try:
-            text = data.decode("utf-8")
-        except UnicodeDecodeError as e:
-            raise MeshFormatError(f"byte 0x{data[e.start]:02x} is not UTF-8 text", path,
-                                  line=data.count(b"\n", 0, e.start) + 1) from None
-    else:
-        text = data
-    text = text.lstrip("\ufeff")
-    if not text.strip():
-        raise MeshFormatError("empty file", path)
-    first = text.split("\n", 1)[0]
-    if not first.startswith("#VRML V2.0"):
-        what = "VRML 1.0 is not supported" if first.startswith("#VRML V1.0") else \
-            "not a VRML 2.0 file: the first line must be '#VRML V2.0 utf8'"
-        raise MeshFormatError(what, path, line=1)
-    parser = _Parser(_Lexer(text, path))
-    nodes = parser.document()
-    return VrmlDocument(nodes, parser.defs, parser.routes)
+    return Files(_parse_text).load(path, data=data)
+
+
+def load_vrml(path) -> VrmlDocument:
+    """The VRML 2.0 file at ``path`` (plain or gzip), parsed as :func:`parse_vrml` does."""
+    return Files(_parse_text).load(path)
