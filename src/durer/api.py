@@ -15,14 +15,15 @@ import numpy as np
 
 from durer.errors import DurerError, RenderError
 from durer.geometry.mesh import TriangleMesh
+from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.io import load, save, write_npy, write_png
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
 from durer.scene.camera import Camera, frame_bounds
-from durer.scene.light import AmbientLight, DirectionalLight
-from durer.scene.material import Material
 from durer.scene.flatten import flatten
 from durer.scene.graph import Scene
+from durer.scene.light import AmbientLight, DirectionalLight
+from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 
 __all__ = ["load", "save", "load_scene", "render", "prepare", "save_image", "default_lights", "SCENE_SUFFIXES"]
@@ -54,17 +55,27 @@ def _as_scene(what, material, lights):
         if Path(what).suffix.lower() in SCENE_SUFFIXES:
             return load_scene(what)
         what = load(what)
-    if isinstance(what, (TriangleMesh, Instance, ShapeInstance)):
+    if isinstance(what, (TriangleMesh, PointCloud, LineSet, Instance, ShapeInstance)):
         what = [what]
     if not isinstance(what, (list, tuple)):
-        raise DurerError(f"cannot render a {type(what).__name__}: give a path, a mesh, a Scene or a RenderScene")
-    items = [Instance(w, material) if isinstance(w, TriangleMesh) else w for w in what]
+        raise DurerError(f"cannot render a {type(what).__name__}: give a path, a mesh, a point "
+                         "cloud, a line set, a Scene or a RenderScene")
+    items = [Instance(_points_of(w), material) if isinstance(w, (TriangleMesh, PointCloud, LineSet))
+             else w for w in what]
     return RenderScene.from_instances(items, lights=default_lights() if lights is None else lights)
 
 
+def _points_of(mesh):
+    """A mesh of vertices only (a scan, a PLY point cloud) is drawn as its points."""
+    if isinstance(mesh, TriangleMesh) and mesh.n_faces == 0 and mesh.n_vertices:
+        return PointCloud.from_mesh(mesh)
+    return mesh
+
+
 def prepare(what, *, camera=None, material=None, lights=None, width=800, height=600, fov_y_deg=40.0):
-    """(RenderScene, Camera) for ``what``: a path (mesh or scene file), a mesh, a list of meshes
-    or Instances, a scene graph or a RenderScene; None is the showcase scene.
+    """(RenderScene, Camera) for ``what``: a path (mesh or scene file), a mesh, a PointCloud or
+    LineSet, a list of these or of Instances, a scene graph or a RenderScene; None is the
+    showcase scene. A mesh (or mesh file) of vertices only is drawn as a point cloud.
 
     The camera is, in order: the one given, the scene's own (files with a camera), or one that
     frames the scene's bounding box (see ``frame_bounds``). Scene graphs are flattened for that
@@ -89,11 +100,18 @@ def render(what=None, *, camera: Camera | None = None, material: Material | None
     """Render a mesh, a file, a list of meshes, a scene graph or a RenderScene.
 
     None renders the showcase scene. Without a camera the scene's own is used, else one framing
-    its bounding box. renderer : "raster" (options are RasterSettings fields: width, height,
+    its bounding box. A scene file's ``render`` settings (size, background, ssaa) apply unless
+    ``settings`` or an option says otherwise. renderer : "raster" (options are RasterSettings fields: width, height,
     shading, cull, wireframe, ssaa, ...) or "raytrace" (RaytraceSettings fields).
     """
     if renderer not in ("raster", "raytrace"):
         raise DurerError(f"renderer must be 'raster' or 'raytrace', got {renderer!r}")
+    if isinstance(what, (str, os.PathLike)) and Path(what).suffix.lower() in SCENE_SUFFIXES:
+        what = load_scene(what)
+    if settings is None and isinstance(what, Scene):  # the file's render block, under the options
+        for key, value in (getattr(what, "render_settings", None) or {}).items():
+            key = "samples" if key == "ssaa" and renderer == "raytrace" else key
+            options.setdefault(key, tuple(value) if isinstance(value, list) else value)
     size = dict(width=options.get("width", getattr(settings, "width", 800)),
                 height=options.get("height", getattr(settings, "height", 600)))
     scene, camera = prepare(what, camera=camera, material=material, lights=lights, **size)

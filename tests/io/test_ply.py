@@ -106,6 +106,27 @@ def test_float_colours_are_kept(tmp_path):
     assert m.n_faces == 0
 
 
+def test_vertex_only_file_reads_as_a_point_cloud_on_request(tmp_path):
+    from durer.geometry.pointcloud import PointCloud
+
+    props = XYZ + [("nx", "float"), ("ny", "float"), ("nz", "float"), ("red", "uchar"),
+                   ("green", "uchar"), ("blue", "uchar")]
+    rows = [v + (0.0, 0.0, 1.0, 255, 51, 0) for v in TRI_V]
+    for fmt in ("ascii", "binary_big_endian"):
+        path = ply_file(tmp_path / f"p_{fmt}.ply", fmt, [("vertex", props, rows)])
+        cloud = read_ply(path, points=True)
+        assert isinstance(cloud, PointCloud) and cloud.name == f"p_{fmt}"
+        np.testing.assert_array_equal(cloud.points, TRI_V)
+        np.testing.assert_array_equal(cloud.normals, np.tile([0, 0, 1.0], (4, 1)))
+        np.testing.assert_allclose(cloud.colors, np.tile([1.0, 0.2, 0.0], (4, 1)))
+        assert read_ply(path).n_faces == 0  # by default still a mesh without faces
+    with_faces = ply_file(tmp_path / "f.ply", "ascii", [("vertex", XYZ, TRI_V[:3]),
+                                                        ("face", FACES, [([0, 1, 2],)])])
+    assert read_ply(with_faces, points=True).n_faces == 1
+    empty = ply_file(tmp_path / "e.ply", "ascii", [("vertex", XYZ, [])])
+    assert read_ply(empty, points=True).n_vertices == 0  # nothing to be a cloud of
+
+
 def test_tristrips_by_hand():
     strips = [0, 1, 2, 3, 4, -1, 5, 6, 6, 7, -1, 8, 9]
     # strip 1: (0 1 2) (2 1 3) (2 3 4); strip 2: all degenerate but (6 ... ) none; strip 3 short

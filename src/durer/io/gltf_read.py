@@ -123,6 +123,10 @@ class _Reader:
                        near=f.number(o, "znear", at), far=f.number(o, "zfar", at))
         else:
             raise f.error(here, f"camera type must be perspective or orthographic, got {kind!r}")
+        fitted = f.dict_of(f.dict_of(cam, "extras", here), "durer", f"{here}.extras")
+        for key in ("near", "far"):  # planes durer wrote only because glTF needs them
+            if fitted.get(f"fit_{key}") is True:
+                out.pop(key, None)
         return out
 
     def light(self, index, where):
@@ -262,6 +266,9 @@ def read_description(f: GltfFile) -> dict:
     hmd = f.dict_of(extras, "hmd", "extras.durer")
     if hmd:
         desc["hmd"] = dict(hmd)  # checked against the optics when the scene is built
+    headlight = f.dict_of(extras, "headlight", "extras.durer")
+    if headlight:
+        desc["headlight"] = dict(headlight)  # checked when the scene is built
     return desc
 
 

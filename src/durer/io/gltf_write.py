@@ -239,8 +239,12 @@ class _Tree(_Writer):
         """(index of a new glTF camera, the placement it needs: an off-centre orthographic box
         is glTF's centred one moved sideways)."""
         kind = d.get("kind", "perspective")
-        near, far = float(d.get("near", 0.1)), float(d.get("far", 100.0))
+        near, far = d.get("near"), d.get("far")
+        fitted = {k: True for k, v in (("fit_near", near), ("fit_far", far)) if v is None}
+        near, far = float(0.1 if near is None else near), float(100.0 if far is None else far)
         cam = {"type": "orthographic" if kind == "orthographic" else "perspective"}
+        if fitted:  # glTF needs the planes; durer fits the unset ones to the scene
+            cam["extras"] = {"durer": fitted}
         if d.get("name"):
             cam["name"] = str(d["name"])
         placement = {}
@@ -350,7 +354,7 @@ def build_document(desc: dict) -> tuple[dict, bytes]:
     extras = {}
     if w.ambient:
         extras["ambient"] = w.ambient
-    for key in ("active_camera", "render", "hmd"):
+    for key in ("active_camera", "render", "hmd", "headlight"):
         if desc.get(key):
             extras[key] = {k: _plain(v) if not isinstance(v, str) else v for k, v in desc[key].items()
                            if not k.startswith("_")} if isinstance(desc[key], dict) else desc[key]

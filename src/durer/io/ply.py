@@ -4,6 +4,8 @@ Vertex properties read: x y z; nx ny nz; u v, s t, texture_u texture_v or textur
 red green blue [alpha] (integers scaled to [0, 1], floats kept). Faces: ``vertex_indices`` or
 ``vertex_index`` lists of any size (triangulated); ``tristrips`` elements (strips split by -1,
 alternate winding, degenerate triangles dropped). Other properties and elements are skipped.
+A file of vertices only (a scan, a point cloud) reads as a mesh without faces, or, with
+``points=True``, as a :class:`~durer.geometry.pointcloud.PointCloud` with its normals and colours.
 """
 
 from __future__ import annotations
@@ -14,6 +16,7 @@ import numpy as np
 
 from durer.errors import MeshFormatError
 from durer.geometry.mesh import TriangleMesh
+from durer.geometry.pointcloud import PointCloud
 from durer.io._polygon import triangulate_polygons
 from durer.io._text import read_reused
 from durer.io.ply_body import AsciiBody, PlyList, read_binary_element, side_by_side
@@ -214,9 +217,13 @@ def _faces(elements, where, pos, path):
     return np.concatenate(parts) if parts else np.zeros((0, 3), np.int64)
 
 
-def read_ply(path) -> TriangleMesh:
+def read_ply(path, *, points: bool = False) -> TriangleMesh | PointCloud:
     """Read the PLY file at ``path``. Raises MeshFormatError naming the header line, the ASCII
-    body line or the binary byte offset of bad input."""
+    body line or the binary byte offset of bad input.
+
+    points : a file with vertices and no faces is returned as a PointCloud (positions, normals,
+    colours) rather than as a TriangleMesh without faces.
+    """
     buf = read_reused(path)  # overwritten by the next read: nothing below may keep a view of it
     header = parse_header(buf, path)
     data = buf.tobytes() if header.format == "ascii" else buf
@@ -230,6 +237,7 @@ def read_ply(path) -> TriangleMesh:
     pos, normals, uvs, colours, faces = (
         a.copy() if a is not None and np.may_share_memory(a, buf) else a
         for a in (*arrays, faces))
-    return TriangleMesh(pos, faces, normals=normals, uvs=uvs, colors=colours,
+    mesh = TriangleMesh(pos, faces, normals=normals, uvs=uvs, colors=colours,
                         name=os.path.splitext(os.path.basename(os.fspath(path)))[0],
                         _faces_in_range=True)  # _faces checked every index
+    return PointCloud.from_mesh(mesh) if points and mesh.n_faces == 0 and mesh.n_vertices else mesh

@@ -223,7 +223,7 @@ def dump_scene_yaml(description: dict) -> str:
         doc["name"] = description["name"]
     if description.get("active_camera"):
         doc["camera"] = description["active_camera"]
-    for key in ("render", "hmd", "materials", "meshes"):
+    for key in ("render", "hmd", "headlight", "materials", "meshes"):
         if description.get(key):
             doc[key] = _clean(description[key])
     doc["nodes"] = [_yaml_node(c) for c in description["root"].get("children", [])]

@@ -85,7 +85,7 @@ NODE_KEYS = {
     "camera": {"kind": ck.choice("perspective", "frustum", "orthographic"), "near": ck.number(),
                "far": ck.number(), **{k: _ANY for v in _CAMERA_KEYS.values() for k in v}},
 }
-_TOP_KEYS = ("name", "camera", "render", "hmd", "materials", "meshes", "nodes", "animations")
+_TOP_KEYS = ("name", "camera", "render", "hmd", "headlight", "materials", "meshes", "nodes", "animations")
 _RENDER_KEYS = {"width": ck.integer(1), "height": ck.integer(1), "background": ck.color,
                 "ssaa": ck.integer(1)}
 #: A head-mounted display (durer.scene.hmd.HMD's fields, millimetres); the optics' own rules
@@ -348,9 +348,23 @@ def scene_description(doc, source) -> dict:
                                "render", _RENDER_KEYS, ())
     if "hmd" in doc:
         out["hmd"] = _hmd(r, doc)
+    if "headlight" in doc:
+        head = _headlight(r, doc)
+        if head is not None:
+            out["headlight"] = head
     if "camera" in doc:
         out["active_camera"] = ck.node_name(doc["camera"], r.at(doc, "camera", "scene"))
     _check_references(r, out, doc)
+    return out
+
+
+def _headlight(r: _Reader, doc):
+    """``headlight: true`` (white, intensity 1), ``false``, or a mapping of color and intensity."""
+    value, line = doc["headlight"], doc.lines["headlight"]
+    if isinstance(value, bool):
+        return {"color": [1.0, 1.0, 1.0], "intensity": 1.0, "_line": line} if value else None
+    out = r.keys(r.mapping(value, line, "scene", "headlight"), "headlight",
+                 {"color": ck.color, "intensity": ck.number(0)}, ())
     return out
 
 

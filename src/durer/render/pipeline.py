@@ -37,7 +37,8 @@ from durer.kernels._jit import get_num_threads
 __all__ = ["Fragments", "ClippedTriangles", "VisibilityBuffer", "vertex_processing", "clip_triangles",
            "window_transform", "signed_area", "cull_mask", "rasterize_visibility", "resolve", "rasterize",
            "rasterize_fragments", "painter_order", "mesh_edges", "draw_edges", "draw_mesh_edges",
-           "work_buffer", "CULL_MODES", "DEPTH_COMPARES", "LINE_DEPTH_BIAS"]
+           "draw_lines", "draw_points", "work_buffer", "CULL_MODES", "DEPTH_COMPARES",
+           "LINE_DEPTH_BIAS"]
 
 CULL_MODES = ("none", "back", "front")  # index = kernels.raster_bin.CULL_* id
 DEPTH_COMPARES = kraster.COMPARES
@@ -450,3 +451,61 @@ def _plane_buffer(a, height, width, name):
 def draw_mesh_edges(positions, faces, clip_from_world, width, height, color, image=None, **kwargs) -> np.ndarray:
     """Wireframe: draw_edges over the unique edges of faces (M, 3) int32 (same keywords)."""
     return draw_edges(positions, mesh_edges(faces), clip_from_world, width, height, color, image, **kwargs)
+
+
+def _primitive_buffers(image, depth_buffer, coverage, width, height, channels):
+    if not (isinstance(image, np.ndarray) and image.dtype == np.float32 and image.ndim == 3
+            and image.shape == (height, width, channels) and image.flags.c_contiguous):
+        raise RenderError(f"image must be a C-contiguous ({height}, {width}, {channels}) float32 array")
+    return (_plane_buffer(depth_buffer, height, width, "depth_buffer"),
+            _plane_buffer(coverage, height, width, "coverage"))
+
+
+def draw_lines(segments, colors, clip_from_world, width, height, image, *, depth_buffer=None,
+               coverage=None, depth_bias=LINE_DEPTH_BIAS, write_depth=False) -> np.ndarray:
+    """Draw world-space segments, one pixel wide, with colours interpolated from their ends.
+
+    segments : (L, 2, 3) float64 end points; colors : (L, 2, C) float32 values at the ends
+    (any channels: RGB, plus an object id, say); image : (H, W, C) float32 written in place.
+    depth_buffer : (H, W) float32 window depths: pixels behind it by more than depth_bias are
+    hidden, and with write_depth it takes the drawn pixels' depths. coverage : (H, W) float32
+    set to 1 on drawn pixels. The pixels are draw_edges' (kernels.lines states the rule).
+    """
+    width, height = _viewport(width, height)
+    seg = np.ascontiguousarray(segments, dtype=np.float64)
+    col = np.ascontiguousarray(colors, dtype=np.float32)
+    if seg.ndim != 3 or seg.shape[1:] != (2, 3) or col.shape[:2] != seg.shape[:2] or col.ndim != 3:
+        raise RenderError(f"segments must be (L, 2, 3) and colors (L, 2, C), got {seg.shape} and {col.shape}")
+    db, cov = _primitive_buffers(image, depth_buffer, coverage, width, height, col.shape[2])
+    clip, bad = ksetup.clip_points(seg.reshape(-1, 3), _matrix(clip_from_world))
+    if bad:
+        raise RenderError(f"{bad} segment end points have non-finite clip coordinates")
+    clip = clip.reshape(-1, 2, 4)
+    klines.draw_segments(clip[:, 0], clip[:, 1], col, image, db, float(depth_bias), cov,
+                         write_depth=write_depth and db is not None)
+    return image
+
+
+def draw_points(points, colors, clip_from_world, width, height, image, depth_buffer, coverage, *,
+                size=1, depth_bias=LINE_DEPTH_BIAS) -> np.ndarray:
+    """Draw world-space points as squares ``size`` pixels wide (kernels.lines states the rule).
+
+    points : (P, 3) float64; colors : (P, C) float32; image : (H, W, C) float32 written in
+    place; depth_buffer : (H, W) float32 window depths, tested with depth_bias and written;
+    coverage : (H, W) float32 set to 1 on drawn pixels.
+    """
+    width, height = _viewport(width, height)
+    p = _points(points, 3, "points")
+    col = np.ascontiguousarray(colors, dtype=np.float32)
+    if col.ndim != 2 or len(col) != len(p):
+        raise RenderError(f"colors must have shape ({len(p)}, C), got {col.shape}")
+    if isinstance(size, bool) or not isinstance(size, (int, np.integer)) or size < 1:
+        raise RenderError(f"point size must be a positive integer, got {size!r}")
+    db, cov = _primitive_buffers(image, depth_buffer, coverage, width, height, col.shape[1])
+    if db is None or cov is None:
+        raise RenderError("draw_points needs a depth_buffer and a coverage buffer")
+    clip, bad = ksetup.clip_points(p, _matrix(clip_from_world))
+    if bad:
+        raise RenderError(f"{bad} points have non-finite clip coordinates")
+    klines.draw_points(clip, col, int(size), image, db, float(depth_bias), cov)
+    return image

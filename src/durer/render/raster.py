@@ -12,7 +12,8 @@ The stages, in order (each lives in its own module and is tested on its own):
    vectorized batches (``shading.shade_visibility``); otherwise the visible fragments are
    resolved and shaded (``shading.shade_fragments``, or a user's numpy fragment shader),
 7. output merging: opaque fragments replace, transparent ones are blended back to front,
-   then edges for wireframe modes, then the supersampling resolve.
+   then edges for wireframe modes, then the supersampling resolve, then the scene's line
+   segments and points (``draw_primitives``, which the ray tracer shares).
 """
 
 from __future__ import annotations
@@ -20,6 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from durer.errors import RenderError
+from durer.kernels import layout as L
 from durer.kernels import merge, resample
 from durer.kernels._jit import threads
 from durer.render import pipeline, shading
@@ -30,7 +32,7 @@ from durer.render.tables import scene_tables
 from durer.scene.camera import Camera
 from durer.scene.render_scene import RenderScene
 
-__all__ = ["render_raster", "RasterSettings"]
+__all__ = ["render_raster", "RasterSettings", "draw_primitives", "window_depth_from_view"]
 
 
 def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings | None = None,
@@ -43,36 +45,43 @@ def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings |
     settings = settings or RasterSettings()
     if overrides:
         settings = settings.replace(**overrides)
-    if scene.n_faces == 0:
-        raise RenderError("nothing to render: the scene has no faces")
+    if scene.n_faces == 0 and scene.n_lines == 0 and scene.n_points == 0:
+        raise RenderError("nothing to render: the scene has no faces, lines or points")
     with threads(settings.threads):
+        if scene.n_faces == 0:  # only lines and points: no surface pass
+            st = settings
+            fb = empty_frame(st.width, st.height, st.background, st.aovs, st.transparent_background)
+            return draw_primitives(fb, scene, camera, np.ones((st.height, st.width), np.float32),
+                                   st.point_size)
         return _render(scene, camera, settings)
 
 
 def _render(scene, camera, st):
     s = st.ssaa
+    primitives = scene.n_lines > 0 or scene.n_points > 0
     W, H = st.width * s, st.height * s
     clip_from_world = camera.clip_from_world(st.width / st.height)
     tables = scene_tables(scene, st.shading)
     opaque = tables.opaque
     all_opaque = opaque is None
-    faces = scene.faces if all_opaque else scene.faces[opaque]
+    drawn, cull = cull_double_sided(scene, camera, tables, st.cull, opaque)
+    faces = scene.faces if drawn is None else scene.faces[drawn]
     order = None
     compare = st.depth_compare
     if st.hidden_surface == "painter":
         order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
         compare = "always"
     lines_only = st.wireframe in ("only", "hidden-line")
-    vis = pipeline.rasterize_visibility(scene.positions, faces, clip_from_world, W, H, cull=st.cull,
+    vis = pipeline.rasterize_visibility(scene.positions, faces, clip_from_world, W, H, cull=cull,
                                         depth_compare=compare, order=order)
     zbuf = vis.depth
-    face_map = None if all_opaque else np.flatnonzero(opaque).astype(np.int32)
+    face_map = None if drawn is None else np.flatnonzero(drawn).astype(np.int32)
     resolved = []
 
     def fragments():  # (Fragments, scene face of each), resolved once, when first needed
         if not resolved:
             frags = pipeline.resolve(vis, derivatives=tables.derivatives)
-            resolved.append((frags, frags.face if all_opaque else face_map[frags.face]))
+            resolved.append((frags, frags.face if face_map is None else face_map[frags.face]))
         return resolved[0]
 
     pixel = rgba = None
@@ -86,7 +95,7 @@ def _render(scene, camera, st):
         pixel, rgba = frags.pixel, _shade(scene, camera, st, tables, face_ids, frags)
     background = np.asarray(st.background, np.float32)
     lazy = _aovs(scene, camera, st, fragments, W, H)
-    if s == 1 and all_opaque and st.wireframe == "none":
+    if s == 1 and all_opaque and st.wireframe == "none" and not primitives:
         # only opaque fragments over the background: the dense colour is made on demand
         composed = []
 
@@ -106,7 +115,91 @@ def _render(scene, camera, st):
         _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H)
     fb = Framebuffer(color.reshape(H, W, 3), alpha.reshape(H, W), size=(H, W), lazy=lazy,
                      transparent_background=st.transparent_background)
-    return _resolve_supersampling(fb, s, st.ssaa_filter, st.aovs) if s > 1 else fb
+    fb = _resolve_supersampling(fb, s, st.ssaa_filter, st.aovs) if s > 1 else fb
+    if not primitives:
+        return fb
+    if s > 1:  # each output pixel's depth is its nearest sample's, as the resolved AOVs are
+        nearest = np.empty((st.height, st.width), np.int64)
+        resample.nearest_sample(zbuf, s, nearest)
+        zbuf = zbuf.reshape(-1)[nearest]
+    return draw_primitives(fb, scene, camera, zbuf, st.point_size)
+
+
+def empty_frame(width, height, background, aovs=("depth", "normal", "object_id"),
+                transparent_background=False) -> Framebuffer:
+    """The framebuffer of a scene with nothing in it: background (3,) linear RGB everywhere,
+    alpha 0, and the AOVs named (depth inf, normal 0, object_id -1)."""
+    h, w = height, width
+    color = np.empty((h, w, 3), np.float32)
+    color[:] = np.asarray(background, np.float32)
+    makers = {"depth": lambda: np.full((h, w), BACKGROUND_DEPTH, np.float32),
+              "normal": lambda: np.zeros((h, w, 3), np.float32),
+              "object_id": lambda: np.full((h, w), -1, np.int32)}
+    return Framebuffer(color, np.zeros((h, w), np.float32), size=(h, w),
+                       lazy={k: f for k, f in makers.items() if k in aovs},
+                       transparent_background=transparent_background)
+
+
+def window_depth_from_view(depth, camera: Camera) -> np.ndarray:
+    """Window depth in [0, 1] (the z-buffer's) of metric view depths (h, w) float32; inf -> 1.
+
+    The inverse of ``kernels.merge.view_depth_from_window``: perspective z_ndc = ((f + n) -
+    2 n f / d) / (f - n), orthographic z_ndc = (2 d - f - n) / (f - n); window z = (z_ndc + 1) / 2.
+    """
+    d = np.asarray(depth, np.float64)
+    n, f = camera.near, camera.far
+    with np.errstate(divide="ignore"):
+        zn = ((f + n) - 2.0 * n * f / d) / (f - n) if camera.kind != "orthographic" else (2.0 * d - f - n) / (f - n)
+    return np.where(np.isfinite(d), 0.5 * zn + 0.5, 1.0).astype(np.float32)
+
+
+def draw_primitives(fb: Framebuffer, scene: RenderScene, camera: Camera, window_depth,
+                    point_size: int = 1) -> Framebuffer:
+    """``fb`` with the scene's line segments, then its points, drawn over it, unlit.
+
+    window_depth : (h, w) float32 z-buffer of fb's surfaces (1 where none): a segment or point
+    pixel is drawn when not behind it (by more than pipeline.LINE_DEPTH_BIAS), and lines and
+    points hide each other the same way. Drawn pixels get the colour, alpha 1, their depth and
+    object id, and normal 0; the AOVs fb computes lazily stay lazy.
+    """
+    h, w = fb.height, fb.width
+    clip_from_world = camera.clip_from_world(w / h)
+    depth = np.array(window_depth, np.float32, order="C")  # a copy: lines and points write it
+    image = np.zeros((h, w, 4), np.float32)  # r, g, b and the object id (exact in float32 < 2**24)
+    cover = np.zeros((h, w), np.float32)
+    if scene.n_lines:
+        ids = np.broadcast_to(scene.line_object[:, None, None].astype(np.float32), (scene.n_lines, 2, 1))
+        pipeline.draw_lines(scene.line_positions, np.concatenate([scene.line_colors, ids], axis=2),
+                            clip_from_world, w, h, image, depth_buffer=depth, coverage=cover,
+                            write_depth=True)
+    if scene.n_points:
+        pipeline.draw_points(scene.point_positions, np.c_[scene.point_colors, scene.point_object],
+                             clip_from_world, w, h, image, depth, cover, size=point_size)
+    drawn = np.flatnonzero(cover.reshape(-1))
+    flat = image.reshape(-1, 4)[drawn]
+    color = np.ascontiguousarray(fb.color, np.float32)
+    color.reshape(-1, 3)[drawn] = flat[:, :3]
+    alpha = np.ascontiguousarray(fb.alpha, np.float32)
+    alpha.reshape(-1)[drawn] = 1.0
+
+    def over(name, values):  # the surfaces' buffer (computed when first read) with the drawn pixels
+        def make():
+            a = np.array(getattr(fb, name))
+            a.reshape(h * w, *a.shape[2:])[drawn] = values()
+            return a
+        return make
+
+    def view_depth():
+        d = np.empty(h * w, np.float32)
+        merge.view_depth_from_window(drawn, depth.reshape(-1)[drawn], camera.near, camera.far,
+                                     camera.kind != "orthographic", d)
+        return d[drawn]
+
+    makers = {"depth": view_depth, "normal": lambda: 0.0, "object_id": lambda: flat[:, 3].astype(np.int32)}
+    lazy = {k: over(k, f) for k, f in makers.items() if fb.has(k)}
+    out = Framebuffer(color, alpha, size=(h, w), lazy=lazy, transparent_background=fb.transparent_background)
+    out.stats = fb.stats
+    return out
 
 
 def _compose(pixel, rgba, background, W, H):
@@ -176,17 +269,42 @@ def _shade(scene, camera, st, tables, face_ids, frags):
 
 def _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, mask, color, alpha, W, H):
     """Transparent faces, sorted back to front, blended over the opaque image (depth-tested, not written)."""
+    mask, cull = cull_double_sided(scene, camera, tables, st.cull, mask)
     idx = np.flatnonzero(mask).astype(np.int32)
     faces = scene.faces[idx]
     order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
     frags = pipeline.rasterize_fragments(scene.positions, faces, clip_from_world, W, H,
-                                         cull=st.cull, depth_buffer=zbuf,
+                                         cull=cull, depth_buffer=zbuf,
                                          depth_compare=st.depth_compare, order=order)
     if len(frags.pixel) == 0:
         return
     face_ids = idx[frags.face]
     rgba = _shade(scene, camera, st, tables, face_ids, frags)
     merge.blend_over(frags.pixel, rgba, color, alpha)
+
+
+def cull_double_sided(scene, camera, tables, cull, mask):
+    """(faces to draw (m,) bool or None for all, cull mode for the rasterizer) where faces of
+    double-sided materials are never culled.
+
+    With such faces among those drawn and culling on, the single-sided ones are culled here
+    instead (facing from the sign of (p1 - p0) x (p2 - p0) . (eye - p0), or . -forward for an
+    orthographic camera), and the rasterizer culls nothing. ``mask`` : (m,) bool or None.
+    """
+    sided = tables.materials[:, L.M_DOUBLE_SIDED] != 0.0
+    if cull == "none" or not sided.any():
+        return mask, cull
+    two = sided[scene.face_material]
+    if mask is not None and not two[mask].any():
+        return mask, cull
+    p = scene.positions
+    f = scene.faces
+    p0 = p[f[:, 0]]
+    n = np.cross(p[f[:, 1]] - p0, p[f[:, 2]] - p0)
+    to_eye = -camera.forward if camera.kind == "orthographic" else camera.eye - p0
+    front = np.einsum("ij,ij->i", n, np.broadcast_to(to_eye, n.shape)) > 0.0
+    keep = two | (front if cull == "back" else ~front)
+    return (keep if mask is None else keep & mask), "none"
 
 
 def _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H):

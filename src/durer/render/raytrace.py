@@ -22,7 +22,12 @@ exact shape is intersected instead. Local lighting is the rasterizer's equation
 | adaptive_threshold | 0.3 | |
 | adaptive_n | 3 | |
 | background | (0, 0, 0) | linear RGB of rays that hit nothing |
+| point_size | 1 | pixels a point covers across (a square) |
 | threads | None | threads for the parallel kernels (None: all) |
+
+Line segments and points are not traced: they are drawn over the traced image with the
+rasterizer's kernels (``raster.draw_primitives``), depth tested against the depth of each
+pixel's centre ray, so both renderers give them the same pixels.
 
 The framebuffer's ``stats`` (a dict attribute) counts the rays traced (camera, secondary,
 shadow) and the pixels that adaptive anti-aliasing supersampled. Depth, normal and object id
@@ -45,7 +50,9 @@ from durer.kernels import whitted as kw
 from durer.kernels._jit import threads
 from durer.render.bvh import build_bvh
 from durer.render.framebuffer import Framebuffer
+from durer.render.raster import draw_primitives, empty_frame, window_depth_from_view
 from durer.render.rays import camera_table
+from durer.render.settings import MAX_POINT_SIZE
 from durer.render.shading import face_tangents, split_lights
 from durer.render.tables import scene_tables
 from durer.scene.camera import Camera
@@ -81,6 +88,7 @@ class RaytraceSettings:
     adaptive_threshold: float = 0.3
     adaptive_n: int = 3
     background: tuple = (0.0, 0.0, 0.0)
+    point_size: int = 1
     threads: int | None = None
 
     def __post_init__(self):
@@ -88,6 +96,7 @@ class RaytraceSettings:
         self.max_depth = _positive_int("max_depth", self.max_depth, MAX_DEPTH)
         self.samples = _positive_int("samples", self.samples, 16)
         self.adaptive_n = _positive_int("adaptive_n", self.adaptive_n, 16)
+        self.point_size = _positive_int("point_size", self.point_size, MAX_POINT_SIZE)
         s = max(self.samples, self.adaptive_n if self.adaptive else 1)
         if max(self.width, self.height) > MAX_SIDE or self.width * self.height * s * s > MAX_PIXELS:
             raise RenderError(f"image of {self.width}x{self.height} with {s}x{s} samples is too "
@@ -134,7 +143,15 @@ def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettin
     if overrides:
         settings = settings.replace(**overrides)
     with threads(settings.threads):
-        return _render(scene, camera, settings)
+        if scene.n_lines == 0 and scene.n_points == 0:
+            return _render(scene, camera, settings)
+        if scene.n_faces == 0:  # only lines and points: no ray meets anything
+            fb = empty_frame(settings.width, settings.height, settings.background)
+            depth = np.ones((settings.height, settings.width), np.float32)
+        else:
+            fb = _render(scene, camera, settings)
+            depth = window_depth_from_view(fb.depth, camera)
+        return draw_primitives(fb, scene, camera, depth, settings.point_size)
 
 
 def scene_bvh(scene: RenderScene):

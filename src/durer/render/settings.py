@@ -9,6 +9,7 @@
 | shading | None | overrides every material's shading: flat, gouraud, phong, unlit, normals, depth |
 | wireframe | "none" | "none"; "over": every edge over the shaded image; "visible": edges not hidden by surfaces, over the shaded image; "only": every edge on the background; "hidden-line": visible edges on the background |
 | line_color | (0, 0, 0) | linear RGB of edges |
+| point_size | 1 | pixels a point covers across (a square), in the output image |
 | ssaa | 1 | supersampling: ssaa x ssaa samples per pixel |
 | ssaa_filter | "box" | "box" (mean of a pixel's samples) or "tent" (triangle filter two pixels wide) |
 | background | (0, 0, 0) | linear RGB behind everything |
@@ -16,6 +17,10 @@
 | fragment_shader | None | a numpy function over the covered pixels' varyings: see durer.render.programmable |
 | aovs | ("depth", "normal", "object_id") | which extra buffers to fill besides colour and alpha |
 | threads | None | threads for the parallel kernels (None: numba's default, all cores) |
+
+Line sets and points are drawn after the supersampling resolve, in the output image: one pixel
+wide (points point_size), aliased, depth tested against each pixel's nearest sample, as the
+ray tracer draws them; so with ssaa they keep the look they have without it.
 """
 
 from __future__ import annotations
@@ -28,12 +33,13 @@ from durer.config import MAX_PIXELS, MAX_SIDE
 from durer.errors import RenderError
 from durer.scene.material import SHADINGS
 
-__all__ = ["RasterSettings", "CULL_MODES", "DEPTH_COMPARES", "WIREFRAMES"]
+__all__ = ["RasterSettings", "CULL_MODES", "DEPTH_COMPARES", "WIREFRAMES", "MAX_POINT_SIZE"]
 
 CULL_MODES = ("back", "front", "none")
 DEPTH_COMPARES = ("less", "less_equal", "greater", "greater_equal", "equal", "not_equal", "always", "never")
 WIREFRAMES = ("none", "over", "visible", "only", "hidden-line")
 _AOVS = ("depth", "normal", "object_id")
+MAX_POINT_SIZE = 64  # as OpenGL implementations bound their point sizes
 
 
 @dataclass
@@ -46,6 +52,7 @@ class RasterSettings:
     shading: str | None = None
     wireframe: str = "none"
     line_color: tuple = (0.0, 0.0, 0.0)
+    point_size: int = 1
     ssaa: int = 1
     ssaa_filter: str = "box"
     background: tuple = (0.0, 0.0, 0.0)
@@ -55,11 +62,13 @@ class RasterSettings:
     threads: int | None = None
 
     def __post_init__(self):
-        for name in ("width", "height", "ssaa"):
+        for name in ("width", "height", "ssaa", "point_size"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
                 raise RenderError(f"{name} must be a positive integer, got {v!r}")
             setattr(self, name, int(v))
+        if self.point_size > MAX_POINT_SIZE:
+            raise RenderError(f"point_size must be at most {MAX_POINT_SIZE}, got {self.point_size}")
         if self.ssaa > 16:
             raise RenderError(f"ssaa must be at most 16, got {self.ssaa}")
         w, h = self.width * self.ssaa, self.height * self.ssaa

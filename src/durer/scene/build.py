@@ -29,6 +29,7 @@ from durer.scene.animation import Animation, ParameterTrack, RotationTrack, Scal
 from durer.scene.export import scene_description
 from durer.scene.graph import Scene, light_from_dict
 from durer.scene.hmd import HMD
+from durer.scene.light import DirectionalLight
 from durer.scene.lod import LOD
 from durer.scene.material import Material
 from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Shape, Switch,
@@ -252,7 +253,19 @@ def build_scene(description: dict) -> Scene:
         raise SceneError(f"{b.source}: camera {cam!r}: {e}") from None
     scene.render_settings = dict(_fields(description.get("render", {})))
     scene.hmd = _hmd(b, description.get("hmd"))
+    scene.headlight = _headlight(b, description.get("headlight"))
     return scene
+
+
+def _headlight(b: _Builder, desc):
+    """The light that rides with the camera (``{color, intensity}``, along the view), or None."""
+    if desc is None:
+        return None
+    args = {k: v for k, v in _fields(desc).items() if k in ("color", "intensity")}
+    try:
+        return DirectionalLight(direction=(0.0, 0.0, -1.0), name="headlight", cast_shadows=False, **args)
+    except (SceneError, TypeError, ValueError) as e:
+        raise scene_error(b.source, desc.get("_line"), f"headlight: {e}") from None
 
 
 def _hmd(b: _Builder, desc):

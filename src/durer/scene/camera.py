@@ -155,6 +155,29 @@ class Camera:
         return f"<Camera {self.kind} eye={e}>"
 
 
+def fit_clip_planes(view_from_world, bounds, kind="perspective") -> tuple[float, float]:
+    """(near, far) that hold a world box (2, 3) in view: its corners' depths along -Z, padded.
+
+    Both planes lie a margin beyond the corners (2 % of the larger of the depth span and the
+    box's diagonal, so a flat box seen face on keeps a gap); perspective near is never under
+    far / 1000, which keeps the depth buffer's precision where the camera is inside the box. A
+    box wholly behind the camera gives the defaults (0.1, 100).
+    """
+    b = np.asarray(bounds, dtype=np.float64)
+    corners = np.stack(np.meshgrid(*b.T, indexing="ij"), -1).reshape(-1, 3)
+    depth = -(corners @ np.asarray(view_from_world)[:3, :3].T + np.asarray(view_from_world)[:3, 3])[:, 2]
+    lo, hi = float(depth.min()), float(depth.max())
+    if not (math.isfinite(lo) and math.isfinite(hi)):
+        raise SceneError("cannot fit clip planes to a non-finite bounding box")
+    pad = 0.02 * max(hi - lo, float(np.linalg.norm(b[1] - b[0])), 1e-9 * max(abs(hi), 1.0))
+    if kind == "orthographic":
+        return lo - pad, hi + pad
+    if hi <= 0:
+        return 0.1, 100.0
+    far = hi + pad
+    return max(lo - pad, far * 1e-3), far
+
+
 def frame_bounds(bounds, *, fov_y_deg=40.0, direction=(0.0, 0.2, 1.5), up=(0.0, 1.0, 0.0)) -> Camera:
     """A camera that frames a bounding box: c + d * direction looking at c (d: its diagonal).
 

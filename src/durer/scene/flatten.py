@@ -26,7 +26,8 @@ from durer.scene.lod import LOD
 from durer.scene.material import Material
 from durer.scene.node import (IDENTITY, Group, LightNode, MaterialNode, Node, Shape, Switch,
                               TextureNode)
-from durer.scene.render_scene import SHAPE_KINDS, RenderScene, ShapeInstance
+from durer.scene.render_scene import (ARRAY_FIELDS, SHAPE_KINDS, RenderScene, ShapeInstance,
+                                      primitive_arrays)
 
 __all__ = ["flatten", "outside_frustum"]
 
@@ -79,7 +80,11 @@ def flatten(scene, camera: Camera | None = None, width: int = 800, height: int =
         keep = ~outside_frustum(walker.clip @ np.stack([r[1] for r in records]),
                                 np.stack([_box(r[0]) for r in records]))
         records = [r for r, k in zip(records, keep) if k]
-    return _assemble(records, walker.lights)
+    lights = walker.lights
+    headlight = getattr(scene, "headlight", None)
+    if headlight is not None and camera is not None:  # it rides with the camera (VRML's headlight)
+        lights = lights + [headlight.transformed(camera.world_from_view)]
+    return _assemble(records, lights)
 
 
 def _box(shape):
@@ -180,18 +185,20 @@ class _Materials:
 
 def _assemble(records, lights) -> RenderScene:
     """The RenderScene of (shape, world_from_shape, material) records, in their order."""
-    meshes = [r[0].geometry if isinstance(r[0].geometry, TriangleMesh)
-              else _tessellation(r[0].geometry, r[0].extent) for r in records]
+    # a mesh per record; None for points and lines, which have no faces
+    meshes = [r[0].geometry if isinstance(r[0].geometry, TriangleMesh) else
+              _tessellation(r[0].geometry, r[0].extent) if isinstance(r[0].geometry, str) else None
+              for r in records]
     worlds = np.stack([r[1] for r in records]) if records else np.zeros((0, 4, 4))
     if not np.all(np.isfinite(worlds)):
         bad = int(np.nonzero(~np.all(np.isfinite(worlds), axis=(1, 2)))[0][0])
         raise SceneError(f"{records[bad][0].path}: its world matrix is not finite")
     mats = _Materials()
-    face_ids = [mats.id(m) if m is not None else
+    face_ids = [None if mesh is None else mats.id(m) if m is not None else
                 (mats.faces_of(mesh) if mesh.materials and mesh.face_groups is not None
                  else mats.id(_DEFAULT)) for (_, _, m), mesh in zip(records, meshes)]
-    nv = np.array([m.n_vertices for m in meshes], np.int64)
-    nf = np.array([m.n_faces for m in meshes], np.int64)
+    nv = np.array([0 if m is None else m.n_vertices for m in meshes], np.int64)
+    nf = np.array([0 if m is None else m.n_faces for m in meshes], np.int64)
     v_off = np.concatenate([[0], np.cumsum(nv)])
     f_off = np.concatenate([[0], np.cumsum(nf)])
     if v_off[-1] >= 2**31:
@@ -202,16 +209,17 @@ def _assemble(records, lights) -> RenderScene:
                face_object=np.zeros(f_off[-1], np.int32))
     groups = defaultdict(list)
     for k, mesh in enumerate(meshes):
-        groups[id(mesh)].append(k)
+        if mesh is not None:
+            groups[id(mesh)].append(k)
     for ks in groups.values():
         _place_group(meshes[ks[0]], np.array(ks), worlds, v_off, f_off, face_ids, records, out)
-    names = tuple(r[0].name or (m.name if isinstance(r[0].geometry, TriangleMesh) else r[0].geometry)
-                  or f"object{k}" for k, (r, m) in enumerate(zip(records, meshes)))
+    names = tuple(r[0].name or (r[0].geometry if isinstance(r[0].geometry, str) else r[0].geometry.name)
+                  or f"object{k}" for k, r in enumerate(records))
+    prims = [(k, r[0].geometry, r[1], r[2]) for k, (r, m) in enumerate(zip(records, meshes)) if m is None]
     scene = RenderScene(**out, materials=tuple(mats.table), lights=tuple(lights), object_names=names,
-                        has_uvs=any(m.uvs is not None for m in meshes),
-                        **_shape_table(records, face_ids, f_off))
-    for name in ("positions", "normals", "uvs", "colors", "faces", "face_material", "face_object",
-                 "face_shape", "shape_type", "shape_world_from_object", "shape_material", "shape_object"):
+                        has_uvs=any(m is not None and m.uvs is not None for m in meshes),
+                        **_shape_table(records, face_ids, f_off), **primitive_arrays(prims))
+    for name in ARRAY_FIELDS:
         getattr(scene, name).flags.writeable = False
     return scene
 
@@ -259,7 +267,7 @@ def _shape_table(records, face_ids, f_off):
     """The analytic-shape arrays of RenderScene: one row per analytic shape, and per face the
     shape it tessellates (or -1)."""
     face_shape = np.full(f_off[-1], -1, np.int32)
-    ks = [k for k, r in enumerate(records) if not isinstance(r[0].geometry, TriangleMesh)]
+    ks = [k for k, r in enumerate(records) if isinstance(r[0].geometry, str)]
     for s, k in enumerate(ks):
         face_shape[f_off[k]:f_off[k + 1]] = s
     return dict(face_shape=face_shape,

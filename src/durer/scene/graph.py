@@ -64,9 +64,10 @@ class Scene:
     | active_camera | str, CameraNode or None | None | the camera to render; None: the first one |
     | animations | iterable of Animation | () | applied at every :meth:`advance` |
     | name | str or None | None | |
+    | headlight | DirectionalLight or None | None | a light that moves with the camera, its direction in view space (down -Z: along the view) |
     """
 
-    def __init__(self, root=None, *, active_camera=None, animations=(), name=None):
+    def __init__(self, root=None, *, active_camera=None, animations=(), name=None, headlight=None):
         self.root = Group(name="root") if root is None else root
         if not isinstance(self.root, Node):
             raise SceneError(f"a scene's root must be a node, got {type(self.root).__name__}")
@@ -74,6 +75,9 @@ class Scene:
         self.name = name
         self.time = None  # the time of the last advance, in seconds
         self.hmd = None  # a head-mounted display (durer.scene.hmd.HMD) the scene is meant for
+        if headlight is not None and not isinstance(headlight, DirectionalLight):
+            raise SceneError(f"a headlight is a DirectionalLight, got {type(headlight).__name__}")
+        self.headlight = headlight
         self._active = None
         self.active_camera = active_camera
 
@@ -170,11 +174,18 @@ class Scene:
         self._active = value
 
     def camera(self):
-        """The active camera as a durer Camera placed in the world."""
+        """The active camera as a durer Camera placed in the world, a near or far it leaves
+        unset fitted to the scene's bounds."""
         node = self.active_camera
         if node is None:
             raise SceneError("the scene has no camera node; add one or pass a camera")
-        return node.camera(node.world_matrix())
+        bounds = None
+        if node.near is None or node.far is None:
+            try:
+                bounds = self.bounds()
+            except SceneError:
+                bounds = None  # nothing drawn: the defaults
+        return node.camera(node.world_matrix(), bounds)
 
     # --- time -----------------------------------------------------------------------------
     def advance(self, t: float):
@@ -229,10 +240,11 @@ def _shape_box(shape, m):
     """World box (2, 3) of one shape at ``m`` (4, 4), or None when it has no geometry."""
     g = shape.geometry
     lin, t = m[:3, :3], m[:3, 3]
-    if isinstance(g, TriangleMesh):
-        if g.n_vertices == 0:
+    if not isinstance(g, str):  # a mesh, a point cloud or a line set: the box of its points
+        p = g.vertices if isinstance(g, TriangleMesh) else g.points
+        if len(p) == 0:
             return None
-        p = g.vertices @ lin.T + t
+        p = p @ lin.T + t
         return np.stack([p.min(axis=0), p.max(axis=0)])
     if g == "sphere":  # the image of the unit sphere is an ellipsoid: half extents = row norms
         h = np.linalg.norm(lin, axis=1)

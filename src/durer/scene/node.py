@@ -26,7 +26,8 @@ import numpy as np
 
 from durer.errors import SceneError
 from durer.geometry.mesh import TriangleMesh
-from durer.scene.camera import Camera
+from durer.geometry.pointcloud import LineSet, PointCloud
+from durer.scene.camera import Camera, fit_clip_planes
 from durer.scene.light import Light
 from durer.scene.material import Material
 from durer.scene.render_scene import SHAPE_KINDS
@@ -73,12 +74,12 @@ class Switch(Group):
 
 
 class Shape(Node):
-    """Geometry to draw: a mesh (shared, never copied) or an analytic shape.
+    """Geometry to draw: a mesh (shared, never copied), an analytic shape, or points or lines.
 
     | parameter | type | default | meaning |
     |---|---|---|---|
-    | geometry | TriangleMesh or "sphere", "plane", "box" | required | a mesh in the node's frame, or a unit sphere, the plane y = 0, the box [-1, 1]^3 |
-    | material | Material or None | None | this shape's own material; None inherits one (or keeps the mesh's own) |
+    | geometry | TriangleMesh, PointCloud, LineSet or "sphere", "plane", "box" | required | a mesh, points or segments in the node's frame, or a unit sphere, the plane y = 0, the box [-1, 1]^3 |
+    | material | Material or None | None | this shape's own material; None inherits one (or keeps the mesh's own). Points and lines are unlit: without colours of their own they take ``unlit_color`` of it (durer.scene.render_scene) |
     | extent | float > 0 | 100 | half-size of the square that stands for the infinite plane |
     | name | str or None | None | also the object's name in the RenderScene |
     """
@@ -109,9 +110,10 @@ class Shape(Node):
 
     @geometry.setter
     def geometry(self, g):
-        if not isinstance(g, TriangleMesh) and not (isinstance(g, str) and g in SHAPE_KINDS):
-            raise SceneError(f"shape geometry must be a TriangleMesh or one of "
-                             f"{', '.join(SHAPE_KINDS)}, got {g!r}")
+        if not isinstance(g, (TriangleMesh, PointCloud, LineSet)) and not (
+                isinstance(g, str) and g in SHAPE_KINDS):
+            raise SceneError(f"shape geometry must be a TriangleMesh, PointCloud, LineSet or one "
+                             f"of {', '.join(SHAPE_KINDS)}, got {g!r}")
         self._geometry = g
         self._invalidate()
 
@@ -126,10 +128,12 @@ class Shape(Node):
         self._material = m
 
     def local_bounds(self):
-        """(2, 3) float64 box of the geometry in the node's frame, or None for an empty mesh."""
+        """(2, 3) float64 box of the geometry in the node's frame, or None when it is empty."""
         g = self._geometry
         if isinstance(g, TriangleMesh):
             return None if g.n_vertices == 0 else g.bounds
+        if isinstance(g, (PointCloud, LineSet)):
+            return None if len(g.points) == 0 else g.bounds
         if g == "plane":
             return np.array([[-self.extent, 0.0, -self.extent], [self.extent, 0.0, self.extent]])
         return np.array([[-1.0] * 3, [1.0] * 3])
@@ -234,6 +238,16 @@ class LightNode(Node):
         return {"light": self.light, **super().params()}
 
 
+def _clip_defaults(values: dict) -> dict:
+    """Camera arguments with near / far left None at the defaults 0.1 and 100."""
+    out = dict(values)
+    if out["near"] is None:
+        out["near"] = 0.1 if out["far"] is None or out["far"] > 0.1 else out["far"] * 1e-3
+    if out["far"] is None:
+        out["far"] = max(100.0, out["near"] * 100.0)
+    return out
+
+
 class CameraNode(Node):
     """A camera, placed by the transforms above it: it looks down the node's -Z with +Y up.
 
@@ -242,7 +256,7 @@ class CameraNode(Node):
     | kind | "perspective", "frustum", "orthographic" | "perspective" | projection |
     | fov_y_deg | float in (0, 180) | 45 | vertical field of view (perspective) |
     | aspect | float or None | None | width / height; None takes the image's |
-    | near, far | float | 0.1, 100 | clipping distances |
+    | near, far | float or None | None | clipping distances; None fits them to the scene (see :func:`durer.scene.camera.fit_clip_planes`), 0.1 and 100 where there is nothing to fit |
     | left, right, bottom, top | float or None | None | the near-plane box (frustum, orthographic) |
     | name | str or None | None | |
 
@@ -252,12 +266,12 @@ class CameraNode(Node):
     type_name = "camera"
     _KEYS = ("kind", "fov_y_deg", "aspect", "near", "far", "left", "right", "bottom", "top")
 
-    def __init__(self, *, kind="perspective", fov_y_deg=45.0, aspect=None, near=0.1, far=100.0,
+    def __init__(self, *, kind="perspective", fov_y_deg=45.0, aspect=None, near=None, far=None,
                  left=None, right=None, bottom=None, top=None, name=None):
         super().__init__(name=name)
         values = dict(kind=kind, fov_y_deg=fov_y_deg, aspect=aspect, near=near, far=far,
                       left=left, right=right, bottom=bottom, top=top)
-        Camera(**values)  # validates every parameter with the camera's own messages
+        Camera(**_clip_defaults(values))  # validates every parameter with the camera's own messages
         for k, v in values.items():
             setattr(self, k, v)
 
@@ -266,15 +280,24 @@ class CameraNode(Node):
         """A node with ``camera``'s projection (place it with ``camera.world_from_view``)."""
         return cls(name=name or camera.name, **{k: getattr(camera, k) for k in cls._KEYS})
 
-    def camera(self, world_from_node) -> Camera:
-        """The durer Camera this node is, at ``world_from_node`` (4, 4)."""
+    def camera(self, world_from_node, bounds=None) -> Camera:
+        """The durer Camera this node is, at ``world_from_node`` (4, 4); a near or far left
+        None is fitted to ``bounds`` (2, 3), the world box of the scene, when given."""
         m = np.asarray(world_from_node, dtype=np.float64)
         u, _, vt = np.linalg.svd(m[:3, :3])
         rot = u @ np.diag([1.0, 1.0, np.sign(np.linalg.det(u @ vt))]) @ vt  # nearest rotation
         view = np.eye(4)
         view[:3, :3] = rot.T
         view[:3, 3] = -(rot.T @ m[:3, 3])
-        return Camera(view, name=self.name, **{k: getattr(self, k) for k in self._KEYS})
+        values = {k: getattr(self, k) for k in self._KEYS}
+        if bounds is not None and (self.near is None or self.far is None):
+            near, far = fit_clip_planes(view, bounds, self.kind)
+            near = near if self.near is None else self.near
+            far = far if self.far is None else self.far
+            if far <= near:  # one plane given, the other fitted past it: keep the given one's side
+                far, near = (near * 100.0, near) if self.far is None else (far, far * 1e-3)
+            values.update(near=near, far=far)
+        return Camera(view, name=self.name, **_clip_defaults(values))
 
     def _own_summary(self):
         return None, 0, True

@@ -2,21 +2,24 @@
 
 A :class:`RenderScene` is what a scene description becomes after every mesh has been placed in
 the world: one set of vertex arrays, one face list, a material id and an object id per face,
-and the lights in world coordinates. Renderers read nothing else.
+the lights in world coordinates, and the unlit line segments and points (their colours
+resolved, see :func:`unlit_color`). Renderers read nothing else.
 """
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from durer.errors import SceneError
+from durer.errors import DurerWarning, SceneError
 from durer.geometry.mesh import TriangleMesh
+from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.scene.light import Light
 from durer.scene.material import Material
 
-__all__ = ["Instance", "ShapeInstance", "RenderScene", "SHAPE_KINDS"]
+__all__ = ["Instance", "ShapeInstance", "RenderScene", "SHAPE_KINDS", "unlit_color", "primitive_arrays"]
 
 #: Analytic shapes, in object space: a unit sphere at the origin, the plane y = 0 facing +Y
 #: (texture coordinates (x, -z)), the box [-1, 1]^3. The ids match durer.kernels.layout.SHAPE_*.
@@ -25,7 +28,7 @@ SHAPE_KINDS = {"sphere": 0, "plane": 1, "box": 2}
 
 @dataclass
 class Instance:
-    """One placement of a mesh in the world.
+    """One placement of a mesh (or a PointCloud or LineSet, drawn unlit) in the world.
 
     material : overrides the mesh's own materials (from its file) for every face; None keeps them
         (or the default material where the mesh has none).
@@ -85,6 +88,9 @@ class RenderScene:
     a mesh has none); colors : (n, 3) float64 vertex colours (ones where none);
     faces : (m, 3) int32, counter-clockwise seen from the front; face_material : (m,) int32 row
     of ``materials``; face_object : (m,) int32 row of ``object_names``.
+    line_positions : (L, 2, 3) float64 world end points of each segment; line_colors : (L, 2, 3)
+    float32 linear RGB at each end; line_object : (L,) int32. point_positions : (P, 3) float64;
+    point_colors : (P, 3) float32; point_object : (P,) int32. All empty by default.
     """
 
     positions: np.ndarray
@@ -103,6 +109,12 @@ class RenderScene:
     shape_world_from_object: np.ndarray | None = None  # (s, 4, 4) float64
     shape_material: np.ndarray | None = None  # (s,) int32
     shape_object: np.ndarray | None = None  # (s,) int32
+    line_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3)))
+    line_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 2, 3), np.float32))
+    line_object: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
+    point_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
+    point_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
+    point_object: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
@@ -110,12 +122,25 @@ class RenderScene:
         return len(self.faces)
 
     @property
+    def n_lines(self) -> int:
+        return len(self.line_positions)
+
+    @property
+    def n_points(self) -> int:
+        return len(self.point_positions)
+
+    @property
     def bounds(self) -> np.ndarray:
-        """(2, 3) float64 [min, max] corner of the positions that faces use."""
+        """(2, 3) float64 [min, max] corner of the positions that faces use, the segments' ends
+        and the points."""
         if "bounds" not in self._cache:
-            if len(self.faces) == 0:
+            if len(self.faces) == 0 and self.n_lines == 0 and self.n_points == 0:
                 raise SceneError("the scene has no geometry")
-            used = self.positions[np.unique(self.faces)] if len(self.faces) * 3 < len(self.positions) else self.positions
+            parts = [self.line_positions.reshape(-1, 3), self.point_positions]
+            if len(self.faces):
+                parts.append(self.positions[np.unique(self.faces)]
+                             if len(self.faces) * 3 < len(self.positions) else self.positions)
+            used = np.concatenate(parts) if self.n_lines or self.n_points else parts[2]
             self._cache["bounds"] = np.stack([used.min(axis=0), used.max(axis=0)])
         return self._cache["bounds"]
 
@@ -127,8 +152,9 @@ class RenderScene:
         instances = [Instance(i.tessellate(), i.material, i.world_from_object, i.name or i.kind)
                      if isinstance(i, ShapeInstance) else i for i in given]
         for i in instances:
-            if not isinstance(i.mesh, TriangleMesh):
-                raise SceneError(f"an instance needs a TriangleMesh, got {type(i.mesh).__name__}")
+            if not isinstance(i.mesh, (TriangleMesh, PointCloud, LineSet)):
+                raise SceneError(f"an instance needs a TriangleMesh, PointCloud or LineSet, got "
+                                 f"{type(i.mesh).__name__}")
         for light in lights:
             if not isinstance(light, Light):
                 raise SceneError(f"lights must be durer lights, got {type(light).__name__}")
@@ -150,7 +176,10 @@ class RenderScene:
                 converted[id(mm)] = Material.from_mesh_material(mm)
             return material_id(converted[id(mm)])
 
-        parts = [_place(inst, k, material_id, from_file) for k, inst in enumerate(instances)]
+        prims = [(k, i.mesh, i.world_from_object, i.material) for k, i in enumerate(instances)
+                 if not isinstance(i.mesh, TriangleMesh)]
+        parts = [_place(inst, k, material_id, from_file) if isinstance(inst.mesh, TriangleMesh)
+                 else _NO_PART for k, inst in enumerate(instances)]
         offsets = np.cumsum([0] + [len(p[0]) for p in parts])
         if offsets[-1] >= 2**31:
             raise SceneError("more than 2**31 vertices in one scene")
@@ -163,12 +192,74 @@ class RenderScene:
                     face_material=cat(5, (0,), np.int32), face_object=cat(6, (0,), np.int32),
                     materials=tuple(materials), lights=tuple(lights),
                     object_names=tuple(i.name or i.mesh.name or f"object{k}" for k, i in enumerate(instances)),
-                    has_uvs=any(i.mesh.uvs is not None for i in instances),
-                    **_shape_arrays(shapes, parts, material_id))
-        _readonly(scene.positions, scene.normals, scene.uvs, scene.colors, scene.faces,
-                  scene.face_material, scene.face_object, scene.face_shape, scene.shape_type,
-                  scene.shape_world_from_object, scene.shape_material, scene.shape_object)
+                    has_uvs=any(getattr(i.mesh, "uvs", None) is not None for i in instances),
+                    **_shape_arrays(shapes, parts, material_id), **primitive_arrays(prims))
+        _readonly(*(getattr(scene, name) for name in ARRAY_FIELDS))
         return scene
+
+
+#: The RenderScene fields that are arrays (stored read-only).
+ARRAY_FIELDS = ("positions", "normals", "uvs", "colors", "faces", "face_material", "face_object",
+                "face_shape", "shape_type", "shape_world_from_object", "shape_material",
+                "shape_object", "line_positions", "line_colors", "line_object", "point_positions",
+                "point_colors", "point_object")
+
+
+def unlit_color(material: Material | None) -> np.ndarray:
+    """(3,) float64 linear RGB of points and lines that carry no colours of their own.
+
+    VRML's rule: they are unlit, drawn in the material's emissive colour; a material that does
+    not emit gives its base colour (so ``Material(color=c)`` draws in c); none gives white.
+    """
+    if material is None:
+        return np.ones(3)
+    emissive = np.asarray(material.emissive, np.float64)
+    return emissive if emissive.any() else np.asarray(material.color, np.float64)
+
+
+def primitive_arrays(items) -> dict:
+    """The line and point arrays of a RenderScene (keyword arguments of its constructor).
+
+    items : (object index, LineSet or PointCloud, world_from_object (4, 4) or None, Material or
+    None), in order. Colours: per point, per segment, else ``unlit_color(material)``.
+    """
+    lines, points = [], []
+    faded = 0
+    for k, g, m, material in items:
+        m = np.eye(4) if m is None else np.asarray(m, np.float64)
+        if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+            raise SceneError(f"object {k}: world_from_object must be a finite 4x4 matrix")
+        p = g.points @ m[:3, :3].T + m[:3, 3]
+        if isinstance(g, LineSet):
+            if g.colors is not None:
+                c = g.colors[g.segments]
+            elif g.segment_colors is not None:
+                c = np.repeat(g.segment_colors[:, None], 2, axis=1)
+            else:
+                c = np.broadcast_to(unlit_color(material), (g.n_segments, 2, 3))
+            lines.append((p[g.segments], c, np.full(g.n_segments, k, np.int32)))
+            continue
+        c = np.broadcast_to(unlit_color(material), p.shape) if g.colors is None else g.colors[:, :3]
+        if g.colors is not None and g.colors.shape[1] == 4:
+            faded += int(np.count_nonzero(g.colors[:, 3] < 1.0))
+        points.append((p, c, np.full(len(p), k, np.int32)))
+    if faded:
+        warnings.warn(f"{faded} points have alpha < 1: points are drawn opaque", DurerWarning,
+                      stacklevel=3)
+
+    def cat(parts, j, shape, dtype):
+        return np.concatenate([q[j] for q in parts]).astype(dtype) if parts else np.zeros(shape, dtype)
+
+    return {"line_positions": cat(lines, 0, (0, 2, 3), np.float64),
+            "line_colors": cat(lines, 1, (0, 2, 3), np.float32),
+            "line_object": cat(lines, 2, (0,), np.int32),
+            "point_positions": cat(points, 0, (0, 3), np.float64),
+            "point_colors": cat(points, 1, (0, 3), np.float32),
+            "point_object": cat(points, 2, (0,), np.int32)}
+
+
+_NO_PART = (np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 2)), np.zeros((0, 3)),
+            np.zeros((0, 3), np.int64), np.zeros(0, np.int32), np.zeros(0, np.int32))
 
 
 def _shape_arrays(shapes, parts, material_id):
