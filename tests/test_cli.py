@@ -150,3 +150,69 @@ def test_animate_stereo_frames_have_the_hmds_resolution(tmp_path):
     a, b = (np.asarray(Image.open(tmp_path / "frames" / f"f_{i:02d}.png")) for i in (0, 1))
     assert a.shape == (54, 96, 3) and np.abs(a.astype(int) - b).max() > 0  # the ball moved
     assert main(["animate", str(scene), "--stereo", "--size", "64x48", "-o", str(out)]) == 1
+
+
+# --- durer info: the printed counts add up --------------------------------------------------
+def _info_numbers(out: str) -> dict:
+    """The leading integer of each row of `durer info`'s output, by row name."""
+    rows = {}
+    for line in out.splitlines():
+        key, _, value = line.partition("  ")
+        first = (value.split() or [""])[0]
+        if first.lstrip("-").isdigit():
+            rows[key.strip()] = int(first)
+    return rows
+
+
+def test_info_counts_add_up_on_a_cube_split_per_side(cube_obj, capsys):
+    assert main(["info", str(cube_obj)]) == 0  # box(): 24 vertices, 4 per side for flat normals
+    out = capsys.readouterr().out
+    n = _info_numbers(out)
+    assert (n["vertices"], n["welded vertices"], n["edges"], n["faces"]) == (24, 8, 18, 12)
+    assert n["welded vertices"] - n["edges"] + n["faces"] == n["euler characteristic"] == 2
+    assert "welded" in out.split("euler characteristic")[1].splitlines()[0]
+    assert "(welded)" in out.split("genus")[1].splitlines()[0]
+
+
+def test_info_counts_add_up_on_spot_through_the_installed_command():
+    from tests.io.conftest import DATA
+
+    path = DATA / "spot.obj"  # UV seams split its vertices; a closed genus-0 surface
+    r = subprocess.run([sys.executable, "-m", "durer", "info", str(path)], check=False, capture_output=True,
+                       text=True)
+    assert r.returncode == 0, r.stderr
+    n = _info_numbers(r.stdout)
+    v = np.array([line.split()[1:4] for line in path.read_text().splitlines() if line.startswith("v ")], float)
+    assert n["vertices"] == load(path).n_vertices > len(v)  # split where the UVs differ
+    assert n["welded vertices"] == len(np.unique(v, axis=0))  # the file's distinct positions
+    assert n["welded vertices"] - n["edges"] + n["faces"] == n["euler characteristic"] == 2 - 2 * n["genus"]
+    assert n["genus"] == 0
+
+
+def test_info_on_a_vrml_scene_counts_its_primitives(tmp_path, capsys):
+    path = tmp_path / "p.wrl"
+    path.write_text("#VRML V2.0 utf8\nDirectionalLight { }\n"
+                    "Transform { translation 3 0 0 children Shape { geometry Box { size 2 2 2 } } }\n"
+                    "Shape { geometry Sphere { } }\nShape { geometry Cone { } }\n"
+                    "Shape { geometry Cylinder { } }\n"
+                    "Shape { geometry ElevationGrid { xDimension 2 zDimension 2 height [0 0 0 0] } }\n")
+    assert main(["info", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "file geometry  5 (Box 1, Cone 1, Cylinder 1, ElevationGrid 1, Sphere 1)" in out
+    assert "lights         2 (DirectionalLight 1, headlight 1)" in out
+    mesh = out.split("as one mesh")[1]
+    n = _info_numbers(mesh)
+    box_faces, grid_faces = 12, 2  # the tessellated round solids make up the rest
+    assert n["faces"] > box_faces + grid_faces + 3 * 48
+    assert "[-1, -1, -1] .. [4, 1, 1]" in mesh  # the box moved to x = 3 is in the merged mesh
+
+
+def test_info_on_a_yaml_scene(tmp_path, capsys):
+    path = tmp_path / "s.yaml"
+    path.write_text("nodes:\n  - {type: light, kind: point, position: [0, 2, 0]}\n"
+                    "  - {type: transform, translation: [0, 0, -2], children: [{type: shape, geometry: sphere}]}\n")
+    assert main(["info", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "shapes        1 (sphere 1)" in out and "lights        1 (PointLight 1)" in out
+    assert "cameras       0 (framed automatically)" in out
+    assert "bounding box  [-1, -1, -3] .. [1, 1, -1]" in out

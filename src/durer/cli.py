@@ -7,6 +7,7 @@ A user error prints one line, ``durer: error: ...``, to stderr and exits with st
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 import warnings
@@ -133,9 +134,13 @@ def _parser():
                     "framing camera that places the head (bare meshes)")
     st.add_argument("--threads", type=int, help="threads for the kernels (default: all cores)")
 
-    i = sub.add_parser("info", help="print a mesh's statistics", description="Print a mesh's counts, "
-                       "topology (Euler characteristic, genus, closed, manifold), area, volume and bounds.")
-    i.add_argument("mesh", help="mesh file")
+    i = sub.add_parser("info", help="print a mesh's or a scene's statistics", description="Print a mesh's counts, "
+                       "topology (Euler characteristic, genus, closed, manifold), area, volume and bounds. "
+                       "Topology is of the welded mesh (vertices at the same position merged): the "
+                       "welded vertex count V gives V - E + F = the Euler characteristic. A scene file "
+                       "(.yaml, .gltf, .glb, .wrl) first lists its nodes, shapes, lights, cameras, "
+                       "animation and bounds; glTF and VRML scenes then as one mesh.")
+    i.add_argument("mesh", help="mesh or scene file")
 
     c = sub.add_parser("convert", help="convert a mesh between formats",
                        description="Convert a mesh between OBJ, OFF, STL, PLY and VRML, or a scene "
@@ -276,24 +281,95 @@ def _cmd_stereo(a):
           + (f" and {preview}" if preview else ""))
 
 
-def _cmd_info(a):
-    from durer.io import load
+def _counts(items) -> str:
+    """``3 (mesh 2, box 1)`` of a list of kind names."""
+    seen = {}
+    for k in items:
+        seen[k] = seen.get(k, 0) + 1
+    inner = ", ".join(f"{k} {n}" for k, n in sorted(seen.items(), key=lambda kv: (-kv[1], kv[0])))
+    return f"{len(items)} ({inner})" if items else "0"
 
-    m = load(a.mesh)
-    lo, hi = m.bounds
-    closed = m.is_closed
-    genus = m.genus if closed and m.is_manifold else None
-    rows = [
-        ("file", a.mesh), ("vertices", m.n_vertices), ("edges", len(m.edges)), ("faces", m.n_faces),
-        ("euler characteristic", m.euler_characteristic),
-        ("genus", genus if genus is not None else "n/a (not a closed manifold)"),
-        ("closed", "yes" if closed else "no"), ("manifold", "yes" if m.is_manifold else "no"),
-        ("surface area", f"{m.area:.9g}"), ("volume", f"{m.volume:.9g}" if closed else f"{m.volume:.9g} (open surface)"),
-        ("bounding box", f"[{lo[0]:.6g}, {lo[1]:.6g}, {lo[2]:.6g}] .. [{hi[0]:.6g}, {hi[1]:.6g}, {hi[2]:.6g}]"),
-    ]
+
+def _scene_info(path) -> list:
+    """Rows describing a scene file: its nodes, shapes, lights, cameras, animation, bounds."""
+    from durer.errors import DurerError
+    from durer.scene.build import build_scene, read_description
+    from durer.scene.node import CameraNode, LightNode, Shape
+
+    desc = read_description(path)
+    scene = build_scene(desc)
+    nodes = list(scene.root.traverse())
+    shapes = [n for n in nodes if isinstance(n, Shape)]
+    names = {"TriangleMesh": "mesh", "PointCloud": "points", "LineSet": "lines"}
+    kinds = [g if isinstance(g, str) else names.get(type(g).__name__, type(g).__name__)
+             for g in (n.geometry for n in shapes)]
+    lights = [type(n.light).__name__ for n in nodes if isinstance(n, LightNode)]
+    if scene.headlight is not None:
+        lights.append("headlight")
+    cams = [n.name or "(unnamed)" for n in nodes if isinstance(n, CameraNode)]
+    active = scene.active_camera
+    rows = [("file", path), ("nodes", _counts([n.type_name for n in nodes])), ("shapes", _counts(kinds))]
+    if desc.get("_geometry_counts"):  # what the file wrote, before it became meshes
+        rows.append(("file geometry", _counts([k for k, n in desc["_geometry_counts"].items() for _ in range(n)])))
+    tracks = [t for an in scene.animations for t in an.tracks]
+    rows += [("lights", _counts(lights)),
+             ("cameras", f"{len(cams)}" + (f" ({', '.join(cams)}; active: {active.name or '(unnamed)'})"
+                                          if cams else " (framed automatically)")),
+             ("animation", f"{len(tracks)} tracks, {max((an.duration for an in scene.animations), default=0):.6g} s"
+              if tracks else "none")]
+    try:
+        lo, hi = scene.bounds()
+        rows.append(("bounding box", f"[{lo[0]:.6g}, {lo[1]:.6g}, {lo[2]:.6g}] .. [{hi[0]:.6g}, {hi[1]:.6g}, {hi[2]:.6g}]"))
+    except DurerError:
+        rows.append(("bounding box", "none (nothing drawn)"))
+    return rows
+
+
+def _print_rows(rows):
     width = max(len(k) for k, _ in rows)
     for k, v in rows:
         print(f"{k:<{width}}  {v}")
+
+
+def _cmd_info(a):
+    from durer.api import SCENE_SUFFIXES
+    from durer.errors import MeshFormatError
+    from durer.geometry.orient import orient_outward
+    from durer.io import load
+
+    suffix = Path(a.mesh).suffix.lower()
+    if suffix in SCENE_SUFFIXES or a.mesh.lower().endswith(".wrl.gz"):
+        _print_rows(_scene_info(a.mesh))
+        if suffix in (".yaml", ".yml"):
+            return
+        try:
+            raw = load(a.mesh, orient=False)
+        except MeshFormatError as e:
+            print(f"\nas one mesh: none ({e.reason})")
+            return
+        print("\nas one mesh (every shape placed in the world):")
+    else:
+        raw = load(a.mesh, orient=False)
+    m = orient_outward(raw)  # as load() gives it, noting when that turned the faces
+    lo, hi = m.bounds
+    closed = m.is_closed
+    genus = m.genus if closed and m.is_manifold else None
+    # topology is of the welded mesh (vertices at one position merged, unused ones not counted)
+    nv, ne, nf = len(m.topology.used_vertices), len(m.edges), m.n_faces
+    unused = m.welded.n_vertices - nv
+    turned = " (wound inward in the file; turned outward on load)" if m is not raw else ""
+    rows = [
+        ("file", a.mesh), ("vertices", f"{m.n_vertices} (as loaded)"),
+        ("welded vertices", f"{nv} (equal positions merged"
+                            + (f"; {unused} unused, not counted)" if unused else ")")),
+        ("edges", f"{ne} (welded)"), ("faces", nf),
+        ("euler characteristic", f"{m.euler_characteristic} (welded: V - E + F = {nv} - {ne} + {nf})"),
+        ("genus", f"{genus} (welded)" if genus is not None else "n/a (not a closed manifold)"),
+        ("closed", "yes" + turned if closed else "no"), ("manifold", "yes" if m.is_manifold else "no"),
+        ("surface area", f"{m.area:.9g}"), ("volume", f"{m.volume:.9g}" if closed else f"{m.volume:.9g} (open surface)"),
+        ("bounding box", f"[{lo[0]:.6g}, {lo[1]:.6g}, {lo[2]:.6g}] .. [{hi[0]:.6g}, {hi[1]:.6g}, {hi[2]:.6g}]"),
+    ]
+    _print_rows(rows)
 
 
 def _cmd_animate(a):
@@ -349,6 +425,12 @@ def main(argv=None) -> int:
     try:
         {"render": _cmd_render, "info": _cmd_info, "convert": _cmd_convert,
          "animate": _cmd_animate, "stereo": _cmd_stereo}[a.command](a)
+    except BrokenPipeError:  # the reader went away (durer info ... | head): nothing to say
+        try:
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())  # no error at exit's flush
+        except (OSError, ValueError):
+            pass
+        return 0
     except (DurerError, _UserError, OSError) as exc:
         text = str(exc) if not isinstance(exc, OSError) else f"{exc.filename or ''}: {exc.strerror or exc}"
         print(f"durer: error: {text}", file=sys.stderr)

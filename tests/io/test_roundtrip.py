@@ -118,6 +118,10 @@ def test_ply(mesh, ascii):
         np.testing.assert_allclose(back.colors, mesh.colors, atol=0.5 / 255 + 1e-12)
 
 
+def _close(a, b):
+    np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-15)
+
+
 @SETTINGS
 @given(meshes(groups=True, alpha=False))
 def test_vrml(mesh):
@@ -133,9 +137,10 @@ def test_vrml(mesh):
                                       mesh.vertices[mesh.faces[mine]])
         for f in ("normals", "uvs", "colors"):
             a, b = getattr(mesh, f), getattr(back, f)
-            if a is not None:
-                np.testing.assert_array_equal(b[back.faces[theirs]], a[mesh.faces[mine]])
-        assert back.materials[j].kd == mesh.materials[g].kd
+            if a is not None:  # colours travel as sRGB display values: exact to rounding
+                check = np.testing.assert_array_equal if f != "colors" else _close
+                check(b[back.faces[theirs]], a[mesh.faces[mine]])
+        _close(back.materials[j].kd, mesh.materials[g].kd)
 
 
 @SETTINGS
@@ -148,4 +153,4 @@ def test_vrml_without_groups_keeps_every_vertex(mesh):
         a, b = getattr(mesh, f), getattr(back, f)
         if a is not None:
             used = np.unique(mesh.faces)
-            np.testing.assert_array_equal(b[used], a[used])
+            (np.testing.assert_array_equal if f != "colors" else _close)(b[used], a[used])

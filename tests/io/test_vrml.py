@@ -11,6 +11,12 @@ from durer.errors import DurerWarning, MeshFormatError
 from durer.io import read_vrml, write_vrml
 from tests.io.conftest import grouped_cube, soup
 
+
+def lin(c):
+    """IEC 61966-2-1 sRGB decoding, written out here as the independent truth."""
+    c = np.asarray(c, np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
 HEADER = "#VRML V2.0 utf8\n"
 QUAD = """IndexedFaceSet {
   coord DEF C Coordinate { point [ 0 0 0, 1 0 0, 1 1 0, 0 1 0 ] }
@@ -88,17 +94,20 @@ def test_materials_textures_and_use(tmp_path):
     Transform {{ translation 2 0 0 children USE Part }}
     Shape {{ geometry Sphere {{ }} }}
     """
-    with pytest.warns(DurerWarning, match="Sphere x1"):
-        m = read_vrml(wrl(tmp_path, body))
-    assert m.n_faces == 4 and m.group_names == ["Part", "Part"]
+    m = read_vrml(wrl(tmp_path, body))
+    assert m.group_names == ["Part", "Part", "shape2"]  # the Sphere tessellated, as a browser draws it
+    ball = m.vertices[m.faces[m.face_groups == 2]].reshape(-1, 3)
+    np.testing.assert_allclose(np.linalg.norm(ball, axis=1), 1.0)  # radius 1 by default
+    assert (m.face_groups < 2).sum() == 4
     mat = m.materials[0]
-    assert (mat.name, mat.kd, mat.ks, mat.ke, mat.ka) == ("Red", (1.0, 0.0, 0.0),
-                                                          (0.5, 0.5, 0.5), (0.0, 0.0, 0.1),
-                                                          (0.5, 0.0, 0.0))
+    # VRML colours are display values: durer holds linear light
+    assert mat.name == "Red" and mat.kd == (1.0, 0.0, 0.0) and mat.ka == (0.5, 0.0, 0.0)
+    np.testing.assert_allclose(mat.ks, lin([0.5] * 3))
+    np.testing.assert_allclose(mat.ke, lin([0, 0, 0.1]))
     assert mat.ns == 32.0 and mat.opacity == pytest.approx(0.8)
     assert mat.diffuse_map == str(tmp_path / "tex.png") and mat.diffuse_image.shape == (2, 2, 3)
     np.testing.assert_array_equal(m.vertices[:4, 0], [-2, -1, -1, -2])
-    np.testing.assert_array_equal(m.vertices[4:, 0], [2, 3, 3, 2])
+    np.testing.assert_array_equal(m.vertices[4:8, 0], [2, 3, 3, 2])
 
 
 def test_missing_texture_warns(tmp_path):
@@ -126,10 +135,26 @@ def test_bad_geometry_names_the_node_line(tmp_path, body, line, words):
 
 
 def test_no_faces_at_all(tmp_path):
-    with pytest.raises(MeshFormatError, match="only Box"):
-        read_vrml(wrl(tmp_path, "Shape { geometry Box { } }"))
-    with pytest.raises(MeshFormatError, match="no IndexedFaceSet"):
+    with pytest.raises(MeshFormatError, match="no geometry with faces"):
         read_vrml(wrl(tmp_path, "WorldInfo { }"))
+    with pytest.warns(DurerWarning, match="Text x1"), pytest.raises(MeshFormatError, match="no geometry with faces"):
+        read_vrml(wrl(tmp_path, 'Shape { geometry Text { string "hi" } }'))
+
+
+@pytest.mark.parametrize("body,area,volume", [
+    ("Box { size 1 2 3 }", 2 * (2 + 6 + 3), 6.0),
+    ("Cylinder { radius 1 height 2 top FALSE bottom FALSE }", None, None),
+])
+def test_primitives_are_meshes(tmp_path, body, area, volume):
+    m = read_vrml(wrl(tmp_path, f"Shape {{ geometry {body} }}"))
+    tri = m.vertices[m.faces]
+    cross = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
+    if area is not None:
+        assert 0.5 * np.linalg.norm(cross, axis=1).sum() == pytest.approx(area)
+        assert np.einsum("ij,ij->", tri[:, 0], cross) / 6 == pytest.approx(volume)  # outward faces
+    else:  # the side alone: an open tube, its side area 2 pi r h within the tessellation's error
+        assert 0.5 * np.linalg.norm(cross, axis=1).sum() == pytest.approx(4 * np.pi, rel=0.01)
+        assert np.abs(tri[..., 1]).max() == pytest.approx(1.0)
 
 
 def test_write_read_keeps_groups_and_materials(tmp_path):
@@ -141,5 +166,7 @@ def test_write_read_keeps_groups_and_materials(tmp_path):
         np.testing.assert_array_equal(soup(back)[back.face_groups == g],
                                       soup(mesh)[mesh.face_groups == g])
         a, b = back.materials[g], mesh.materials[g]
-        assert (a.kd, a.ks, a.ke, a.opacity) == (b.kd, b.ks, b.ke, b.opacity)
-        assert a.ns == pytest.approx(b.ns)
+        for got, want in ((a.kd, b.kd), (a.ks, b.ks), (a.ke, b.ke)):  # sRGB in the file, linear here
+            np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+        assert a.opacity == b.opacity
+        assert a.ns == pytest.approx(max(b.ns, 1.0))  # the exponent is read as at least 1

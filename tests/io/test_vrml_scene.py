@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from durer.errors import DurerWarning, MeshFormatError, SceneError
+from durer.errors import DurerWarning, MeshFormatError
 from durer.io.vrml import read_vrml
 from durer.io.vrml_scene import parse_vrml_scene, read_vrml_scene
 
@@ -49,6 +49,12 @@ def world(tmp_path):
         return read_vrml_scene(path)
 
 
+def lin(c):
+    """IEC 61966-2-1 sRGB decoding, written out here as the independent truth."""
+    c = np.asarray(c, np.float64)
+    return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
+
+
 def kids(desc):
     return desc["root"]["children"]
 
@@ -75,7 +81,8 @@ def test_material_mapping(world):
     rig = next(n for n in kids(world) if n.get("name") == "Rig")
     m = world["materials"][rig["children"][0]["material"]]
     assert m["color"] == [1, 0, 0] and m["ka"] == 0.3 and m["kd"] == 1.0
-    assert m["ks"] == 1.0 and m["specular_color"] == [0.5, 0.5, 0.5] and m["specular"] == "blinn"
+    assert m["ks"] == 1.0 and m["specular"] == "blinn"
+    np.testing.assert_allclose(m["specular_color"], lin([0.5] * 3))  # display values decoded
     assert m["shininess"] == 64.0 and m["opacity"] == 0.75
     assert m["double_sided"] is True  # solid FALSE
     assert m["shading"] == "flat"  # creaseAngle 0 and no normals: faceted, as VRML draws it
@@ -96,7 +103,9 @@ def test_switch_lod_and_primitives(world):
     lod = next(n for n in kids(world) if n["type"] == "lod")
     assert lod["ranges"] == [10, 20] and lod["center"] == [0, 1, 0]
     cone, empty = lod["children"]
-    assert cone["geometry"] == {"type": "cone", "radius": 2.0, "height": 3.0, "segments": 48, "_line": 17}
+    mesh = world["meshes"][cone["mesh"]]["data"]  # VRML's cone: apex at +height / 2
+    np.testing.assert_allclose(mesh.vertices.min(axis=0), [-2, -1.5, -2], atol=1e-12)
+    np.testing.assert_allclose(mesh.vertices.max(axis=0), [2, 1.5, 2], atol=0.01)
     assert empty["type"] == "group" and empty["children"] == []
 
 
@@ -104,7 +113,8 @@ def test_lights_viewpoint_background(world):
     lights = [n for n in kids(world) if n["type"] == "light"]
     sun, ambient, spot = lights  # the PointLight is off
     assert sun["name"] == "Sun" and sun["light"]["direction"] == [0, -1, -1]
-    assert ambient["light"] == {"type": "ambient", "color": [1, 0.9, 0.8], "intensity": 0.25}
+    assert ambient["light"]["type"] == "ambient" and ambient["light"]["intensity"] == 0.25
+    np.testing.assert_allclose(ambient["light"]["color"], lin([1, 0.9, 0.8]))
     s = spot["light"]
     assert s["cutoff_deg"] == pytest.approx(math.degrees(0.5)) and s["attenuation"] == [1, 0.5, 0]
     assert math.cos(0.4) ** s["exponent"] == pytest.approx(0.5)  # half the light midway
@@ -113,7 +123,8 @@ def test_lights_viewpoint_background(world):
     assert np.allclose(np.roll(view["rotation"], -1), Rotation.from_rotvec([-0.2, 0, 0]).as_quat())
     cam = view["children"][0]
     assert cam["fov_y_deg"] == pytest.approx(math.degrees(0.6)) and world["active_camera"] == cam["name"]
-    assert world["render"]["background"] == [0.1, 0.2, 0.3]
+    np.testing.assert_allclose(world["render"]["background"], lin([0.1, 0.2, 0.3]))
+    assert world["headlight"] == {"color": [1.0, 1.0, 1.0], "intensity": 1.0}  # no NavigationInfo
 
 
 def local(node):
@@ -165,15 +176,18 @@ def test_placement_agrees_with_the_mesh_reader(tmp_path):
 def test_skipped_nodes_warn_once():
     text = "#VRML V2.0 utf8\nShape { geometry Text { string \"hi\" } }\nInline { url \"x.wrl\" }\n" \
            "DEF T TimeSensor { }\nDEF X Transform { }\nROUTE T.fraction_changed TO X.set_translation\n"
-    with pytest.warns(DurerWarning, match=r"skipped what durer does not model: Inline x1, ROUTE x1, Text x1, TimeSensor x1"):
+    with pytest.warns(DurerWarning) as caught:
         parse_vrml_scene(text, "s.wrl")
+    said = [str(w.message) for w in caught]
+    assert "s.wrl:3: Inline left out: 'x.wrl': no such file" in said
+    assert "s.wrl: skipped what durer does not model: ROUTE TimeSensor.fraction -> Transform.translation x1, Text x1" in said
 
 
 @pytest.mark.parametrize("body,error,words", [
-    ("Transform { scale 1 0 1 }", SceneError, "s.wrl:2: Transform: scale must not be zero"),
-    ("Viewpoint { fieldOfView 4 }", SceneError, "s.wrl:2: Viewpoint: fieldOfView must be between 0 and pi"),
-    ("LOD { range [5 1] }", SceneError, "s.wrl:2: LOD: range must be increasing"),
-    ("Transform { translation 1 2 }", SceneError, "s.wrl:2: Transform: translation needs 3 finite numbers"),
+    ("Transform { scale 1 0 1 }", MeshFormatError, "s.wrl:2: Transform: scale must not be zero"),
+    ("Viewpoint { fieldOfView 4 }", MeshFormatError, "s.wrl:2: Viewpoint: fieldOfView must be between 0 and pi"),
+    ("LOD { range [5 1] }", MeshFormatError, "s.wrl:2: LOD: range must be increasing"),
+    ("Transform { translation 1 2 }", MeshFormatError, "s.wrl:2: Transform: translation needs 3 finite numbers"),
     ("Shape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0] } coordIndex [0 1 2] } }",
      MeshFormatError, "coordIndex refers to point 2"),
     ("Transform { children [ Shape { ", MeshFormatError, "expected"),
@@ -182,3 +196,30 @@ def test_errors_name_the_line(body, error, words):
     with pytest.raises(error) as info:
         parse_vrml_scene("#VRML V2.0 utf8\n" + body + "\n", "s.wrl")
     assert words in str(info.value), str(info.value)
+
+
+def test_a_directional_light_scoped_to_its_group_is_warned_only_when_it_matters():
+    scoped = "#VRML V2.0 utf8\nGroup { children [ DirectionalLight { } Shape { geometry Box { } } ] }\n"
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        parse_vrml_scene(scoped, "x.wrl")  # its group holds every shape: nothing differs
+    with pytest.warns(DurerWarning, match=r"DirectionalLight scoped to its group \(lights every shape\) x1"):
+        parse_vrml_scene(scoped + "Shape { geometry Sphere { } }\n", "x.wrl")
+
+
+def test_solid_false_and_unlit_and_colours_render_as_a_browser_shows_them(tmp_path):
+    import durer
+
+    path = tmp_path / "c.wrl"  # seen from behind; no lights at all but the headlight
+    path.write_text("#VRML V2.0 utf8\nViewpoint { position 0 0 -4 orientation 0 1 0 3.14159265 }\n"
+                    "Background { skyColor [0.2 0.4 0.6] }\n"
+                    "Shape { appearance Appearance { material Material { diffuseColor 0.5 0.5 0.5 ambientIntensity 0 } }\n"
+                    "  geometry IndexedFaceSet { coord Coordinate { point [-1 -1 0, 1 -1 0, 1 1 0, -1 1 0] }\n"
+                    "  coordIndex [0 1 2 3] solid FALSE } }\n")
+    for renderer in ("raster", "raytrace"):
+        fb = durer.render(path, width=32, height=32, renderer=renderer)
+        img = fb.to_uint8(True)
+        # the background comes out as the file's numbers; the quad's back lit face on by the
+        # headlight shows its diffuse colour as written (0.5 -> 128 within rounding)
+        assert tuple(img[0, 0]) == (51, 102, 153)
+        assert np.abs(img[16, 16].astype(int) - 128).max() <= 1

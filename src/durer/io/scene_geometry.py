@@ -11,6 +11,7 @@ import numpy as np
 from durer.errors import DurerError, SceneError
 from durer.geometry import primitives as prim
 from durer.geometry.mesh import TriangleMesh
+from durer.geometry.pointcloud import LineSet, PointCloud
 
 __all__ = ["ANALYTIC", "geometry_mesh", "analytic_mesh", "resolve_path", "source_folder"]
 
@@ -62,6 +63,11 @@ def geometry_mesh(geom: dict, folder: str, *, cache: dict | None = None) -> Tria
     multiplies the texture coordinates (a texture repeated that many times).
     """
     kind = geom.get("type")
+    if kind in ("points", "lines"):  # a PointCloud or a LineSet an importer made
+        want = PointCloud if kind == "points" else LineSet
+        if not isinstance(geom.get("data"), want):
+            raise SceneError(f"{kind} data must be a {want.__name__}, got {type(geom.get('data')).__name__}")
+        return geom["data"]
     if kind == "mesh" and "data" in geom:
         mesh = geom["data"]
         if not isinstance(mesh, TriangleMesh):

@@ -1,8 +1,11 @@
 """VRML 2.0 (VRML97) scene graphs -> durer's plain scene description (import only).
 
-Built on the tree of :func:`durer.io.vrml_parse.parse_vrml`; IndexedFaceSets are decoded by
-:mod:`durer.io.vrml` (normals, texture coordinates, colours, ccw, convex polygons
-triangulated). Nodes keep their line numbers (``_line``), so errors name the line.
+The one walk over a VRML file's nodes (:mod:`durer.io.vrml` merges what it makes into a single
+mesh). Built on :func:`durer.io.vrml_parse.load_vrml`, which has already expanded PROTOs,
+EXTERNPROTOs and Inlines; IndexedFaceSets are decoded by :mod:`durer.io.vrml_faces`, the other
+geometry nodes made by :mod:`durer.io.vrml_geometry`, ROUTEd animation by
+:mod:`durer.io.vrml_anim`. Nodes keep their line numbers (``_line``), so errors name the line
+(and the file, for a node from an inlined one). docs/scene-format.md says what a user sees.
 
 | VRML | durer |
 |---|---|
@@ -10,41 +13,51 @@ triangulated). Nodes keep their line numbers (``_line``), so errors name the lin
 | Group, Anchor, Billboard, Collision | group |
 | Switch (whichChoice) | switch |
 | LOD (range, center) | lod with ranges (the same rule: level i from range[i-1] to range[i]) |
-| Shape + IndexedFaceSet | shape with a mesh; DEF/USE of a geometry shares one mesh |
+| Shape + IndexedFaceSet | shape with a mesh (creaseAngle normals where the file gives none); DEF/USE of a geometry shares one mesh |
 | Box, Sphere | the analytic box, sphere (scaled by size / 2, radius) |
-| Cone, Cylinder | cone, cylinder meshes (radius, height) |
+| Cone, Cylinder, Extrusion, ElevationGrid | meshes by VRML's rules (side / top / bottom, spine sweep, grid) |
+| IndexedLineSet, PointSet | lines, points: unlit in their colours or the Material's emissiveColor |
 | Material | color = diffuseColor, ka = ambientIntensity, kd = 1, ks = 1 with specular_color = specularColor, shininess = 128 shininess (Blinn), emissive, opacity = 1 - transparency |
 | no Material | unlit white, as VRML97 says |
+| colours | display (sRGB) values, decoded to linear light |
 | ImageTexture | texture (the first url found); repeatS / repeatT FALSE -> wrap clamp |
 | solid FALSE | double_sided; creaseAngle 0 without normals -> flat shading |
 | Viewpoint | a transform (position, orientation) holding a camera, fov_y_deg = fieldOfView; the first one is the active camera |
+| NavigationInfo | headlight (TRUE by default); avatarSize[0] / 2 and visibilityLimit as the cameras' near and far when given, else fitted when rendered |
 | DirectionalLight, PointLight, SpotLight | lights (on FALSE: not added); ambientIntensity > 0 adds an ambient light; spot beamWidth / cutOffAngle -> exponent / cutoff_deg |
 | Background | render background = the first skyColor |
+| TimeSensor, interpolators, ROUTEs | keyframe tracks (see :mod:`durer.io.vrml_anim`) |
 
-VRML lights lighting only their group's siblings, the headlight, Inline, Text, ElevationGrid,
-Extrusion, point and line sets, interpolators and ROUTEs have no durer counterpart: they are
-skipped with a warning.
+What durer does not model (lights scoped to their group light everything; Text, Scripts,
+sensors, other textures) is warned once, by kind and count.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 import os
 import warnings
 
 import numpy as np
 
-from durer.errors import DurerWarning, SceneError
+from durer.errors import DurerError, DurerWarning, MeshFormatError
 from durer.geometry.mesh import TriangleMesh
-from durer.io import vrml as _vrml
-from durer.io._text import read_bytes
+from durer.geometry.pointcloud import LineSet, PointCloud
+from durer.io import vrml_geometry as vg
 from durer.io.gltf_read import spot_exponent
-from durer.io.vrml_parse import VrmlNode, parse_vrml
+from durer.io.vrml_anim import vrml_tracks
+from durer.io.vrml_faces import Context, face_set, linear_color, transform_matrix
+from durer.io.vrml_geometry import crease_normals
+from durer.io.vrml_parse import VrmlNode, load_vrml, parse_vrml
 from durer.math.quat import Quaternion
 
 __all__ = ["read_vrml_scene", "parse_vrml_scene"]
 
 _GROUPS = ("Group", "Anchor", "Billboard", "Collision")
+_GENERATED = ("Cone", "Cylinder", "Extrusion", "ElevationGrid")
+_INTERPOLATORS = ("PositionInterpolator", "OrientationInterpolator", "ColorInterpolator",
+                  "ScalarInterpolator", "CoordinateInterpolator", "NormalInterpolator")
 
 
 def _quat(r) -> list:
@@ -57,20 +70,29 @@ def _quat(r) -> list:
 class _Reader:
     def __init__(self, path):
         self.path = os.fspath(path) if path is not None else "<vrml>"
-        self.ctx = _vrml._Context(self.path, False)
+        self.ctx = Context(self.path)
         self.meshes, self.materials = {}, {}
         self._mesh_keys, self._material_keys = {}, {}
         self.skipped = {}
         self.cameras, self.background = [], None
+        self.camera_dicts = []
+        self.geometry_counts = {}  # VRML geometry node type -> Shapes using it
+        self.scoped = []  # groups holding a DirectionalLight
+        self.navigation = None  # the first NavigationInfo: the one a browser binds
+        self.made, self.uses = {}, {}  # id(VRML node) -> description dicts made from it / shapes using it
 
-    def error(self, node: VrmlNode, message: str) -> SceneError:
-        return SceneError(f"{self.path}:{node.line}: {node.type}: {message}")
+    def error(self, node: VrmlNode, message: str) -> MeshFormatError:
+        return self.ctx.error(node, message)
 
     def vec(self, node, key, default, n):
         v = node.floats(key, default)
         if len(v) != n or not np.all(np.isfinite(v)):
             raise self.error(node, f"{key} needs {n} finite numbers, got {len(v)}")
         return v
+
+    def color(self, node, key, default):
+        """A colour field, decoded from the display (sRGB) values VRML files hold to linear."""
+        return linear_color(self.vec(node, key, default, 3))
 
     def skip(self, kind):
         self.skipped[kind] = self.skipped.get(kind, 0) + 1
@@ -85,17 +107,25 @@ class _Reader:
 
     def node(self, node: VrmlNode, depth=0) -> list:
         """The description nodes standing for one VRML node (none, one, or a light pair)."""
+        made = self._node(node, depth)
+        if made:
+            self.made.setdefault(id(node), []).append(made[0])
+        return made
+
+    def _node(self, node: VrmlNode, depth) -> list:
         if depth > 200:
             raise self.error(node, "nodes nested more than 200 deep (a node inside itself?)")
         kind = node.type
         base = {"_line": node.line}
         if node.name:
             base["name"] = node.name.replace("/", "_")
-        if kind == "Transform":
-            return [{"type": "transform", **base, **self.placement(node),
-                     "children": self.nodes(node.nodes("children"), depth + 1)}]
-        if kind in _GROUPS:
-            return [{"type": "group", **base, "children": self.nodes(node.nodes("children"), depth + 1)}]
+        if kind == "Transform" or kind in _GROUPS:
+            kids = self.nodes(node.nodes("children"), depth + 1)
+            out = {"type": "transform", **base, **self.placement(node), "children": kids} \
+                if kind == "Transform" else {"type": "group", **base, "children": kids}
+            if any(k["type"] == "light" and k["light"]["type"] == "directional" for k in kids):
+                self.scoped.append(out)  # VRML's DirectionalLight lights only its group
+            return [out]
         if kind == "Switch":
             which = int(self.vec(node, "whichChoice", (-1,), 1)[0])
             kids = [self.group_of(c, depth) for c in node.nodes("choice")]
@@ -111,8 +141,13 @@ class _Reader:
         if kind == "Background":
             sky = node.floats("skyColor", ())
             if self.background is None and len(sky) >= 3:
-                self.background = [float(c) for c in sky[:3]]
+                self.background = linear_color(sky[:3]).tolist()
             return []
+        if kind == "NavigationInfo":
+            self.navigation = self.navigation or node
+            return []
+        if kind in ("WorldInfo", "TimeSensor") or kind in _INTERPOLATORS:
+            return []  # information, and animation read from the ROUTEs
         self.skip(kind)
         return []
 
@@ -130,7 +165,7 @@ class _Reader:
         if np.any(s == 0):
             raise self.error(node, f"scale must not be zero along any axis, got {s.tolist()}")
         if so[3] != 0.0 and np.any(so[:3]) and not np.allclose(s, s[0]):
-            return {"matrix": _vrml.transform_matrix(node, self.ctx).tolist()}
+            return {"matrix": transform_matrix(node, self.ctx).tolist()}
         return {"translation": t.tolist(), "rotation": _quat(r), "scale": s.tolist(), "center": c.tolist()}
 
     def lod(self, node, base, depth):
@@ -151,7 +186,10 @@ class _Reader:
         if geom is None:
             return []
         kind = geom.type
+        self.geometry_counts[kind] = self.geometry_counts.get(kind, 0) + 1
         out = {"type": "shape", **base}
+        if not node.name and geom.name:
+            out["_group"] = geom.name  # the mesh reader's face group name
         wrap = None
         if kind == "IndexedFaceSet":
             key = self.face_set(node, geom)
@@ -166,20 +204,29 @@ class _Reader:
                 raise self.error(geom, f"size and radius must be > 0, got {(2 * size).tolist()}")
             if not np.allclose(size, 1.0):
                 wrap = {"type": "transform", "_line": geom.line, "scale": size.tolist()}
-        elif kind in ("Cone", "Cylinder"):
-            r = float(self.vec(geom, "radius" if kind == "Cylinder" else "bottomRadius", (1,), 1)[0])
-            h = float(self.vec(geom, "height", (2,), 1)[0])
-            if r <= 0 or h <= 0:
-                raise self.error(geom, f"radius and height must be > 0, got {r} and {h}")
-            out["geometry"] = {"type": kind.lower(), "radius": r, "height": h, "segments": 48,
-                               "_line": geom.line}
+        elif kind in ("IndexedLineSet", "PointSet"):
+            key = self.line_or_point_set(geom)
+            if key is None:
+                return []
+            out["mesh"] = key
+            out["material"] = self.unlit(node.node("appearance"))
+            return [out]
+        elif kind in _GENERATED:
+            key = self.generated(geom)
+            if key is None:
+                return []
+            out["mesh"] = key
         else:
             self.skip(kind)
             return []
         smooth = kind != "IndexedFaceSet" or geom.node("normal") is not None or \
             float(self.vec(geom, "creaseAngle", (0,), 1)[0]) > 0
-        colored = kind == "IndexedFaceSet" and geom.node("color") is not None
-        out["material"] = self.material(node.node("appearance"), geom.flag("solid", True), smooth, colored)
+        colored = kind in ("IndexedFaceSet", "ElevationGrid") and geom.node("color") is not None
+        appearance = node.node("appearance")
+        out["material"] = self.material(appearance, geom.flag("solid", True), smooth, colored)
+        mat = appearance.node("material") if appearance is not None else None
+        if mat is not None:
+            self.uses.setdefault(id(mat), []).append(out)
         if wrap is not None:
             wrap["children"] = [out]
             return [wrap]
@@ -188,17 +235,142 @@ class _Reader:
     def face_set(self, shape, geom):
         """Key in ``meshes`` of an IndexedFaceSet's mesh (decoded once per DEF), or None."""
         if id(geom) not in self._mesh_keys:
-            before = len(self.ctx.parts)
-            _vrml._shape_part(shape, np.eye(4), self.ctx)
+            p = face_set(geom, self.ctx)
             key = None
-            if len(self.ctx.parts) > before:
-                p = self.ctx.parts[-1]
-                key = _unique(self.meshes, geom.name or shape.name or f"mesh{len(self.meshes)}")
-                mesh = TriangleMesh(p.vertices, p.faces, normals=p.normals, uvs=p.uvs,
-                                    colors=p.colors, name=key)
-                self.meshes[key] = {"type": "mesh", "data": mesh, "_line": geom.line}
+            if p is not None:
+                v, f, n, uv, col = p.vertices, p.faces, p.normals, p.uvs, p.colors
+                crease = float(self.vec(geom, "creaseAngle", (0,), 1)[0])
+                if n is None and crease > 0 and len(f):  # VRML's rule, not one normal per vertex
+                    c = crease_normals(v, f, p.polygon, crease)
+                    v, f, n = c.positions, c.faces, c.normals
+                    uv = None if uv is None else uv[c.source]
+                    col = None if col is None else col[c.source]
+                key = self.add_mesh(geom, shape.name, v, f, n, uv, col)
             self._mesh_keys[id(geom)] = key
         return self._mesh_keys[id(geom)]
+
+    def add_mesh(self, geom, shape_name, v, f, n, uv, col) -> str:
+        key = _unique(self.meshes, geom.name or shape_name or f"mesh{len(self.meshes)}")
+        mesh = TriangleMesh(v, f, normals=n, uvs=uv, colors=col, name=key)
+        self.meshes[key] = {"type": "mesh", "data": mesh, "_line": geom.line}
+        return key
+
+    def generated(self, geom):
+        """Key in ``meshes`` of a Cone, Cylinder, Extrusion or ElevationGrid (made once per DEF),
+        or None when it has no faces."""
+        if id(geom) not in self._mesh_keys:
+            g = geom.floats
+            flag = geom.flag
+            crease = float(self.vec(geom, "creaseAngle", (0,), 1)[0])
+            try:
+                if geom.type == "Cone":
+                    m = vg.cone(g("bottomRadius", (1,))[0], g("height", (2,))[0], flag("side", True),
+                                flag("bottom", True), segments=48)
+                elif geom.type == "Cylinder":
+                    m = vg.cylinder(g("radius", (1,))[0], g("height", (2,))[0], flag("side", True),
+                                    flag("top", True), flag("bottom", True), segments=48)
+                elif geom.type == "Extrusion":
+                    m = vg.extrusion(
+                        _pairs(g("crossSection", vg.DEFAULT_CROSS_SECTION), 2), _pairs(g("spine", ((0, 0, 0), (0, 1, 0))), 3),
+                        _pairs(g("scale", (1, 1)), 2), _pairs(g("orientation", (0, 0, 1, 0)), 4),
+                        flag("beginCap", True), flag("endCap", True), flag("ccw", True),
+                        flag("convex", True), crease, flag("solid", True))
+                else:
+                    m = self.elevation_grid(geom, crease)
+            except DurerError as e:
+                raise self.error(geom, str(e)) from None
+            key = None
+            if len(m.faces):
+                col = None if m.colors is None else linear_color(m.colors)
+                key = self.add_mesh(geom, None, m.positions, m.faces, m.normals, m.uvs, col)
+            self._mesh_keys[id(geom)] = key
+        return self._mesh_keys[id(geom)]
+
+    def line_or_point_set(self, geom):
+        """Key in ``meshes`` of an IndexedLineSet (a LineSet) or PointSet (a PointCloud)."""
+        if id(geom) in self._mesh_keys:
+            return self._mesh_keys[id(geom)]
+        key = None
+        coord = geom.node("coord")
+        points = _pairs(coord.floats("point", ()), 3) if coord is not None else np.zeros((0, 3))
+        if not np.all(np.isfinite(points)):
+            raise self.error(coord, "a point is not finite")
+        color = geom.node("color")
+        table = linear_color(_pairs(color.floats("color", ()), 3)) if color is not None else None
+        if geom.type == "PointSet" and len(points):
+            if table is not None and len(table) < len(points):
+                raise self.error(geom, f"color has {len(table)} values for {len(points)} points")
+            cloud = PointCloud(points, colors=None if table is None else table[:len(points)])
+            key = self.add_data(geom, "points", cloud)
+        elif geom.type == "IndexedLineSet" and len(points):
+            runs = _runs(self.indices(geom, "coordIndex"))
+            corner = np.concatenate(runs) if runs else np.zeros(0, np.int64)
+            if len(corner) and corner.max() >= len(points):
+                raise self.error(geom, f"coordIndex refers to point {int(corner.max())}, but there "
+                                 f"are {len(points)}")
+            starts = np.cumsum([0] + [len(r) for r in runs])
+            polylines = [np.arange(a, b) for a, b in itertools.pairwise(starts)]
+            colors = per_line = None
+            if table is not None:
+                given = self.indices(geom, "colorIndex")
+                if geom.flag("colorPerVertex", True):
+                    idx = np.concatenate(_runs(given)) if len(given) else corner
+                    if len(idx) != len(corner):
+                        raise self.error(geom, f"colorIndex has {len(idx)} entries for {len(corner)} "
+                                         "polyline vertices")
+                else:
+                    idx = given[:len(runs)] if len(given) else np.arange(len(runs))
+                if len(idx) and (idx.max() >= len(table) or len(idx) < (len(corner) if geom.flag(
+                        "colorPerVertex", True) else len(runs))):
+                    raise self.error(geom, f"color has {len(table)} values; colorIndex or the "
+                                     "polylines ask for more")
+                colors, per_line = (table[idx], None) if geom.flag("colorPerVertex", True) else (None, table[idx])
+            if len(corner):
+                lines = LineSet.from_polylines(points[corner], polylines, colors=colors,
+                                               polyline_colors=per_line)
+                key = self.add_data(geom, "lines", lines)
+        self._mesh_keys[id(geom)] = key
+        return key
+
+    def add_data(self, geom, kind, data) -> str:
+        key = _unique(self.meshes, geom.name or f"{kind}{len(self.meshes)}")
+        data.name = key
+        self.meshes[key] = {"type": kind, "data": data, "_line": geom.line}
+        return key
+
+    def indices(self, geom, key):
+        v = geom.floats(key, ())
+        if np.any(v != np.round(v)):
+            raise self.error(geom, f"{key} holds a non-integer")
+        return v.astype(np.int64)
+
+    def unlit(self, appearance):
+        """Key in ``materials`` for lines and points: unlit, in the Material's emissiveColor
+        (white without a Material), as VRML97 draws them."""
+        key = ("unlit", id(appearance))
+        if key not in self._material_keys:
+            mat = appearance.node("material") if appearance is not None else None
+            color = self.color(mat, "emissiveColor", (0, 0, 0)).tolist() if mat is not None else [1.0, 1.0, 1.0]
+            name = _unique(self.materials, (mat.name if mat is not None else None) or "unlit")
+            self.materials[name] = {"name": name, "color": color, "shading": "unlit",
+                                    "_line": appearance.line if appearance is not None else None}
+            self._material_keys[key] = name
+        return self._material_keys[key]
+
+    def elevation_grid(self, geom, crease):
+        def table(key, field, width):
+            node = geom.node(key)
+            return None if node is None else _pairs(node.floats(field, ()), width)
+        dims = [self.vec(geom, k, (0,), 1)[0] for k in ("xDimension", "zDimension")]
+        if any(d != int(d) for d in dims):
+            raise self.error(geom, f"xDimension and zDimension must be whole numbers, got {dims}")
+        return vg.elevation_grid(
+            geom.floats("height", ()), int(dims[0]), int(dims[1]),
+            float(self.vec(geom, "xSpacing", (1,), 1)[0]), float(self.vec(geom, "zSpacing", (1,), 1)[0]),
+            geom.flag("ccw", True), crease, color=table("color", "color", 3),
+            color_per_vertex=geom.flag("colorPerVertex", True), normal=table("normal", "vector", 3),
+            normal_per_vertex=geom.flag("normalPerVertex", True),
+            tex_coord=table("texCoord", "point", 2))
 
     def material(self, appearance, solid, smooth, colored):
         """Key in ``materials`` for an Appearance as one kind of geometry uses it."""
@@ -207,10 +379,10 @@ class _Reader:
             m = self.vrml_material(appearance)
             if not solid:
                 m["double_sided"] = True
-            if not smooth:
+            if not smooth and m.get("shading") != "unlit":
                 m["shading"] = "flat"
-            if colored:
-                m["color"] = [1.0, 1.0, 1.0]  # the vertex colours replace the diffuse colour
+            if colored:  # the vertex colours replace the diffuse colour (kept for the mesh reader)
+                m["_file_color"], m["color"] = m["color"], [1.0, 1.0, 1.0]
             name = _unique(self.materials, (appearance.name if appearance is not None else None)
                            or m.get("name") or f"material{len(self.materials)}")
             m["name"] = name
@@ -225,19 +397,21 @@ class _Reader:
             out = {"color": [1.0, 1.0, 1.0], "shading": "unlit", "_line": line}
         else:
             transparency = float(self.vec(mat, "transparency", (0,), 1)[0])
-            spec = self.vec(mat, "specularColor", (0, 0, 0), 3)
-            out = {"color": self.vec(mat, "diffuseColor", (0.8, 0.8, 0.8), 3).tolist(),
+            spec = self.color(mat, "specularColor", (0, 0, 0))
+            out = {"color": self.color(mat, "diffuseColor", (0.8, 0.8, 0.8)).tolist(),
                    "ka": float(self.vec(mat, "ambientIntensity", (0.2,), 1)[0]), "kd": 1.0,
                    "ks": 1.0 if np.any(spec > 0) else 0.0, "specular": "blinn",
                    "specular_color": spec.tolist() if np.any(spec > 0) else [1.0, 1.0, 1.0],
                    "shininess": max(128.0 * float(self.vec(mat, "shininess", (0.2,), 1)[0]), 1.0),
-                   "emissive": self.vec(mat, "emissiveColor", (0, 0, 0), 3).tolist(),
+                   "emissive": self.color(mat, "emissiveColor", (0, 0, 0)).tolist(),
                    "opacity": min(max(1.0 - transparency, 0.0), 1.0), "_line": mat.line}
             if mat.name:
                 out["name"] = mat.name
         tex = appearance.node("texture") if appearance is not None else None
         if tex is not None and tex.type == "ImageTexture":
-            urls = tex.strings("url")
+            here = self.ctx.folder_of(tex)  # an inlined file's textures lie beside it
+            urls = [os.path.relpath(os.path.join(here, u), self.ctx.folder) if here != self.ctx.folder
+                    else u for u in tex.strings("url")]
             found = [u for u in urls if os.path.isfile(os.path.join(self.ctx.folder, u))]
             if urls:
                 out["texture"] = (found or urls)[0]
@@ -252,7 +426,7 @@ class _Reader:
         if not node.flag("on", True):
             return []
         kind = {"DirectionalLight": "directional", "PointLight": "point", "SpotLight": "spot"}[node.type]
-        color = self.vec(node, "color", (1, 1, 1), 3).tolist()
+        color = self.color(node, "color", (1, 1, 1)).tolist()
         intensity = float(self.vec(node, "intensity", (1,), 1)[0])
         light = {"type": kind, "color": color, "intensity": intensity}
         if kind != "point":
@@ -282,10 +456,28 @@ class _Reader:
         name = base.get("name") or _unique(dict.fromkeys(self.cameras), "viewpoint")
         self.cameras.append(name)
         camera = {"type": "camera", "_line": node.line, "name": name, "fov_y_deg": math.degrees(fov)}
+        self.camera_dicts.append(camera)
         return {"type": "transform", "_line": node.line,
                 "translation": self.vec(node, "position", (0, 0, 10), 3).tolist(),
                 "rotation": _quat(self.vec(node, "orientation", (0, 0, 1, 0), 4)),
                 "children": [camera]}
+
+
+def _shapes(d: dict) -> int:
+    """Shapes in a description subtree."""
+    return (d.get("type") == "shape") + sum(_shapes(c) for c in d.get("children", ()))
+
+
+def _runs(index: np.ndarray) -> list:
+    """The runs of a -1 separated index list (empty runs dropped)."""
+    runs = (r[r >= 0] for r in np.split(index, np.flatnonzero(index < 0)))
+    return [r for r in runs if len(r)]
+
+
+def _pairs(values, width: int) -> np.ndarray:
+    """A flat MF field's numbers as rows of ``width`` (a partial last row is dropped)."""
+    v = np.asarray(values, np.float64).reshape(-1)
+    return v[:len(v) // width * width].reshape(-1, width)
 
 
 def _unique(table, base: str) -> str:
@@ -297,20 +489,46 @@ def _unique(table, base: str) -> str:
     return key
 
 
-def parse_vrml_scene(data: bytes | str, path=None) -> dict:
-    """The plain scene description of VRML 2.0 text (``path`` for messages and file references)."""
-    doc = parse_vrml(data, path)
+def _navigation(r: _Reader, desc: dict) -> None:
+    """The bound NavigationInfo's headlight (TRUE by default) and clip planes for the cameras:
+    near = avatarSize[0] / 2 and far = visibilityLimit when the file gives them, else fitted to
+    the scene when it is rendered."""
+    nav = r.navigation
+    if nav is None or nav.flag("headlight", True):  # a white directional light along the view
+        desc["headlight"] = {"color": [1.0, 1.0, 1.0], "intensity": 1.0}
+    if nav is None:
+        return
+    avatar = nav.floats("avatarSize", None)
+    limit = float(r.vec(nav, "visibilityLimit", (0,), 1)[0])
+    for cam in r.camera_dicts:
+        if avatar is not None and len(avatar) and avatar[0] > 0:
+            cam["near"] = float(avatar[0]) / 2.0
+        if limit > 0:
+            cam["far"] = limit
+        if "near" in cam and "far" in cam and cam["far"] <= cam["near"]:
+            raise r.error(nav, f"visibilityLimit {limit} must exceed half the avatarSize "
+                          f"({cam['near']})")
+
+
+def describe(doc, path=None) -> dict:
+    """The plain scene description of a parsed VRML document (see the module notes)."""
     r = _Reader(path)
     children = r.nodes(doc.nodes, 0)
-    ignored = {k: v for k, v in r.skipped.items() if k not in ("WorldInfo", "NavigationInfo")}
-    if doc.routes:
-        ignored["ROUTE"] = len(doc.routes)
+    ignored = {k: v for k, v in r.skipped.items()}
+    tracks = vrml_tracks(doc.routes, r.made, r.uses, ignored)
+    everything = _shapes({"children": children})
+    wider = sum(_shapes(g) < everything for g in r.scoped)  # durer's lights light every shape
+    if wider:
+        ignored["DirectionalLight scoped to its group (lights every shape)"] = wider
     if ignored:
         what = ", ".join(f"{k} x{v}" for k, v in sorted(ignored.items()))
         warnings.warn(f"{r.path}: skipped what durer does not model: {what}", DurerWarning, stacklevel=3)
     desc = {"type": "scene", "_source": None if path is None else os.fspath(path), "_line": 1,
             "root": {"type": "group", "_line": 1, "children": children},
-            "materials": r.materials, "meshes": r.meshes, "animations": []}
+            "materials": r.materials, "meshes": r.meshes,
+            "animations": [{"name": "ROUTEs", "tracks": tracks}] if tracks else []}
+    _navigation(r, desc)
+    desc["_geometry_counts"] = r.geometry_counts
     if r.cameras:
         desc["active_camera"] = r.cameras[0]
     if r.background is not None:
@@ -318,6 +536,12 @@ def parse_vrml_scene(data: bytes | str, path=None) -> dict:
     return desc
 
 
+def parse_vrml_scene(data: bytes | str, path=None) -> dict:
+    """The plain scene description of VRML 2.0 text (``path`` for messages and file references)."""
+    return describe(parse_vrml(data, path), path)
+
+
 def read_vrml_scene(path) -> dict:
-    """The plain scene description of the VRML 2.0 file at ``path`` (see the module notes)."""
-    return parse_vrml_scene(read_bytes(path), path)
+    """The plain scene description of the VRML 2.0 file at ``path`` (plain or gzip), its
+    Inlines and EXTERNPROTOs read relative to it (see the module notes)."""
+    return describe(load_vrml(path), path)

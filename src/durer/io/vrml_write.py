@@ -13,6 +13,7 @@ import numpy as np
 
 from durer.geometry.mesh import MeshMaterial, TriangleMesh
 from durer.io.atomic import atomic_write
+from durer.math.color import srgb_from_linear
 
 __all__ = ["write_vrml"]
 
@@ -51,7 +52,8 @@ def _material(m: MeshMaterial) -> str:
     ka = np.asarray(m.ka, np.float64)
     mean_kd = float(kd.mean())
     ambient = float(np.clip(ka.mean() / mean_kd, 0.0, 1.0)) if mean_kd > 0 else 0.0
-    fields = [("diffuseColor", kd), ("specularColor", m.ks), ("emissiveColor", m.ke)]
+    fields = [(k, srgb_from_linear(np.clip(np.asarray(v, np.float64), 0.0, 1.0)))  # display values
+              for k, v in (("diffuseColor", kd), ("specularColor", m.ks), ("emissiveColor", m.ke))]
     text = "".join(f"      {k} {' '.join(repr(float(x)) for x in v)}\n" for k, v in fields)
     text += (f"      shininess {float(np.clip(m.ns / 128.0, 0.0, 1.0))!r}\n"
              f"      transparency {float(np.clip(1.0 - m.opacity, 0.0, 1.0))!r}\n"
@@ -82,7 +84,7 @@ def _shape(mesh: TriangleMesh, faces: np.ndarray, name: str, mat: MeshMaterial |
         out.append("    texCoord TextureCoordinate { point [\n"
                    f"{_numbers(mesh.uvs[used])}    ] }}\n")
     if mesh.colors is not None:
-        out.append(f"    color Color {{ color [\n{_numbers(mesh.colors[used][:, :3])}    ] }}\n"
+        out.append(f"    color Color {{ color [\n{_numbers(srgb_from_linear(np.clip(mesh.colors[used][:, :3], 0.0, 1.0)))}    ] }}\n"
                    "    colorPerVertex TRUE\n")
     index = ("%d %d %d -1,\n" * len(local)) % tuple(local.ravel().tolist()) if len(local) else ""
     out.append(f"    coordIndex [\n{index}    ]\n  }}\n}}\n")

@@ -15,6 +15,7 @@ import numpy as np
 
 from durer.errors import SceneError
 from durer.geometry.mesh import TriangleMesh
+from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.scene.animation import ParameterTrack
 from durer.scene.graph import Scene
 from durer.scene.lod import LOD
@@ -110,6 +111,9 @@ class _Exporter:
             d.update({k: _plain(v) for k, v in n.params().items() if k != "name" and v is not None})
         elif isinstance(n, Shape):
             g = n.geometry
+            if isinstance(g, (PointCloud, LineSet)):
+                raise SceneError(f"shape {n.name or g.name or '(unnamed)'!r}: {type(g).__name__}s cannot be written to a "
+                                 "scene file yet (render them, or save the meshes alone)")
             d.update({"mesh": self.mesh(g)} if isinstance(g, TriangleMesh) else {"geometry": {"type": g}})
             if g == "plane":
                 d["extent"] = n.extent
@@ -170,4 +174,7 @@ def scene_description(scene: Scene) -> dict:
     hmd = getattr(scene, "hmd", None)
     if hmd is not None:
         desc["hmd"] = hmd.to_dict()
+    headlight = getattr(scene, "headlight", None)
+    if headlight is not None:
+        desc["headlight"] = {"color": _plain(headlight.color), "intensity": float(headlight.intensity)}
     return desc
