@@ -35,11 +35,9 @@ def classify(path, width, height, renderer):
             fb = durer.render(path, width=width, height=height, renderer=renderer)
         except DurerError as e:
             return "refused", str(e).splitlines()[0], None, caught
-        except Exception as e:  # a crash is a bug: report its type
+        except Exception as e:  # noqa: BLE001 - a crash is a bug: report its type
             return "crashed", f"{type(e).__name__}: {e}", None, caught
-    covered = fb.covered_pixels() if hasattr(fb, "covered_pixels") else None
-    if covered is None:
-        covered = np.isfinite(fb.depth)
+    covered = np.isfinite(fb.depth) | (fb.alpha > 0)
     if not covered.any():
         return "empty", "nothing in view", fb, caught
     lum = fb.color[..., :3][covered].max(axis=1)

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from durer.errors import DurerError, RenderError
+from durer.errors import DurerError, RenderError, SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.io import load, save, write_npy, write_png
@@ -90,9 +90,18 @@ def prepare(what, *, camera=None, material=None, lights=None, width=800, height=
     if isinstance(scene, Scene):
         if camera is None:
             camera = scene.camera() if scene.active_camera is not None else frame_bounds(
-                scene.bounds(), fov_y_deg=fov_y_deg)
+                _bounds(scene.bounds, what), fov_y_deg=fov_y_deg)
         return flatten(scene, camera, width, height), camera
-    return scene, camera or frame_bounds(scene.bounds, fov_y_deg=fov_y_deg)
+    return scene, camera or frame_bounds(_bounds(lambda: scene.bounds, what), fov_y_deg=fov_y_deg)
+
+
+def _bounds(get, what):
+    """The world box to frame, or the error a user understands when there is nothing to draw."""
+    try:
+        return get()
+    except SceneError:
+        where = f"{os.fspath(what)}: " if isinstance(what, (str, os.PathLike)) else ""
+        raise RenderError(f"{where}nothing to render: the scene has no faces, lines or points") from None
 
 
 def render(what=None, *, camera: Camera | None = None, material: Material | None = None,

@@ -61,9 +61,12 @@ def test_interpolators_drive_the_transform(scene):
 def test_colour_and_light_parameters(scene):
     scene.advance(2.0)
     shape = next(n for n in scene.root.traverse() if type(n).__name__ == "Shape")
-    np.testing.assert_allclose(shape.material.color, 0.5 * lin([1, 0, 0]) + 0.5 * lin([0, 0, 1]))
+    # browsers blend the file's display values: halfway is sRGB (0.5, 0, 0.5), decoded
+    np.testing.assert_allclose(shape.material.color, lin([0.5, 0, 0.5]), rtol=1e-12)
+    scene.advance(0.3)  # between the sampled keys, within 0.002 of the display blend
+    np.testing.assert_allclose(shape.material.color, lin([1 - 0.075, 0, 0.075]), atol=0.002)
     lamp = scene.find("Lamp")
-    assert lamp.light.intensity == pytest.approx(0.5)
+    assert lamp.light.intensity == pytest.approx(1 - 0.075)
 
 
 def test_one_shot_timer_holds_its_last_value():

@@ -250,7 +250,7 @@ def test_render_accepts_point_clouds_and_a_vertex_only_ply(tmp_path):
 def test_empty_scenes_still_fail_clearly():
     with pytest.raises(RenderError, match="no faces, lines or points"):
         render_raster(RenderScene.from_instances([]), CAM)
-    with pytest.raises(SceneError, match="no geometry"):
+    with pytest.raises(RenderError, match="nothing to render: the scene has no faces, lines or points"):
         durer.render(PointCloud(np.zeros((0, 3))))
     with pytest.raises(SceneError, match="no geometry"):
         _ = RenderScene.from_instances([LineSet(np.zeros((0, 3)), np.zeros((0, 2), int))]).bounds

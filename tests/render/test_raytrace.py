@@ -374,10 +374,9 @@ def test_degenerate_triangles_and_an_empty_scene_render():
     cam = Camera.look_at((0, 0, 3), (0, 0, 0), fov_y_deg=60)
     fb = render_raytrace(scene, cam, width=16, height=16)
     assert fb.mask[8, 8] and fb.color[8, 8].tolist() == [1, 1, 1]
-    empty = RenderScene.from_instances([])
-    blank = render_raytrace(empty, cam, width=8, height=8, background=(0.2, 0.3, 0.4))
-    assert not blank.mask.any()
-    np.testing.assert_allclose(blank.color, np.broadcast_to([0.2, 0.3, 0.4], (8, 8, 3)), atol=1e-7)
+    empty = RenderScene.from_instances([])  # nothing at all: the same error as the rasterizer's
+    with pytest.raises(RenderError, match="nothing to render: the scene has no faces, lines or points"):
+        render_raytrace(empty, cam, width=8, height=8, background=(0.2, 0.3, 0.4))
 
 
 @pytest.mark.parametrize("bad, match", [

@@ -103,6 +103,18 @@ def vrml_tracks(routes, made, uses, unmodelled: dict) -> list:
     return tracks
 
 
+def _display_blend(times: np.ndarray, values: np.ndarray, steps: int = 16):
+    """Keys that follow, in linear light, a straight blend of sRGB values between the given
+    keys: each segment sampled ``steps`` times (the chords stay within 0.002 of the curve)."""
+    if len(times) < 2:
+        return times.tolist(), linear_from_srgb(values).tolist()
+    s = np.linspace(0.0, 1.0, steps, endpoint=False)
+    t = (times[:-1, None] + s * np.diff(times)[:, None]).ravel()
+    v = (values[:-1, None] + s[:, None] * np.diff(values, axis=0)[:, None]).reshape(-1, 3)
+    t, v = np.append(t, times[-1]), np.vstack([v, values[-1:]])
+    return t.tolist(), linear_from_srgb(v).tolist()
+
+
 def _keys(interp: VrmlNode, clock: VrmlNode, prop: str, dst: VrmlNode):
     width = _INTERPOLATORS[interp.type]
     key = interp.floats("key", ())
@@ -118,8 +130,8 @@ def _keys(interp: VrmlNode, clock: VrmlNode, prop: str, dst: VrmlNode):
     times = (key * cycle).tolist()
     if prop == "rotation":
         vals = _axis_angle_quats(values)
-    elif interp.type == "ColorInterpolator":
-        vals = linear_from_srgb(np.clip(values, 0.0, 1.0)).tolist()
+    elif interp.type == "ColorInterpolator":  # browsers blend the file's display values:
+        times, vals = _display_blend(np.asarray(times), np.clip(values, 0.0, 1.0))
     elif prop == "opacity":
         vals = (1.0 - np.clip(values, 0.0, 1.0)).tolist()
     else:

@@ -42,6 +42,8 @@ from durer.io.vrml_proto import (
 )
 
 __all__ = ["VrmlDocument", "VrmlNode", "load_vrml", "parse_vrml"]
+#: VRML 1.0 names some exporters still write in VRML 2.0 interfaces: the same types
+_OLD_TYPES = {"SFLong": "SFInt32", "MFLong": "MFInt32"}
 
 _DECLARATIONS = ("eventIn", "eventOut", "field", "exposedField")
 _STATEMENTS = ("ROUTE", "PROTO", "EXTERNPROTO")  # may stand among a node's fields too
@@ -276,6 +278,7 @@ class _Parser:
     # --- values -----------------------------------------------------------------------------
     def field_type(self) -> str:
         _, t, line = self.lx.next()
+        t = _OLD_TYPES.get(t, t)
         if t not in FIELD_TYPES:
             raise self.lx.error(f"unknown field type {t or 'the end of the file'!r}", line)
         return t

@@ -457,10 +457,24 @@ class _Reader:
         self.cameras.append(name)
         camera = {"type": "camera", "_line": node.line, "name": name, "fov_y_deg": math.degrees(fov)}
         self.camera_dicts.append(camera)
+        rotation = _quat(self.vec(node, "orientation", (0, 0, 1, 0), 4))
+        if node.floats("direction", None) is not None:  # castle-engine's direction / up, instead
+            rotation = self.look_rotation(node)
         return {"type": "transform", "_line": node.line,
                 "translation": self.vec(node, "position", (0, 0, 10), 3).tolist(),
-                "rotation": _quat(self.vec(node, "orientation", (0, 0, 1, 0), 4)),
-                "children": [camera]}
+                "rotation": rotation, "children": [camera]}
+
+    def look_rotation(self, node) -> list:
+        """(w, x, y, z) turning -Z to ``direction`` and +Y towards ``up`` (castle-engine's
+        Viewpoint fields, written by its exporters in place of orientation)."""
+        d = self.vec(node, "direction", (0, 0, -1), 3)
+        up = self.vec(node, "up", (0, 1, 0), 3)
+        z = -d / (np.linalg.norm(d) or 1.0)
+        x = np.cross(up, z)
+        if np.linalg.norm(x) < 1e-12 * max(np.linalg.norm(up), 1e-300):
+            raise self.error(node, f"direction {d.tolist()} and up {up.tolist()} are parallel")
+        x /= np.linalg.norm(x)
+        return Quaternion.from_matrix(np.stack([x, np.cross(z, x), z], axis=1)).array.tolist()
 
 
 def _shapes(d: dict) -> int:

@@ -18,9 +18,11 @@ The stages, in order (each lives in its own module and is tested on its own):
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
-from durer.errors import RenderError
+from durer.errors import DurerWarning, RenderError
 from durer.kernels import layout as L
 from durer.kernels import merge, resample
 from durer.kernels._jit import threads
@@ -46,7 +48,7 @@ def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings |
     if overrides:
         settings = settings.replace(**overrides)
     if scene.n_faces == 0 and scene.n_lines == 0 and scene.n_points == 0:
-        raise RenderError("nothing to render: the scene has no faces, lines or points")
+        return nothing_in_view(scene, settings)
     with threads(settings.threads):
         if scene.n_faces == 0:  # only lines and points: no surface pass
             st = settings
@@ -123,6 +125,20 @@ def _render(scene, camera, st):
         resample.nearest_sample(zbuf, s, nearest)
         zbuf = zbuf.reshape(-1)[nearest]
     return draw_primitives(fb, scene, camera, zbuf, st.point_size)
+
+
+def nothing_in_view(scene, settings) -> Framebuffer:
+    """The background alone, with a warning, when every shape lies outside the view; an error
+    when the scene has nothing to draw at all."""
+    if not scene.outside_view:
+        raise RenderError("nothing to render: the scene has no faces, lines or points")
+    n = scene.outside_view
+    warnings.warn(f"nothing in view: the scene's {n} shape{'s' * (n > 1)} lie{'s' * (n == 1)} outside "
+                  "the camera's view (its position, direction, or near and far planes); the image "
+                  "is the background", DurerWarning, stacklevel=4)
+    return empty_frame(settings.width, settings.height, settings.background,
+                       getattr(settings, "aovs", ("depth", "normal", "object_id")),
+                       getattr(settings, "transparent_background", False))
 
 
 def empty_frame(width, height, background, aovs=("depth", "normal", "object_id"),

@@ -50,7 +50,12 @@ from durer.kernels import whitted as kw
 from durer.kernels._jit import threads
 from durer.render.bvh import build_bvh
 from durer.render.framebuffer import Framebuffer
-from durer.render.raster import draw_primitives, empty_frame, window_depth_from_view
+from durer.render.raster import (
+    draw_primitives,
+    empty_frame,
+    nothing_in_view,
+    window_depth_from_view,
+)
 from durer.render.rays import camera_table
 from durer.render.settings import MAX_POINT_SIZE
 from durer.render.shading import face_tangents, split_lights
@@ -142,6 +147,8 @@ def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettin
     settings = settings or RaytraceSettings()
     if overrides:
         settings = settings.replace(**overrides)
+    if scene.n_faces == 0 and scene.n_lines == 0 and scene.n_points == 0:
+        return nothing_in_view(scene, settings)
     with threads(settings.threads):
         if scene.n_lines == 0 and scene.n_points == 0:
             return _render(scene, camera, settings)

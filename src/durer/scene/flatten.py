@@ -76,6 +76,7 @@ def flatten(scene, camera: Camera | None = None, width: int = 800, height: int =
     walker = _Walker(camera, int(width), int(height), cull)
     walker.visit(root, np.eye(4), (None, None))
     records = walker.records
+    shapes = len(records)
     if walker.clip is not None and records:
         keep = ~outside_frustum(walker.clip @ np.stack([r[1] for r in records]),
                                 np.stack([_box(r[0]) for r in records]))
@@ -84,7 +85,11 @@ def flatten(scene, camera: Camera | None = None, width: int = 800, height: int =
     headlight = getattr(scene, "headlight", None)
     if headlight is not None and camera is not None:  # it rides with the camera (VRML's headlight)
         lights = lights + [headlight.transformed(camera.world_from_view)]
-    return _assemble(records, lights)
+    out = _assemble(records, lights)
+    outside = walker.culled + shapes - len(records)
+    if outside:
+        object.__setattr__(out, "outside_view", outside)
+    return out
 
 
 def _box(shape):
@@ -99,6 +104,7 @@ class _Walker:
         self.camera, self.height = camera, height
         self.clip = camera.clip_from_world(width / height) if (camera is not None and cull) else None
         self.records = []  # (shape, world_from_shape, material or None), in traversal order
+        self.culled = 0  # shapes of the groups culled whole
         self.lights = []
         self._textured = {}  # (id(material), id(texture node)) -> the textured material
 
@@ -113,6 +119,7 @@ class _Walker:
                 b, n, emits = node.summary()
                 # one shape is culled with the leaves, all at once; a group is tested here
                 if n >= 2 and not emits and b is not None and outside_frustum(self.clip @ world, b):
+                    self.culled += n
                     return state
             inner = state
             for child in self._shown(node, world):

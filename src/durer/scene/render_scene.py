@@ -115,6 +115,7 @@ class RenderScene:
     point_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))
     point_colors: np.ndarray = field(default_factory=lambda: np.zeros((0, 3), np.float32))
     point_object: np.ndarray = field(default_factory=lambda: np.zeros(0, np.int32))
+    outside_view: int = 0  # shapes flatten left out as outside the camera's view
     _cache: dict = field(default_factory=dict, repr=False, compare=False)
 
     @property
