@@ -10,7 +10,8 @@ from durer.errors import DurerError, DurerWarning, RenderError, SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.kernels import lines as klines
-from durer.render.raster import render_raster, window_depth_from_view
+from durer.render.primitives import window_depth_from_view
+from durer.render.raster import render_raster
 from durer.render.raytrace import render_raytrace
 from durer.scene.camera import Camera
 from durer.scene.flatten import flatten

@@ -26,7 +26,7 @@ exact shape is intersected instead. Local lighting is the rasterizer's equation
 | threads | None | threads for the parallel kernels (None: all) |
 
 Line segments and points are not traced: they are drawn over the traced image with the
-rasterizer's kernels (``raster.draw_primitives``), depth tested against the depth of each
+rasterizer's kernels (:mod:`durer.render.primitives`), depth tested against the depth of each
 pixel's centre ray, so both renderers give them the same pixels.
 
 The framebuffer's ``stats`` (a dict attribute) counts the rays traced (camera, secondary,
@@ -50,7 +50,7 @@ from durer.kernels import whitted as kw
 from durer.kernels._jit import threads
 from durer.render.bvh import build_bvh
 from durer.render.framebuffer import Framebuffer
-from durer.render.raster import (
+from durer.render.primitives import (
     draw_primitives,
     empty_frame,
     nothing_in_view,
