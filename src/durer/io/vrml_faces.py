@@ -20,7 +20,7 @@ from durer.io.vrml_parse import VrmlNode
 from durer.math.color import linear_from_srgb
 from durer.math.transform import rotate, scale, translate
 
-__all__ = ["FaceSet", "face_set", "transform_matrix", "linear_color"]
+__all__ = ["Context", "FaceSet", "face_set", "linear_color", "transform_matrix", "vector"]
 
 
 @dataclass
@@ -55,7 +55,8 @@ class Context:
         return os.path.dirname(os.path.abspath(source)) if source else self.folder
 
 
-def _vec(node: VrmlNode, key: str, default, n: int, ctx: Context) -> np.ndarray:
+def vector(node: VrmlNode, key: str, default, n: int, ctx: Context) -> np.ndarray:
+    """A numeric field of ``n`` finite numbers (``default`` when absent), else an error naming it."""
     v = node.floats(key, default)
     if len(v) != n or not np.all(np.isfinite(v)):
         raise ctx.error(node, f"{key} needs {n} finite numbers, got {len(v)}")
@@ -77,11 +78,11 @@ def _rotation(r: np.ndarray) -> np.ndarray:
 def transform_matrix(node: VrmlNode, ctx: Context | None = None) -> np.ndarray:
     """(4, 4) parent_from_local of a Transform: T * C * R * SR * S * SR^-1 * C^-1 (VRML97)."""
     ctx = ctx or Context("<vrml>")
-    t = _vec(node, "translation", (0, 0, 0), 3, ctx)
-    c = _vec(node, "center", (0, 0, 0), 3, ctx)
-    r = _rotation(_vec(node, "rotation", (0, 0, 1, 0), 4, ctx))
-    s = _vec(node, "scale", (1, 1, 1), 3, ctx)
-    sr = _rotation(_vec(node, "scaleOrientation", (0, 0, 1, 0), 4, ctx))
+    t = vector(node, "translation", (0, 0, 0), 3, ctx)
+    c = vector(node, "center", (0, 0, 0), 3, ctx)
+    r = _rotation(vector(node, "rotation", (0, 0, 1, 0), 4, ctx))
+    s = vector(node, "scale", (1, 1, 1), 3, ctx)
+    sr = _rotation(vector(node, "scaleOrientation", (0, 0, 1, 0), 4, ctx))
     return translate(t) @ translate(c) @ r @ sr @ scale(s) @ sr.T @ translate(-c)
 
 

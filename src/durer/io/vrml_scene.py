@@ -3,7 +3,7 @@
 The one walk over a VRML file's nodes (:mod:`durer.io.vrml` merges what it makes into a single
 mesh). Built on :func:`durer.io.vrml_parse.load_vrml`, which has already expanded PROTOs,
 EXTERNPROTOs and Inlines; IndexedFaceSets are decoded by :mod:`durer.io.vrml_faces`, the other
-geometry nodes made by :mod:`durer.io.vrml_geometry`, ROUTEd animation by
+geometry nodes by :mod:`durer.io.vrml_shapes`, ROUTEd animation by
 :mod:`durer.io.vrml_anim`. Nodes keep their line numbers (``_line``), so errors name the line
 (and the file, for a node from an inlined one). docs/scene-format.md says what a user sees.
 
@@ -34,21 +34,18 @@ sensors, other textures) is warned once, by kind and count.
 
 from __future__ import annotations
 
-import itertools
 import math
 import os
 import warnings
 
 import numpy as np
 
-from durer.errors import DurerError, DurerWarning, MeshFormatError
+from durer.errors import DurerWarning, MeshFormatError
 from durer.geometry.mesh import TriangleMesh
-from durer.geometry.pointcloud import LineSet, PointCloud
-from durer.io import vrml_geometry as vg
+from durer.io import vrml_shapes as vs
 from durer.io.gltf_read import spot_exponent
 from durer.io.vrml_anim import vrml_tracks
-from durer.io.vrml_faces import Context, face_set, linear_color, transform_matrix
-from durer.io.vrml_geometry import crease_normals
+from durer.io.vrml_faces import Context, linear_color, transform_matrix
 from durer.io.vrml_parse import VrmlNode, load_vrml, parse_vrml
 from durer.math.quat import Quaternion
 
@@ -235,18 +232,26 @@ class _Reader:
     def face_set(self, shape, geom):
         """Key in ``meshes`` of an IndexedFaceSet's mesh (decoded once per DEF), or None."""
         if id(geom) not in self._mesh_keys:
-            p = face_set(geom, self.ctx)
-            key = None
-            if p is not None:
-                v, f, n, uv, col = p.vertices, p.faces, p.normals, p.uvs, p.colors
-                crease = float(self.vec(geom, "creaseAngle", (0,), 1)[0])
-                if n is None and crease > 0 and len(f):  # VRML's rule, not one normal per vertex
-                    c = crease_normals(v, f, p.polygon, crease)
-                    v, f, n = c.positions, c.faces, c.normals
-                    uv = None if uv is None else uv[c.source]
-                    col = None if col is None else col[c.source]
-                key = self.add_mesh(geom, shape.name, v, f, n, uv, col)
-            self._mesh_keys[id(geom)] = key
+            arrays = vs.face_set_arrays(geom, self.ctx)
+            self._mesh_keys[id(geom)] = None if arrays is None else self.add_mesh(geom, shape.name, *arrays)
+        return self._mesh_keys[id(geom)]
+
+    def generated(self, geom):
+        """Key in ``meshes`` of a Cone, Cylinder, Extrusion or ElevationGrid (made once per DEF),
+        or None when it has no faces."""
+        if id(geom) not in self._mesh_keys:
+            m = vs.generated_mesh(geom, self.ctx)
+            col = None if m.colors is None else linear_color(m.colors)
+            self._mesh_keys[id(geom)] = None if not len(m.faces) else self.add_mesh(
+                geom, None, m.positions, m.faces, m.normals, m.uvs, col)
+        return self._mesh_keys[id(geom)]
+
+    def line_or_point_set(self, geom):
+        """Key in ``meshes`` of an IndexedLineSet (a LineSet) or PointSet (a PointCloud)."""
+        if id(geom) not in self._mesh_keys:
+            data = vs.line_or_point_set(geom, self.ctx)
+            self._mesh_keys[id(geom)] = None if data is None else self.add_data(
+                geom, "points" if geom.type == "PointSet" else "lines", data)
         return self._mesh_keys[id(geom)]
 
     def add_mesh(self, geom, shape_name, v, f, n, uv, col) -> str:
@@ -255,94 +260,11 @@ class _Reader:
         self.meshes[key] = {"type": "mesh", "data": mesh, "_line": geom.line}
         return key
 
-    def generated(self, geom):
-        """Key in ``meshes`` of a Cone, Cylinder, Extrusion or ElevationGrid (made once per DEF),
-        or None when it has no faces."""
-        if id(geom) not in self._mesh_keys:
-            g = geom.floats
-            flag = geom.flag
-            crease = float(self.vec(geom, "creaseAngle", (0,), 1)[0])
-            try:
-                if geom.type == "Cone":
-                    m = vg.cone(g("bottomRadius", (1,))[0], g("height", (2,))[0], flag("side", True),
-                                flag("bottom", True), segments=48)
-                elif geom.type == "Cylinder":
-                    m = vg.cylinder(g("radius", (1,))[0], g("height", (2,))[0], flag("side", True),
-                                    flag("top", True), flag("bottom", True), segments=48)
-                elif geom.type == "Extrusion":
-                    m = vg.extrusion(
-                        _pairs(g("crossSection", vg.DEFAULT_CROSS_SECTION), 2), _pairs(g("spine", ((0, 0, 0), (0, 1, 0))), 3),
-                        _pairs(g("scale", (1, 1)), 2), _pairs(g("orientation", (0, 0, 1, 0)), 4),
-                        flag("beginCap", True), flag("endCap", True), flag("ccw", True),
-                        flag("convex", True), crease, flag("solid", True))
-                else:
-                    m = self.elevation_grid(geom, crease)
-            except DurerError as e:
-                raise self.error(geom, str(e)) from None
-            key = None
-            if len(m.faces):
-                col = None if m.colors is None else linear_color(m.colors)
-                key = self.add_mesh(geom, None, m.positions, m.faces, m.normals, m.uvs, col)
-            self._mesh_keys[id(geom)] = key
-        return self._mesh_keys[id(geom)]
-
-    def line_or_point_set(self, geom):
-        """Key in ``meshes`` of an IndexedLineSet (a LineSet) or PointSet (a PointCloud)."""
-        if id(geom) in self._mesh_keys:
-            return self._mesh_keys[id(geom)]
-        key = None
-        coord = geom.node("coord")
-        points = _pairs(coord.floats("point", ()), 3) if coord is not None else np.zeros((0, 3))
-        if not np.all(np.isfinite(points)):
-            raise self.error(coord, "a point is not finite")
-        color = geom.node("color")
-        table = linear_color(_pairs(color.floats("color", ()), 3)) if color is not None else None
-        if geom.type == "PointSet" and len(points):
-            if table is not None and len(table) < len(points):
-                raise self.error(geom, f"color has {len(table)} values for {len(points)} points")
-            cloud = PointCloud(points, colors=None if table is None else table[:len(points)])
-            key = self.add_data(geom, "points", cloud)
-        elif geom.type == "IndexedLineSet" and len(points):
-            runs = _runs(self.indices(geom, "coordIndex"))
-            corner = np.concatenate(runs) if runs else np.zeros(0, np.int64)
-            if len(corner) and corner.max() >= len(points):
-                raise self.error(geom, f"coordIndex refers to point {int(corner.max())}, but there "
-                                 f"are {len(points)}")
-            starts = np.cumsum([0] + [len(r) for r in runs])
-            polylines = [np.arange(a, b) for a, b in itertools.pairwise(starts)]
-            colors = per_line = None
-            if table is not None:
-                given = self.indices(geom, "colorIndex")
-                if geom.flag("colorPerVertex", True):
-                    idx = np.concatenate(_runs(given)) if len(given) else corner
-                    if len(idx) != len(corner):
-                        raise self.error(geom, f"colorIndex has {len(idx)} entries for {len(corner)} "
-                                         "polyline vertices")
-                else:
-                    idx = given[:len(runs)] if len(given) else np.arange(len(runs))
-                if len(idx) and (idx.max() >= len(table) or len(idx) < (len(corner) if geom.flag(
-                        "colorPerVertex", True) else len(runs))):
-                    raise self.error(geom, f"color has {len(table)} values; colorIndex or the "
-                                     "polylines ask for more")
-                colors, per_line = (table[idx], None) if geom.flag("colorPerVertex", True) else (None, table[idx])
-            if len(corner):
-                lines = LineSet.from_polylines(points[corner], polylines, colors=colors,
-                                               polyline_colors=per_line)
-                key = self.add_data(geom, "lines", lines)
-        self._mesh_keys[id(geom)] = key
-        return key
-
     def add_data(self, geom, kind, data) -> str:
         key = _unique(self.meshes, geom.name or f"{kind}{len(self.meshes)}")
         data.name = key
         self.meshes[key] = {"type": kind, "data": data, "_line": geom.line}
         return key
-
-    def indices(self, geom, key):
-        v = geom.floats(key, ())
-        if np.any(v != np.round(v)):
-            raise self.error(geom, f"{key} holds a non-integer")
-        return v.astype(np.int64)
 
     def unlit(self, appearance):
         """Key in ``materials`` for lines and points: unlit, in the Material's emissiveColor
@@ -356,21 +278,6 @@ class _Reader:
                                     "_line": appearance.line if appearance is not None else None}
             self._material_keys[key] = name
         return self._material_keys[key]
-
-    def elevation_grid(self, geom, crease):
-        def table(key, field, width):
-            node = geom.node(key)
-            return None if node is None else _pairs(node.floats(field, ()), width)
-        dims = [self.vec(geom, k, (0,), 1)[0] for k in ("xDimension", "zDimension")]
-        if any(d != int(d) for d in dims):
-            raise self.error(geom, f"xDimension and zDimension must be whole numbers, got {dims}")
-        return vg.elevation_grid(
-            geom.floats("height", ()), int(dims[0]), int(dims[1]),
-            float(self.vec(geom, "xSpacing", (1,), 1)[0]), float(self.vec(geom, "zSpacing", (1,), 1)[0]),
-            geom.flag("ccw", True), crease, color=table("color", "color", 3),
-            color_per_vertex=geom.flag("colorPerVertex", True), normal=table("normal", "vector", 3),
-            normal_per_vertex=geom.flag("normalPerVertex", True),
-            tex_coord=table("texCoord", "point", 2))
 
     def material(self, appearance, solid, smooth, colored):
         """Key in ``materials`` for an Appearance as one kind of geometry uses it."""
@@ -480,18 +387,6 @@ class _Reader:
 def _shapes(d: dict) -> int:
     """Shapes in a description subtree."""
     return (d.get("type") == "shape") + sum(_shapes(c) for c in d.get("children", ()))
-
-
-def _runs(index: np.ndarray) -> list:
-    """The runs of a -1 separated index list (empty runs dropped)."""
-    runs = (r[r >= 0] for r in np.split(index, np.flatnonzero(index < 0)))
-    return [r for r in runs if len(r)]
-
-
-def _pairs(values, width: int) -> np.ndarray:
-    """A flat MF field's numbers as rows of ``width`` (a partial last row is dropped)."""
-    v = np.asarray(values, np.float64).reshape(-1)
-    return v[:len(v) // width * width].reshape(-1, width)
 
 
 def _unique(table, base: str) -> str:
