@@ -16,7 +16,8 @@ import numpy as np
 from durer.errors import DurerError, RenderError, SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
-from durer.io import load, save, write_npy, write_png
+from durer.io import load, save, write_image, write_npy
+from durer.io.image import IMAGE_SUFFIXES, write_exr
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
 from durer.scene.camera import Camera, frame_bounds
@@ -132,25 +133,30 @@ def render(what=None, *, camera: Camera | None = None, material: Material | None
 
 
 def save_image(fb: Framebuffer, path, channel: str = "color", *, bits: int = 8, srgb: bool = True) -> Path:
-    """Write one channel of a framebuffer: PNG (8 or 16 bits) or .npy (the float array itself).
+    """Write one channel of a framebuffer, in the format the extension names.
 
-    color: sRGB (unless srgb=False), RGBA when the background is transparent; depth: 16-bit PNG
-    scaled between the nearest and farthest covered depths (65535 where nothing), or metric
-    float32 in .npy (inf where nothing); normal: 0.5 (n + 1) as colour; alpha; object_id.
+    .png: 8 or 16 bits; .jpg, .tif, .webp, .bmp: 8 bits (Pillow); .npy: the float array itself;
+    .exr: 32-bit float channels, linear (the ``exr`` extra). color: sRGB (unless srgb=False;
+    .exr is always linear), RGBA when the background is transparent; depth: PNG scaled between
+    the nearest and farthest covered depths (65535 where nothing), metric float32 in .npy and
+    .exr (inf where nothing); normal: 0.5 (n + 1) as colour (the vectors in .npy / .exr);
+    alpha; object_id: id + 1 (0 where nothing), as a 16-bit PNG or uint32 in .exr.
     """
     if channel not in _CHANNELS:
         raise DurerError(f"unknown channel {channel!r}: choose from {', '.join(_CHANNELS)}")
     path = Path(path)
+    check_image_path(path, channel)
     ext = path.suffix.lower()
-    if ext not in (".png", ".npy"):
-        raise DurerError(f"{path}: images are written as .png or .npy, not {ext or 'no extension'!r}")
     if not fb.has(channel):  # only the channel written is computed (the others may be lazy)
         raise RenderError(f"this framebuffer has no {channel} buffer (see RasterSettings.aovs)")
     if ext == ".npy":
         write_npy(path, getattr(fb, channel))
         return path
-    if bits not in (8, 16):
-        raise DurerError(f"PNG images have 8 or 16 bits per channel, not {bits}")
+    if ext == ".exr":
+        write_exr(path, _exr_channels(fb, channel))
+        return path
+    if bits not in (8, 16) or (bits == 16 and ext != ".png"):
+        raise DurerError(f"{path}: PNG images have 8 or 16 bits per channel, {ext} images 8, not {bits}")
     if channel == "color":
         img = fb.to_uint8(srgb) if bits == 8 else fb.to_uint16(srgb)
     elif channel == "depth":
@@ -162,6 +168,38 @@ def save_image(fb: Framebuffer, path, channel: str = "color", *, bits: int = 8, 
             np.uint8 if bits == 8 else np.uint16)
     else:
         ids = fb.object_id
-        img = np.where(ids < 0, 0, ids + 1).astype(np.uint16 if bits == 16 else np.uint8)
-    write_png(path, img)
+        top = int(ids.max(initial=-1)) + 1
+        if top > 65535:
+            raise DurerError(f"{path}: object ids reach {top - 1}, more than a 16-bit PNG holds: "
+                             "write .npy or .exr")
+        img = np.where(ids < 0, 0, ids + 1).astype(np.uint16)  # 16 bits whatever ``bits`` says: never a wrap
+    write_image(path, img)
     return path
+
+
+def check_image_path(path, channel: str = "color") -> None:
+    """DurerError naming ``path`` when a render cannot be written there: an image format durer
+    does not write, or a channel the format cannot hold (object ids in 8-bit formats)."""
+    path = Path(path)
+    ext = path.suffix.lower()
+    if ext not in IMAGE_SUFFIXES:
+        raise DurerError(f"{path}: images are written as {', '.join(IMAGE_SUFFIXES)}, not "
+                         f"{ext or 'a file without an extension'}")
+    if channel == "object_id" and ext not in (".png", ".npy", ".exr"):
+        raise DurerError(f"{path}: object ids need 16 bits or more: write .png, .npy or .exr")
+    if ext == ".exr":
+        try:
+            import OpenEXR  # noqa: F401
+        except ImportError:
+            raise DurerError(f"{path}: writing .exr needs OpenEXR: pip install 'durer[exr]'") from None
+
+
+def _exr_channels(fb: Framebuffer, channel: str) -> dict:
+    if channel == "color":
+        rgb = {"RGB": fb.color}
+        return {**rgb, "A": fb.alpha} if fb.transparent_background else rgb
+    if channel == "normal":
+        return {"XYZ": fb.normal}
+    if channel == "object_id":  # id + 1, 0 where nothing: as in PNG, no negative in uint32
+        return {"id": np.where(fb.object_id < 0, 0, fb.object_id.astype(np.int64) + 1).astype(np.uint32)}
+    return {{"depth": "Z", "alpha": "A"}[channel]: getattr(fb, channel)}

@@ -69,3 +69,14 @@ def test_every_writer_is_atomic(tmp_path, monkeypatch, kind, fail):
     assert target.read_bytes() == b"previous contents"
     left = set(os.listdir(tmp_path)) - before
     assert not [n for n in left if n.endswith(".tmp")]
+
+
+def test_a_missing_folder_is_named_with_the_path_asked_for(tmp_path):
+    from durer.io.atomic import write_bytes_atomic
+
+    target = tmp_path / "no" / "such" / "out.png"
+    with pytest.raises(OSError) as info:
+        write_bytes_atomic(target, b"x")
+    assert info.value.filename == str(target)  # not the hidden temporary file
+    assert "does not exist" in info.value.strerror and str(tmp_path / "no" / "such") in info.value.strerror
+    assert not (tmp_path / "no").exists()

@@ -65,3 +65,23 @@ def test_save_needs_a_known_format(tmp_path):
         save(cube(), tmp_path / "c.xyz")
     with pytest.raises(MeshFormatError, match="unknown mesh format 'fbx'"):
         save(cube(), tmp_path / "c.obj", format="fbx")
+
+
+@pytest.mark.parametrize("ext", [".stl", ".ply", ".obj", ".off", ".wrl"])
+def test_values_a_file_cannot_hold_are_refused_on_write(tmp_path, ext):
+    import numpy as np
+
+    from durer.errors import MeshFormatError
+    from durer.geometry.mesh import TriangleMesh
+    from durer.io import save
+
+    huge = TriangleMesh(np.array([[0, 0, 0], [1e300, 0, 0], [0, 1, 0]], float), [[0, 1, 2]])
+    nan = TriangleMesh(np.array([[0, 0, 0], [np.nan, 0, 0], [0, 1, 0]], float), [[0, 1, 2]])
+    with pytest.raises(MeshFormatError, match="vertex 1 is not finite"):
+        save(nan, tmp_path / f"n{ext}")
+    if ext in (".stl", ".ply"):  # float32 files: 1e300 would be written as inf
+        with pytest.raises(MeshFormatError, match="beyond the float32 range"):
+            save(huge, tmp_path / f"h{ext}")
+    else:
+        save(huge, tmp_path / f"h{ext}")  # text formats hold it exactly
+    assert not list(tmp_path.glob("n*")) and not list(tmp_path.glob(f"h{ext}" if ext in (".stl", ".ply") else "none"))

@@ -62,7 +62,7 @@ def test_file_materials_follow_face_groups():
 
 def test_bad_instances_are_refused():
     tri = TriangleMesh([[0, 0, 0], [1, 0, 0], [np.nan, 1, 0]], [[0, 1, 2]])
-    with pytest.raises(SceneError, match="NaN"):
+    with pytest.raises(SceneError, match=r"vertex 2 \[nan, 1.0, 0.0\] is not finite"):
         RenderScene.from_instances([tri])
     ok = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
     with pytest.raises(SceneError, match="singular"):
@@ -71,3 +71,16 @@ def test_bad_instances_are_refused():
         RenderScene.from_instances(["not a mesh"])
     with pytest.raises(SceneError, match="no geometry"):
         RenderScene.from_instances([]).bounds
+
+
+def test_coordinates_too_large_to_render_are_one_clear_error():
+    import warnings
+
+    import durer
+    from durer.geometry.mesh import TriangleMesh
+
+    huge = TriangleMesh(np.array([[0, 0, 0], [1e300, 0, 0], [0, 1e300, 0]], float), [[0, 1, 2]], name="big")
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # no numpy overflow warning first
+        with pytest.raises(SceneError, match=r"mesh big: vertex 1 \[1e\+300, 0.0, 0.0\] is not finite or beyond"):
+            durer.render(huge, width=8, height=8)

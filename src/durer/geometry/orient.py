@@ -26,9 +26,10 @@ def is_inside_out(mesh: TriangleMesh) -> bool:
     """
     if mesh.n_faces == 0:
         return False
-    volume = measure.signed_volume(mesh.vertices, mesh.faces)  # cheap: asked before topology
-    if not volume < -1e-12 * mesh.diagonal ** 3:
-        return False
+    with np.errstate(over="ignore", invalid="ignore"):  # huge coordinates: not this test's to refuse
+        volume = measure.signed_volume(mesh.vertices, mesh.faces)  # cheap: asked before topology
+        if not volume < -1e-12 * mesh.diagonal ** 3:
+            return False
     return bool(mesh.is_closed and mesh.topology.is_consistently_oriented)
 
 

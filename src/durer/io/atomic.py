@@ -65,7 +65,12 @@ def atomic_write(path, mode: str = "wb", *, encoding: str | None = None,
     binary = "b" in mode
     if not binary and encoding is None:
         encoding = "utf-8"
-    fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    try:
+        fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
+    except OSError as e:  # name the file asked for, not the temporary one
+        why = f"the folder {folder} does not exist" if not os.path.isdir(folder) else \
+            f"cannot write in {folder} ({e.strerror})"
+        raise OSError(e.errno, why, path) from None
     try:
         with os.fdopen(fd, "wb" if binary else "w", encoding=encoding, newline=newline) as f:
             yield f

@@ -1,4 +1,6 @@
-"""Images in and out: decoding textures, writing renders (PNG 8/16-bit, NPY), always atomically.
+"""Images in and out: decoding textures, writing renders (PNG 8/16-bit, NPY, JPEG, TIFF, WebP
+and the other 8-bit formats Pillow writes, OpenEXR float channels with the ``exr`` extra),
+always atomically.
 
 Arrays are (h, w, c) with row 0 at the top of the image, as framebuffers are.
 """
@@ -12,7 +14,10 @@ import numpy as np
 from durer.errors import DurerError, MeshFormatError
 from durer.io.atomic import atomic_write
 
-__all__ = ["read_image", "write_png", "write_npy", "write_image"]
+__all__ = ["read_image", "write_png", "write_npy", "write_image", "write_exr", "IMAGE_SUFFIXES"]
+
+#: Extensions renders can be written to (write_image; .exr needs the exr extra).
+IMAGE_SUFFIXES = (".png", ".npy", ".jpg", ".jpeg", ".tif", ".tiff", ".webp", ".bmp", ".exr")
 
 # Pillow modes that are already plain 8-bit channels, and how many
 _PLAIN = {"L": 1, "LA": 2, "RGB": 3, "RGBA": 4}
@@ -118,6 +123,8 @@ def write_image(path, image) -> None:
         return write_png(path, image)
     if ext == ".npy":
         return write_npy(path, image)
+    if ext == ".exr":
+        return write_exr(path, {"Y" if np.ndim(image) == 2 else "RGB": image})
     a = _check_image(image)
     if a.dtype != np.uint8:
         raise DurerError(f"{ext or 'this'} images are written from uint8 arrays, got {a.dtype}")
@@ -126,5 +133,38 @@ def write_image(path, image) -> None:
         raise DurerError(f"unknown image format {ext!r}")
     if a.ndim == 3 and a.shape[2] == 2:
         raise DurerError("grey+alpha images can only be written as PNG")
+    if fmt == "JPEG" and a.ndim == 3 and a.shape[2] == 4:
+        raise DurerError(f"{path}: JPEG has no alpha channel: write .png, .tif or .webp for a "
+                         "transparent background")
     with atomic_write(path, "wb") as f:
         Image.fromarray(np.ascontiguousarray(a)).save(f, format=fmt)
+
+
+def write_exr(path, channels: dict) -> None:
+    """Write float channels as an OpenEXR file (ZIP-compressed scanlines), atomically.
+
+    channels : name -> (h, w) or (h, w, c) array, written as 32-bit floats (uint32 for integer
+    arrays such as object ids); a (h, w, 3) array named "RGB" becomes R, G and B. Needs the
+    OpenEXR package: ``pip install 'durer[exr]'``.
+    """
+    try:
+        import OpenEXR
+    except ImportError:
+        raise DurerError(f"{path}: writing .exr needs OpenEXR: pip install 'durer[exr]'") from None
+    out = {}
+    for name, a in channels.items():
+        a = np.asarray(a)
+        out[name] = np.ascontiguousarray(a, np.uint32 if a.dtype.kind in "iu" else np.float32)
+    header = {"compression": OpenEXR.ZIP_COMPRESSION, "type": OpenEXR.scanlineimage}
+    path = os.fspath(path)
+    folder = os.path.dirname(os.path.abspath(path))
+    if not os.path.isdir(folder):
+        raise OSError(2, f"the folder {folder} does not exist", path)
+    tmp = os.path.join(folder, f".{os.path.basename(path)}.{os.getpid()}.tmp.exr")
+    try:  # OpenEXR writes to a file name: write beside the target, then rename over it
+        OpenEXR.File(header, out).write(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise

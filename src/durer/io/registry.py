@@ -12,6 +12,8 @@ import re
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
+
 from durer.errors import MeshFormatError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.orient import orient_outward
@@ -133,4 +135,26 @@ def save(mesh: TriangleMesh, path, format: str | None = None, **options) -> None
     if name not in FORMATS:
         raise MeshFormatError(f"unknown mesh format {format!r} (known: {', '.join(FORMATS)})",
                               path)
+    _check_writable(mesh, name, path)
     FORMATS[name].write(mesh, path, **options)
+
+
+#: The largest coordinate a float32 holds: STL and PLY (as durer writes them) store float32.
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def _check_writable(mesh, name, path) -> None:
+    """Refuse what the file could not hold, rather than write a file durer would then refuse:
+    values that are not finite, and (STL, PLY) coordinates beyond float32."""
+    for what, a in (("vertex", mesh.vertices), ("normal", mesh.normals), ("texture coordinate", mesh.uvs),
+                    ("colour", mesh.colors)):
+        if a is None or not len(a):
+            continue
+        bad = ~np.isfinite(a)
+        if bad.any():
+            i = int(np.flatnonzero(bad.any(axis=-1) if a.ndim > 1 else bad)[0])
+            raise MeshFormatError(f"not written: {what} {i} is not finite ({a[i].tolist()})", path)
+        if what == "vertex" and name in ("stl", "ply") and np.abs(a).max() > _FLOAT32_MAX:
+            i = int(np.argmax(np.abs(a).max(axis=1)))
+            raise MeshFormatError(f"not written: vertex {i} ({a[i].tolist()}) is beyond the float32 "
+                                  f"range {name.upper()} stores (|x| <= {_FLOAT32_MAX:.3g})", path)

@@ -26,7 +26,7 @@ from durer.scene.lod import LOD
 from durer.scene.material import Material
 from durer.scene.node import (IDENTITY, Group, LightNode, MaterialNode, Node, Shape, Switch,
                               TextureNode)
-from durer.scene.render_scene import (ARRAY_FIELDS, SHAPE_KINDS, RenderScene, ShapeInstance,
+from durer.scene.render_scene import (ARRAY_FIELDS, SHAPE_KINDS, RenderScene, ShapeInstance, check_vertices,
                                       primitive_arrays)
 
 __all__ = ["flatten", "outside_frustum"]
@@ -241,8 +241,7 @@ def _rows(off, ks, count):
 
 def _place_group(mesh, ks, worlds, v_off, f_off, face_ids, records, out):
     """Write the k placements of one mesh into the output arrays, as batched products."""
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise SceneError(f"mesh {mesh.name or records[ks[0]][0].path}: vertices contain NaN or infinity")
+    check_vertices(mesh.vertices, mesh.name or records[ks[0]][0].path)
     lin = worlds[ks, :3, :3]
     det = np.linalg.det(lin)
     if np.any(np.abs(det) < 1e-300):

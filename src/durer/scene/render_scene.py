@@ -280,14 +280,26 @@ def _shape_arrays(shapes, parts, material_id):
                 shape_object=np.array([k for k, _ in shapes], np.int32))
 
 
+#: Coordinates durer renders: its buffers are float32, and products of larger ones overflow.
+MAX_COORDINATE = 1e30
+
+
+def check_vertices(vertices, who) -> None:
+    """SceneError naming ``who`` when a vertex is not finite or beyond +-MAX_COORDINATE."""
+    ok = np.abs(vertices) < MAX_COORDINATE  # False for NaN and infinity too
+    if not ok.all():
+        i = int(np.flatnonzero(~ok.all(axis=1))[0])
+        raise SceneError(f"mesh {who}: vertex {i} {vertices[i].tolist()} is not finite or beyond "
+                         f"+-{MAX_COORDINATE:g} (durer renders in float32; rescale the model)")
+
+
 def _place(inst: Instance, k: int, material_id, from_file):
     """One instance's arrays in world space: positions, normals, uvs, colours, faces, ids."""
     mesh = inst.mesh
     m = np.eye(4) if inst.world_from_object is None else np.asarray(inst.world_from_object, np.float64)
     if m.shape != (4, 4) or not np.all(np.isfinite(m)):
         raise SceneError(f"instance {inst.name or k}: world_from_object must be a finite 4x4 matrix")
-    if not np.all(np.isfinite(mesh.vertices)):
-        raise SceneError(f"mesh {mesh.name or k}: vertices contain NaN or infinity")
+    check_vertices(mesh.vertices, mesh.name or k)
     lin = m[:3, :3]
     det = np.linalg.det(lin)
     if abs(det) < 1e-300:
