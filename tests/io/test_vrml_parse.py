@@ -104,3 +104,15 @@ def test_errors_name_the_line(text, line, words):
 def test_header_and_encoding(data, words):
     with pytest.raises(MeshFormatError, match=words):
         parse_vrml(data, "x.wrl")
+
+
+def test_a_node_without_a_field_name_is_read_as_a_child_with_a_warning():
+    import pytest as _pytest
+
+    from durer.errors import DurerWarning
+
+    text = "#VRML V2.0 utf8\nTransform { translation 1 0 0\n DEF A Shape { }\n Group { }\n children [ Shape { } ] }\n"
+    with _pytest.warns(DurerWarning, match=r"x.wrl:3: Transform holds a node without a field name"):
+        doc = parse_vrml(text, "x.wrl")
+    kids = doc.nodes[0].nodes("children")
+    assert [k.type for k in kids] == ["Shape", "Group", "Shape"] and kids[0] is doc.defs["A"]

@@ -24,9 +24,11 @@ in one piece: the bulk of real files.
 from __future__ import annotations
 
 import os
+import warnings
 
 import numpy as np
 
+from durer.errors import DurerWarning
 from durer.io.vrml_document import Files
 from durer.io.vrml_lex import Lexer, number, string
 from durer.io.vrml_node import VrmlDocument, VrmlNode
@@ -66,6 +68,7 @@ class _Parser:
         self.lx, self.files = lexer, files
         self.source = None if lexer.path is None else os.fspath(lexer.path)
         self.scope = _Scope({})
+        self.warned_loose = False
 
     def document(self) -> VrmlDocument:
         nodes = []
@@ -201,6 +204,9 @@ class _Parser:
         self.lx.expect("{", f"after {tok}")
         node = VrmlNode(tok, name=name, line=line, source=self.source)
         for _, key, fline in self.fields(tok):
+            if key in ("DEF", "USE") or self.lx.peek()[1:2] == ("{",):
+                self.loose_child(node, key, fline)  # a node where a field name belongs
+                continue
             ftype = None
             if key in _DECLARATIONS:  # a Script's interface: 'field SFFloat x 1'
                 access, ftype, key = key, self.field_type(), self.lx.next()[1]
@@ -214,12 +220,27 @@ class _Parser:
                 if d.access in VALUE_ACCESS:
                     node.fields[key] = Is(d.name)
             elif ftype is None:
-                node.fields[key] = self.value(tok, key)
+                value = self.value(tok, key)
+                if key == "children" and isinstance(node.fields.get(key), list):  # after loose ones
+                    value = node.fields[key] + (value if isinstance(value, list) else [value])
+                node.fields[key] = value
             else:
                 node.fields[key] = self.typed_value(ftype, tok, key)
         if tok == "Inline" and not isinstance(node.fields.get("url"), Is):
             self.scope.routes += self.files.inline(node)
         return node
+
+    def loose_child(self, node: VrmlNode, key: str, line: int) -> None:
+        """A node written in a grouping node without ``children``: read as one of its children,
+        as browsers do, with one warning per file."""
+        self.lx.peeked.insert(0, ("word", key, line))
+        child = self.statement()
+        kids = node.fields.get("children")
+        node.fields["children"] = ([] if kids is None else kids if isinstance(kids, list) else [kids]) + [child]
+        if not self.warned_loose:
+            self.warned_loose = True
+            warnings.warn(f"{self.source or '<vrml>'}:{line}: {node.type} holds a node without a field "
+                          "name: read as one of its children", DurerWarning, stacklevel=2)
 
     def instance(self, proto, line: int, name: str | None) -> VrmlNode | None:
         """``Name { field value ... }`` of a PROTO or EXTERNPROTO, expanded."""
