@@ -23,7 +23,7 @@ from durer.io.gltf_read import spot_exponent
 
 pygltflib = pytest.importorskip("pygltflib")
 
-F32 = dict(rtol=0, atol=1e-6)  # glTF stores float32
+F32 = {"rtol": 0, "atol": 1e-6}  # glTF stores float32
 
 
 # --- helpers -----------------------------------------------------------------------------------
@@ -390,12 +390,51 @@ def test_mesh_file_materials_become_primitives(tmp_path):
     assert [back["meshes"][s["mesh"]]["data"].n_faces for s in shapes] == [12, 12]
 
 
+def test_bump_maps_travel_in_extras(tmp_path):
+    rng = np.random.default_rng(7)
+    colours, heights = rng.integers(0, 256, (4, 6, 3)).astype(np.uint8), rng.integers(0, 256, (5, 3)).astype(np.uint8)
+    desc = {"type": "scene", "materials": {"rough": {"name": "rough", "texture": colours, "normal_map": heights,
+                                                     "normal_map_kind": "bump", "bump_scale": 0.3,
+                                                     "filter": "nearest", "wrap": "clamp"}},
+            "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "box"},
+                                                      "material": "rough"}]}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        write_gltf(desc, tmp_path / "b.glb")
+    doc = pygltflib.GLTF2().load(str(tmp_path / "b.glb"))
+    assert doc.materials[0].normalTexture is None  # other programs see no normal map
+    (mat,) = read_gltf(tmp_path / "b.glb")["materials"].values()
+    assert np.array_equal(mat["texture"], colours) and np.array_equal(mat["normal_map"][:, :, 0], heights)
+    assert (mat["normal_map_kind"], mat["bump_scale"], mat["filter"], mat["wrap"]) == ("bump", 0.3, "nearest", "clamp")
+
+
+def test_mesh_file_materials_keep_how_durer_draws_them(tmp_path):
+    from dataclasses import asdict
+
+    from durer.geometry.mesh import MeshMaterial
+    from durer.scene.build import load_scene, save_scene
+    from durer.scene.graph import Scene
+    from durer.scene.material import Material
+    from durer.scene.node import Group, Shape
+
+    box = prim.box(1.0)
+    shiny = MeshMaterial("shiny", ka=(0.1, 0.05, 0.0), kd=(0.5, 0.2, 0.1), ks=(0.9, 0.8, 0.7), ns=60.0)
+    mesh = type(box)(box.vertices, box.faces, materials=[shiny, None],
+                     face_groups=np.repeat([0, 1], [6, 6]))
+    save_scene(Scene(Group([Shape(mesh)])), tmp_path / "m.glb")
+    shapes = [n for n in load_scene(tmp_path / "m.glb").root.traverse() if isinstance(n, Shape)]
+    assert [s.geometry.n_faces for s in shapes] == [6, 6]
+    assert asdict(shapes[0].material) == asdict(Material.from_mesh_material(shiny))  # as flatten draws it
+    assert shapes[1].material is None  # the group without a material: durer's default, as before
+
+
 # --- the material mapping ---------------------------------------------------------------------
 def test_phong_from_pbr_values():
     rough = phong_from_pbr([0.2, 0.4, 0.6], 0.0, 1.0)
     assert rough["ks"] == 0.0 and rough["shininess"] == 1.0 and rough["kd"] == 1.0
     metal = phong_from_pbr([0.8, 0.6, 0.2], 1.0, 0.5)
-    assert metal["kd"] == 0.5 and metal["ks"] == 0.5 and metal["shininess"] == 30.0
+    assert metal["kd"] == 0.75 and metal["ks"] == 0.5 and metal["shininess"] == 30.0  # kd = 1 - m (1 - r) / 2
+    assert phong_from_pbr([1, 1, 1], 1.0, 0.0)["kd"] == 0.5  # a mirror metal: half its light diffuse
     assert metal["specular_color"] == [0.8, 0.6, 0.2]  # metals tint their highlights
     assert phong_from_pbr([1, 1, 1], 0.0, 0.0)["shininess"] == 1024.0
     for n in (2.0, 30.0, 500.0):  # the roughness written gives the shininess back
@@ -543,22 +582,316 @@ def test_damaged_json_raises_only_durer_errors(tmp_path):
     import random
 
     from durer.errors import DurerError
+    from durer.scene.build import build_scene
 
     write_gltf(scene_to_write(), tmp_path / "f.gltf")
-    base = json.loads((tmp_path / "f.gltf").read_text())
-    paths = list(_json_paths(base))[1:]
+    box = {"type": "shape", "geometry": {"type": "box"}}
+    write_gltf({"type": "scene", "root": {"type": "group", "children": [
+        {"type": "switch", "which": 1, "children": [box, box]}, {"type": "lod", "ranges": [3.0], "children": [box, box]},
+        {"type": "light", "name": "lamp", "light": {"type": "point", "name": "lamp"}}]},
+        "animations": [{"tracks": [{"target": "lamp", "property": "intensity", "times": [0, 1],
+                                    "values": [1, 2]}]}]}, tmp_path / "g.gltf")
     junk = [None, -1, 0, 7, 1e9, "x", [], {}, [1, 2], {"a": 1}, True, 0.5, float("nan")]
     rng = random.Random(5)
-    for _ in range(300):
-        doc = json.loads(json.dumps(base))
-        path = rng.choice(paths)
-        target = doc
-        for key in path[:-1]:
-            target = target[key]
-        target[path[-1]] = rng.choice(junk)
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                parse_gltf(json.dumps(doc).encode(), tmp_path / "f.gltf")
-        except DurerError:
-            pass
+    for name in ("f.gltf", "g.gltf"):
+        base = json.loads((tmp_path / name).read_text())
+        paths = list(_json_paths(base))[1:]
+        for _ in range(300):
+            doc = json.loads(json.dumps(base))
+            path = rng.choice(paths)
+            target = doc
+            for key in path[:-1]:
+                target = target[key]
+            target[path[-1]] = rng.choice(junk)
+            try:
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore")
+                    build_scene(parse_gltf(json.dumps(doc).encode(), tmp_path / name))
+            except DurerError:
+                pass
+
+
+# --- files modelled on the Khronos sample models -------------------------------------------------
+class Sample:
+    """A .gltf written in the test: JSON with one base64 buffer, accessors added one by one."""
+
+    def __init__(self):
+        self.data = b""
+        self.doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": []}], "nodes": [],
+                    "meshes": [], "accessors": [], "bufferViews": []}
+
+    def accessor(self, values, ctype=5126, kind=None):
+        a = np.asarray(values, {5126: np.float32, 5123: np.uint16}[ctype])
+        self.data += b"\0" * (-len(self.data) % 4)
+        self.doc["bufferViews"].append({"buffer": 0, "byteOffset": len(self.data), "byteLength": a.nbytes})
+        self.data += a.tobytes()
+        kind = kind or {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4"}[a.shape[1] if a.ndim == 2 else 1]
+        self.doc["accessors"].append({"bufferView": len(self.doc["bufferViews"]) - 1, "componentType": ctype,
+                                      "count": len(a), "type": kind})
+        return len(self.doc["accessors"]) - 1
+
+    def node(self, **node):
+        self.doc["nodes"].append(node)
+        self.doc["scenes"][0]["nodes"].append(len(self.doc["nodes"]) - 1)
+        return len(self.doc["nodes"]) - 1
+
+    def read(self, path="sample.gltf"):
+        doc = dict(self.doc, buffers=[{"byteLength": len(self.data), "uri":
+                                       "data:application/octet-stream;base64," + base64.b64encode(self.data).decode()}])
+        return parse_gltf(json.dumps(doc).encode(), path)
+
+
+TRIANGLE = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]
+
+
+def triangle(material=None, indexed=True):
+    """Khronos' Triangle (indices) or TriangleWithoutIndices, optionally with a material."""
+    s = Sample()
+    prim_ = {"attributes": {"POSITION": s.accessor(TRIANGLE)}}
+    if indexed:
+        prim_["indices"] = s.accessor([0, 1, 2], 5123)
+    if material is not None:
+        s.doc["materials"] = [material]
+        prim_["material"] = 0
+    s.doc["meshes"].append({"primitives": [prim_]})
+    s.node(mesh=0)
+    return s
+
+
+def only_material(desc):
+    (shape,) = [c for n in desc["root"]["children"] for c in n["children"]]
+    return {k: v for k, v in desc["materials"][shape["material"]].items() if k != "name"}
+
+
+def test_primitive_without_material_gets_the_gltf_default_material():
+    from durer.scene.material import Material
+
+    for indexed in (True, False):
+        got = only_material(triangle(indexed=indexed).read())
+        # glTF 2.0, 3.9.6: no material means baseColorFactor (1, 1, 1, 1), metallic 1, roughness 1
+        assert got == only_material(triangle({}).read())  # the same as an empty material
+        assert got == only_material(triangle({"pbrMetallicRoughness": {
+            "baseColorFactor": [1, 1, 1, 1], "metallicFactor": 1, "roughnessFactor": 1}}).read())
+        m = Material(**got)
+        assert m.color == (1.0, 1.0, 1.0) and m.kd == 1.0 and m.ks == 0.0  # white, Lambertian
+        assert m.color != Material().color  # not durer's grey default
+
+
+def test_triangle_without_material_renders_white():
+    """Lit head on (N.L = 1) by a white light of intensity 1 and no ambient light, a white
+    Lambertian surface (kd 1, ks 0) shows its colour: 1 (durer's grey default would give 0.56)."""
+    import durer
+    from durer.scene.build import build_scene
+
+    desc = triangle().read()
+    desc["root"]["children"] += [
+        {"type": "light", "light": {"type": "directional", "direction": [0.0, 0.0, -1.0]}},
+        {"type": "transform", "translation": [0.3, 0.3, 2.0], "children": [
+            {"type": "camera", "name": "eye", "fov_y_deg": 10.0}]}]
+    fb = durer.render(build_scene(desc), width=9, height=9)
+    assert fb.color[4, 4] == pytest.approx([1.0, 1.0, 1.0], abs=1e-5)
+
+
+def test_durer_default_material_is_written_and_read_back_as_none(tmp_path):
+    from durer.scene.build import build_scene
+
+    desc = {"type": "scene", "root": {"type": "group", "children": [
+        {"type": "shape", "geometry": {"type": "sphere"}}]}}
+    write_gltf(desc, tmp_path / "d.gltf")
+    doc = json.loads((tmp_path / "d.gltf").read_text())
+    (mat,) = doc["materials"]
+    assert mat["pbrMetallicRoughness"]["baseColorFactor"] == [0.8, 0.8, 0.8, 1.0]  # what others see
+    back = read_gltf(tmp_path / "d.gltf")
+    (shape,) = [c for n in back["root"]["children"] for c in n["children"]]
+    assert "material" not in shape and back["materials"] == {}
+    scene = build_scene(back)
+    assert next(n for n in scene.root.traverse() if n.type_name == "shape").material is None
+
+
+def simple_morph(mesh_weights=None, node_weights=(), animate=False):
+    """Khronos' SimpleMorph: a triangle, two POSITION targets moving its top vertex."""
+    s = Sample()
+    targets = [{"POSITION": s.accessor([[0, 0, 0], [0, 0, 0], [0, 1, 0]]),
+                "NORMAL": s.accessor([[0, 0, 0], [0, 0, 0], [0, 1, -1]])},
+               {"POSITION": s.accessor([[0, 0, 0], [0, 0, 0], [1, 0, 0]])}]
+    attrs = {"POSITION": s.accessor([[0, 0, 0], [1, 0, 0], [0.5, 0.5, 0]]),
+             "NORMAL": s.accessor([[0, 0, 1]] * 3)}
+    mesh = {"primitives": [{"attributes": attrs, "targets": targets}]}
+    if mesh_weights is not None:
+        mesh["weights"] = mesh_weights
+    s.doc["meshes"].append(mesh)
+    s.node(mesh=0, name="plain")
+    for w in node_weights:
+        s.node(mesh=0, weights=w)
+    if animate:
+        s.doc["animations"] = [{"samplers": [{"input": s.accessor([[0], [1]]), "output": s.accessor(
+            [[0], [1], [1], [0]])}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}]
+    return s
+
+
+def drawn_meshes(desc):
+    return [desc["meshes"][c["mesh"]]["data"] for n in desc["root"]["children"] for c in n["children"]]
+
+
+def test_morph_targets_are_drawn_with_the_default_weights():
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # static weights are modelled: nothing to warn about
+        plain, own, zero = drawn_meshes(simple_morph([0.5, 0.25], [[0.0, 1.0], [0.0, 0.0]]).read())
+    # top vertex: (0.5, 0.5, 0) + 0.5 (0, 1, 0) + 0.25 (1, 0, 0)
+    assert np.allclose(plain.vertices, [[0, 0, 0], [1, 0, 0], [0.75, 1.0, 0]], **F32)
+    # normal: (0, 0, 1) + 0.5 (0, 1, -1) = (0, 0.5, 0.5), renormalised
+    assert np.allclose(plain.normals[2], [0, math.sqrt(0.5), math.sqrt(0.5)], **F32)
+    assert np.allclose(plain.normals[:2], [[0, 0, 1]] * 2)
+    assert np.allclose(own.vertices[2], [1.5, 0.5, 0], **F32)  # the node's weights win
+    assert np.allclose(zero.vertices[2], [0.5, 0.5, 0], **F32)  # all zero: the base mesh
+    desc = simple_morph(None, [[0.5, 0.25]]).read()
+    a, b = [c["mesh"] for n in desc["root"]["children"] for c in n["children"]]
+    assert a != b and np.allclose(drawn_meshes(desc)[0].vertices[2], [0.5, 0.5, 0])  # no weights: zeros
+
+
+def test_morph_weight_animation_is_one_warning_and_bad_weights_an_error():
+    with pytest.warns(DurerWarning) as seen:
+        desc = simple_morph([1.0, 0.0], animate=True).read()
+    assert len(seen) == 1 and "morph-target weights" in str(seen[0].message)
+    assert "animations[0].channels[0]" in str(seen[0].message)
+    assert np.allclose(drawn_meshes(desc)[0].vertices[2], [0.5, 1.5, 0], **F32)
+    with pytest.raises(SceneError, match=r"sample.gltf: meshes\[0\]: weights must be 2 finite numbers"):
+        simple_morph([1.0]).read()
+
+
+def textured_quad(samplers, textures):
+    """Khronos' SimpleTexture: a textured quad; ``textures`` [(sampler or None)] one material each."""
+    s = Sample()
+    png = png_bytes(np.arange(2 * 2 * 3, dtype=np.uint8).reshape(2, 2, 3) * 20)
+    s.doc["images"] = [{"uri": "data:image/png;base64," + base64.b64encode(png).decode()}]
+    s.doc["samplers"] = samplers
+    s.doc["textures"] = [{"source": 0} if t is None else {"source": 0, "sampler": t} for t in textures]
+    s.doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}}
+                          for i in range(len(textures))]
+    pos = s.accessor([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
+    uv = s.accessor([[0, 1], [1, 1], [1, 0], [0, 0]])
+    idx = s.accessor([0, 1, 2, 0, 2, 3], 5123)
+    s.doc["meshes"].append({"primitives": [
+        {"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "indices": idx, "material": i}
+        for i in range(len(textures))]})
+    s.node(mesh=0)
+    return s
+
+
+def test_mirrored_repeat_is_one_clear_warning():
+    mirror = {"magFilter": 9729, "minFilter": 9987, "wrapS": 33648, "wrapT": 33648}
+    with pytest.warns(DurerWarning) as seen:
+        desc = textured_quad([mirror], [0, 0]).read()  # two textures, one sampler: noted once
+    assert len(seen) == 1
+    message = str(seen[0].message)
+    assert message.startswith("sample.gltf: MIRRORED_REPEAT") and "drawn as REPEAT" in message
+    assert "(1: samplers[0])" in message
+    assert {m["wrap"] for m in desc["materials"].values()} == {"repeat"}
+    mixed = {"wrapS": 33071, "wrapT": 10497}
+    with pytest.warns(DurerWarning, match=r"clamp on one axis and repeat on the other .* \(1: samplers\[1\]\)"):
+        desc = textured_quad([{}, mixed], [0, 1, None]).read()
+    assert [m["wrap"] for m in desc["materials"].values()] == ["repeat", "clamp", "repeat"]
+
+
+def test_box_vertex_colors_and_texture_filters_read_without_warnings():
+    s = triangle()
+    s.doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = s.accessor(
+        [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 0.5]])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        (mesh,) = drawn_meshes(s.read())
+        textured_quad([{"wrapS": 33071, "wrapT": 33071}], [0]).read()
+    assert np.array_equal(mesh.colors, [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 0.5]])
+
+
+@pytest.mark.parametrize("data,words", [
+    (b"", "e.glb: not a glTF or GLB file: it is empty"),
+    (b"  \n", "not a glTF or GLB file: it holds only white space"),
+    (b"\x89PNG\r\n\x1a\n" + bytes(12), r"it starts with b'\x89PNG\r\n\x1a\n\x00\x00"),
+    (b"\x89PNG\r\n\x1a\n" + bytes(12), "(it looks like a PNG image)"),
+    (b"name: scene\nnodes: []\n", "e.glb: not a glTF or GLB file: it starts with b'name: scene\\nnode'"),
+    (bytes(range(200, 230)), "not a glTF or GLB file: it starts with b'\\xc8\\xc9"),
+    (b'{"scenes": []}', "not a glTF file: JSON without the 'asset' object"),
+])
+def test_not_a_gltf_file_says_so(tmp_path, data, words):
+    (tmp_path / "e.glb").write_bytes(data)
+    with pytest.raises((SceneError, MeshFormatError)) as info:
+        read_gltf(tmp_path / "e.glb")
+    assert words in str(info.value) and str(tmp_path / "e.glb") in str(info.value), str(info.value)
+    assert "not valid JSON" not in str(info.value)
+
+
+def test_render_settings_stay_integers(tmp_path):
+    desc = {"type": "scene", "render": {"width": 800, "height": 600, "ssaa": 2, "background": [0, 0.5, 1]},
+            "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "box"}}]}}
+    write_gltf(desc, tmp_path / "r.glb")
+    render = read_gltf(tmp_path / "r.glb")["render"]
+    assert render == {"width": 800, "height": 600, "ssaa": 2, "background": [0.0, 0.5, 1.0]}
+    assert all(type(render[k]) is int for k in ("width", "height", "ssaa"))
+    doc = json.loads(minimal())
+    doc["extras"] = {"durer": {"render": {"width": 640.0, "height": 480}}}
+    assert parse_gltf(json.dumps(doc).encode(), "w.gltf")["render"] == {"width": 640, "height": 480}
+    doc["extras"]["durer"]["render"]["width"] = 640.5
+    with pytest.raises(SceneError, match=r"w.gltf: extras.durer.render: width must be a whole number"):
+        parse_gltf(json.dumps(doc).encode(), "w.gltf")
+
+
+def test_cameras_come_back_exactly(tmp_path):
+    desc = {"type": "scene", "root": {"type": "group", "children": [
+        {"type": "camera", "name": "wide", "fov_y_deg": 29.0, "near": 0.1, "far": 60.0},
+        {"type": "camera", "name": "shifted", "kind": "frustum", "left": -0.05, "right": 0.15,
+         "bottom": -0.1, "top": 0.08, "near": 0.1, "far": 50.0}]}}
+    assert math.degrees(math.radians(29.0)) != 29.0  # why the degrees travel in extras
+    with pytest.warns(DurerWarning, match="off-axis frustum"):
+        write_gltf(desc, tmp_path / "c.glb")
+    cams = {c["name"]: c for n in read_gltf(tmp_path / "c.glb")["root"]["children"]
+            for c in [n, *n.get("children", ())] if c["type"] == "camera"}
+    assert cams["wide"]["fov_y_deg"] == 29.0
+    shifted = cams["shifted"]
+    assert shifted["kind"] == "frustum" and "fov_y_deg" not in shifted
+    assert [shifted[k] for k in ("left", "right", "bottom", "top", "near", "far")] == [-0.05, 0.15, -0.1, 0.08, 0.1, 50.0]
+
+
+def test_switch_and_lod_travel_whole(tmp_path):
+    box, ball = {"type": "shape", "geometry": {"type": "box"}}, {"type": "shape", "geometry": {"type": "sphere"}}
+    desc = {"type": "scene", "root": {"type": "group", "children": [
+        {"type": "switch", "name": "lamps", "which": 1, "children": [
+            box, {"type": "transform", "name": "moved", "translation": [0, 2, 0], "children": [ball]}, box]},
+        {"type": "switch", "name": "off", "which": -1, "children": [box]},
+        {"type": "lod", "name": "detail", "ranges": [5.0, 9.0], "children": [ball, box, ball]}]}}
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # nothing is lost for durer
+        write_gltf(desc, tmp_path / "s.gltf")
+    doc = json.loads((tmp_path / "s.gltf").read_text())
+    lamps = next(n for n in doc["nodes"] if n.get("name") == "lamps")
+    assert len(lamps["children"]) == 1 and doc["nodes"][lamps["children"][0]]["name"] == "moved"  # others see it
+    back = by_name(read_gltf(tmp_path / "s.gltf"))
+    assert back["lamps"]["type"] == "switch" and back["lamps"]["which"] == 1
+    assert [c["type"] for c in back["lamps"]["children"]] == ["transform"] * 3
+    assert back["moved"]["translation"] == [0, 2, 0]
+    assert back["off"]["which"] == -1 and len(back["off"]["children"]) == 1
+    assert back["detail"]["type"] == "lod" and back["detail"]["ranges"] == [5.0, 9.0]
+    assert len(back["detail"]["children"]) == 3
+
+
+def test_parameter_tracks_travel_in_extras_and_the_rest_is_named(tmp_path):
+    from durer.scene.build import build_scene, load_scene, save_scene
+
+    scene = build_scene({"type": "scene", "root": {"type": "group", "children": [
+        {"type": "group", "children": [
+            {"type": "light", "name": "lamp", "light": {"type": "point"}},
+            {"type": "shape", "geometry": {"type": "box"}, "material": {"opacity": 1.0}}]}]},
+        "animations": [{"name": "dim", "tracks": [
+            {"target": "lamp", "property": "intensity", "times": [0, 1], "values": [1, 0]}]}]})
+    scene.animations[0].tracks.append(type(scene.animations[0].tracks[0])(
+        ("root/#0/#1", "material", "opacity"), [0.0, 1.0], [1.0, 0.5], "linear"))
+    with pytest.warns(DurerWarning) as seen:
+        save_scene(scene, tmp_path / "a.glb")
+    (message,) = [str(w.message) for w in seen]
+    assert "1 track of other things not written" in message
+    assert "(material.opacity of 'root/#0/#1' in animation 'dim')" in message and "'n" not in message
+    back = load_scene(tmp_path / "a.glb")
+    (anim,) = back.animations
+    assert len(anim.tracks) == 1
+    back.advance(0.25)
+    assert back.find("lamp").light.intensity == pytest.approx(0.75)  # the light's track came back

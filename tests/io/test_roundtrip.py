@@ -154,3 +154,67 @@ def test_vrml_without_groups_keeps_every_vertex(mesh):
         if a is not None:
             used = np.unique(mesh.faces)
             (np.testing.assert_array_equal if f != "colors" else _close)(b[used], a[used])
+
+
+# --- whole scenes: durer's parameters through glTF and YAML -----------------------------------
+@st.composite
+def durer_materials(draw):
+    from durer.scene.material import FILTERS, SHADINGS, SPECULARS, WRAPS, Material
+
+    pos = st.floats(0.0, 4.0, allow_nan=False)
+    rgb = st.tuples(UNIT, UNIT, UNIT)
+    return Material(color=draw(rgb), ka=draw(pos), kd=draw(pos), ks=draw(pos),
+                    shininess=draw(st.floats(0.0, 2000.0)), emissive=draw(st.tuples(pos, pos, pos)),
+                    opacity=draw(UNIT), shading=draw(st.sampled_from(SHADINGS)),
+                    specular=draw(st.sampled_from(SPECULARS)), specular_color=draw(rgb),
+                    normal_map_kind=draw(st.sampled_from(["normal", "bump"])), bump_scale=draw(pos),
+                    filter=draw(st.sampled_from(FILTERS)), wrap=draw(st.sampled_from(WRAPS)),
+                    kr=draw(UNIT), kt=draw(UNIT), ior=draw(st.floats(0.5, 3.0)),
+                    checker_scale=draw(pos), checker_color=draw(rgb), double_sided=draw(st.booleans()),
+                    name=draw(NAMES))
+
+
+@st.composite
+def durer_lights(draw):
+    from durer.scene.light import DirectionalLight, PointLight, SpotLight
+
+    common = {"color": draw(st.tuples(UNIT, UNIT, UNIT)), "intensity": draw(st.floats(0.0, 50.0)),
+                  "cast_shadows": draw(st.booleans()), "name": draw(NAMES)}
+    away = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(0.1, 1))  # never zero
+    where = st.tuples(COORD, COORD, COORD).map(lambda p: tuple(x * 1e-3 for x in p))
+    att = st.tuples(st.floats(0.1, 2.0), UNIT, UNIT)
+    kind = draw(st.sampled_from(["directional", "point", "spot"]))
+    if kind == "directional":
+        return DirectionalLight(direction=draw(away), **common)
+    if kind == "point":
+        return PointLight(position=draw(where), attenuation=draw(att), **common)
+    return SpotLight(position=draw(where), direction=draw(away), attenuation=draw(att),
+                     cutoff_deg=draw(st.floats(1.0, 90.0)), exponent=draw(st.floats(0.0, 64.0)), **common)
+
+
+@SETTINGS
+@given(durer_materials(), durer_lights())
+def test_scene_files_keep_every_material_and_light_parameter(material, light):
+    from dataclasses import fields
+
+    from durer.scene.build import load_scene, save_scene
+    from durer.scene.flatten import flatten
+    from durer.scene.graph import Scene
+    from durer.scene.node import CameraNode, Group, LightNode, Shape
+
+    scene = Scene(Group([Shape("sphere", material), LightNode(light), CameraNode(name="eye", near=0.1, far=9.0)]))
+    want_light = flatten(scene, scene.camera(), 8, 8).lights[0]
+    for name in ("s.glb", "s.gltf", "s.yaml"):
+        with tempfile.TemporaryDirectory() as d:
+            save_scene(scene, Path(d) / name)
+            back = load_scene(Path(d) / name)
+        shape = next(n for n in back.root.traverse() if isinstance(n, Shape))
+        for f in fields(material):
+            assert getattr(shape.material, f.name) == getattr(material, f.name), (name, f.name)
+        got = flatten(back, back.camera(), 8, 8).lights[0]
+        for f in fields(light):
+            a, b = getattr(got, f.name), getattr(want_light, f.name)
+            if f.name in ("position", "direction"):  # glTF: placed and turned by its node
+                assert np.allclose(a, b, rtol=0, atol=1e-9), (name, f.name)
+            else:
+                assert np.array_equal(a, b), (name, f.name)

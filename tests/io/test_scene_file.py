@@ -6,13 +6,19 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings, strategies as st
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from durer.errors import SceneError
 from durer.geometry import primitives as prim
 from durer.io.ply import read_ply
-from durer.io.scene_file import dump_scene_yaml, parse_scene_yaml, read_scene_yaml, write_scene_yaml
+from durer.io.scene_file import (
+    dump_scene_yaml,
+    parse_scene_yaml,
+    read_scene_yaml,
+    write_scene_yaml,
+)
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
 
@@ -161,16 +167,20 @@ def test_examples_parse(name):
     ("materials:\n  a: {opacity: 2}\n", 2, "material 'a': opacity must be between 0 and 1, got 2"),
     ("materials:\n  a: {color: '#12345'}\n", 2, "color must be linear RGB"),
     ("nodes:\n  - {type: switch, which: -2}\n", 2, "which must be an integer >= -1"),
+    (("nodes:\n  - type: switch\n    name: lamps\n    children:\n      - {type: shape, geometry: box}\n"
+     "      - {type: shape, geometry: sphere}\n    which: 3\n"), 7,
+     "switch 'lamps': which 3 is out of range (2 children)"),
+    ("nodes:\n  - {type: switch, which: 0}\n", 2, "switch: which 0 is out of range (0 children)"),
     ("nodes:\n  - {type: group, name: a/b}\n", 2, "name must be a non-empty string without '/'"),
     ("camera: eye\nnodes: []\n", 1, "no camera node has that name"),
     ("scenery: 1\n", 1, "unknown key 'scenery'"),
-    ("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
-     "    - {target: t, property: translation, times: [0, 1], values: [[0, 0], [1, 1]]}\n", 4,
+    (("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
+     "    - {target: t, property: translation, times: [0, 1], values: [[0, 0], [1, 1]]}\n"), 4,
      "values of translation must each have 3 numbers"),
-    ("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
-     "    - {target: u, property: scale, times: [0, 1], values: [1, 2]}\n", 4, "target 'u': no node"),
-    ("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
-     "    - {target: t, property: scale, times: [1, 0], values: [1, 2]}\n", 4, "strictly increasing"),
+    (("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
+     "    - {target: u, property: scale, times: [0, 1], values: [1, 2]}\n"), 4, "target 'u': no node"),
+    (("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
+     "    - {target: t, property: scale, times: [1, 0], values: [1, 2]}\n"), 4, "strictly increasing"),
 ])
 def test_errors_name_the_line(text, line, words):
     message = error_of(text)

@@ -16,7 +16,14 @@ from durer.io.obj_write import write_obj
 from durer.scene.build import build_scene, convert_scene, load_scene, save_scene
 from durer.scene.flatten import flatten
 from durer.scene.lod import LOD
-from durer.scene.node import CameraNode, LightNode, MaterialNode, Shape, Switch, Transform
+from durer.scene.node import (
+    CameraNode,
+    LightNode,
+    MaterialNode,
+    Shape,
+    Switch,
+    Transform,
+)
 
 ROOT = Path(__file__).resolve().parents[2]
 EXAMPLES = ROOT / "examples"
@@ -331,3 +338,22 @@ def test_gltf_cubicspline_follows_the_spec_formula(tmp_path):
                 + (-2 * s**3 + 3 * s**2) * v1 + td * (s**3 - s**2) * m1)
         scene.advance(t)
         assert np.allclose(scene.find("mover").translation, want, atol=1e-6), t
+
+
+def test_switch_out_of_range_is_an_error_naming_file_and_line(tmp_path):
+    """A switch whose which is past its children would draw nothing, silently; a scene whose
+    only geometry is under it would fail later with no file or line."""
+    path = write(tmp_path, """\
+        nodes:
+          - {type: light, kind: ambient}
+          - type: switch
+            name: lamps
+            children: [{type: shape, geometry: box}, {type: shape, geometry: sphere}]
+            which: 3
+        """, "s.yaml")
+    with pytest.raises(SceneError) as info:
+        load_scene(path)
+    assert str(info.value) == f"{path}:6: switch 'lamps': which 3 is out of range (2 children); -1 draws none"
+    path.write_text(path.read_text().replace("which: 3", "which: 1"))
+    switch = load_scene(path).find("lamps")
+    assert switch.which == 1 and switch.active.geometry == "sphere"

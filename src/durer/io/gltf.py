@@ -6,8 +6,8 @@ format is parsed with the standard library's JSON reader and numpy (no glTF pack
 every error can name where it is: ``scene.gltf: meshes[2].primitives[0]: accessor 7 out of
 range (5 accessors)``. What is read and written, and how glTF's physically based materials map
 onto durer's Phong model, is in :mod:`durer.io.gltf_read`, :mod:`durer.io.gltf_material`,
-:mod:`durer.io.gltf_mesh`, :mod:`durer.io.gltf_anim`, :mod:`durer.io.gltf_write`, and in
-docs/scene-format.md.
+:mod:`durer.io.gltf_mesh`, :mod:`durer.io.gltf_anim`, :mod:`durer.io.gltf_write` (with
+:mod:`durer.io.gltf_resources`), and in docs/scene-format.md.
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ from durer.io.gltf_data import BIN_CHUNK, GLB_MAGIC, JSON_CHUNK, GltfFile
 from durer.io.gltf_read import read_description
 from durer.io.gltf_write import build_document
 
-__all__ = ["read_gltf", "write_gltf", "parse_gltf"]
+__all__ = ["parse_gltf", "read_gltf", "write_gltf"]
 
 
 def parse_gltf(data: bytes, path=None) -> dict:

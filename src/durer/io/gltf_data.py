@@ -15,12 +15,13 @@ import json
 import os
 import struct
 import urllib.parse
+import warnings
 
 import numpy as np
 
-from durer.errors import MeshFormatError, SceneError
+from durer.errors import DurerWarning, MeshFormatError, SceneError
 
-__all__ = ["GltfFile", "COMPONENTS", "WIDTHS", "GLB_MAGIC", "JSON_CHUNK", "BIN_CHUNK"]
+__all__ = ["BIN_CHUNK", "COMPONENTS", "GLB_MAGIC", "JSON_CHUNK", "WIDTHS", "GltfFile"]
 
 GLB_MAGIC = b"glTF"
 JSON_CHUNK, BIN_CHUNK = 0x4E4F534A, 0x004E4942
@@ -59,6 +60,33 @@ def _split_glb(data: bytes, path):
     return chunks[0][1].decode("utf-8", errors="strict"), binary
 
 
+#: What a file that is not glTF may be, by its first bytes (for the message that says so).
+_OTHER_FORMATS = ((b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"),
+                  (b"PK\x03\x04", "a ZIP archive"), (b"\x1f\x8b", "gzip-compressed data"),
+                  (b"ply", "a PLY mesh"), (b"solid", "an ASCII STL mesh"), (b"#VRML", "a VRML file"),
+                  (b"OFF", "an OFF mesh"), (b"BM", "a BMP image"))
+
+
+def _not_gltf(data: bytes, path) -> MeshFormatError:
+    """The error for bytes that are neither GLB ('glTF' magic) nor glTF JSON (an object)."""
+    if not data.strip():
+        what = "it is empty" if not data else "it holds only white space"
+        return MeshFormatError(f"not a glTF or GLB file: {what}", path)
+    head = data[:16]
+    kind = next((name for magic, name in _OTHER_FORMATS if data.startswith(magic)), None)
+    return MeshFormatError(f"not a glTF or GLB file: it starts with {head!r}"
+                           f"{f' (it looks like {kind})' if kind else ''}; a .glb starts with "
+                           "b'glTF' and a .gltf is a JSON object, starting with '{'", path)
+
+
+def _json_text(data: bytes, path) -> str:
+    """The text of a .gltf file, refused early when it cannot be a JSON object."""
+    body = data[3:] if data.startswith(b"\xef\xbb\xbf") else data  # a UTF-8 byte order mark
+    if not body.lstrip(b" \t\r\n").startswith(b"{"):
+        raise _not_gltf(data, path)
+    return data.decode("utf-8-sig")
+
+
 class GltfFile:
     """A parsed .gltf or .glb file.
 
@@ -74,7 +102,7 @@ class GltfFile:
             if data[:4] == GLB_MAGIC:
                 text, self.binary = _split_glb(data, self.path)
             else:
-                text = data.decode("utf-8-sig")
+                text = _json_text(data, self.path)
             self.json = json.loads(text)
         except UnicodeDecodeError as e:
             raise MeshFormatError(f"the JSON is not UTF-8 text ({e.reason})", self.path) from None
@@ -82,12 +110,28 @@ class GltfFile:
             raise MeshFormatError(f"not valid JSON: {e.msg}", self.path, line=e.lineno) from None
         if not isinstance(self.json, dict):
             raise self.error("", "the top level must be a JSON object")
+        if "asset" not in self.json:
+            raise self.error("", "not a glTF file: JSON without the 'asset' object every glTF "
+                             "file has (it names the glTF version)")
         version = str(self.dict_of(self.json, "asset", "").get("version", ""))
         if not version.startswith("2"):
             raise self.error("asset", f"glTF version {version or 'missing'} is not supported "
                              "(only 2.0)")
         self._buffers = {}
         self._accessors = {}
+        self._notes = {}  # what durer does not model -> where it was met, warned once per kind
+
+    # --- warnings -------------------------------------------------------------------------
+    def note(self, what: str, where: str) -> None:
+        """Remember that ``what`` (something durer does not model) happens at ``where``."""
+        self._notes.setdefault(what, []).append(where)
+
+    def warn_notes(self) -> None:
+        """One warning per kind of note, with its count and where the first ones are."""
+        for what, wheres in self._notes.items():
+            shown = ", ".join(wheres[:3]) + (f" and {len(wheres) - 3} more" if len(wheres) > 3 else "")
+            warnings.warn(f"{self.path}: {what} ({len(wheres)}: {shown})", DurerWarning, stacklevel=4)
+        self._notes.clear()
 
     # --- structure ------------------------------------------------------------------------
     def error(self, where: str, message: str) -> SceneError:
@@ -251,7 +295,7 @@ class GltfFile:
         itype = COMPONENTS.get(ctype) if isinstance(ctype, int) else None
         if itype is None or not np.issubdtype(itype, np.unsignedinteger):
             raise self.error(f"{here}.sparse.indices", "componentType must be an unsigned integer")
-        err = lambda msg: self.data_error(f"{here}.sparse", msg)  # noqa: E731
+        err = lambda msg: self.data_error(f"{here}.sparse", msg)
         d, _ = self.view(self.required(idx_spec, "bufferView", f"{here}.sparse.indices"), here)
         idx = _strided(d, idx_spec.get("byteOffset", 0), None, n, itype, 1, err)[:, 0]
         d, _ = self.view(self.required(val_spec, "bufferView", f"{here}.sparse.values"), here)

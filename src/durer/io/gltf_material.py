@@ -7,7 +7,7 @@ Phong's model. Reading maps one onto the other (also in docs/scene-format.md):
 |---|---|
 | color | baseColorFactor (rgb) |
 | texture | baseColorTexture (sRGB), its sampler's filter and wrap |
-| kd | 1 - 0.5 m (metals keep some diffuse light, as Phong has no environment to reflect) |
+| kd | 1 - 0.5 m (1 - r) (a smooth metal keeps half its light diffuse, as Phong has no environment to reflect; a rough one, whose lobe is as wide as a diffuse one, all of it) |
 | ks | 0.5 (1 + m) (1 - r) |
 | shininess | 2 / r^4 - 2 (Blinn-Phong's exponent for a GGX lobe of width r^2), clamped to [1, 1024] |
 | specular | "blinn" |
@@ -19,10 +19,17 @@ Phong's model. Reading maps one onto the other (also in docs/scene-format.md):
 | double_sided | doubleSided |
 | shading | "unlit" with KHR_materials_unlit |
 
+A primitive without a material gets glTF's default material (baseColorFactor 1 1 1 1, metallic
+1, roughness 1), mapped like any other: white, kd 1, ks 0, a white Lambertian surface.
+durer's wrap is one mode for both axes: clamp when either of wrapS, wrapT clamps, else repeat;
+MIRRORED_REPEAT is drawn as REPEAT, with a warning.
+
 Writing goes the other way: roughness = (2 / (shininess + 2))^(1/4), metallic 1 when the
 specular colour is tinted (not white) else 0. Every Phong parameter is also stored in the
-material's ``extras.durer``, which durer reads back in preference, so durer's own round trips
-keep materials exactly.
+material's ``extras.durer`` (a bump map, which glTF has not, as ``bump_texture``, a texture); when a material has one, durer reads its Phong fields from there
+alone (fields it leaves out take durer's defaults), so durer's own round trips keep materials
+exactly. A shape drawn with durer's default material (none of its own, none inherited) is
+written with ``extras.durer = {"default": true}`` and read back without a material.
 """
 
 from __future__ import annotations
@@ -36,14 +43,14 @@ import numpy as np
 from durer.errors import DurerWarning
 from durer.io.gltf_data import BufferBuilder, GltfFile
 
-__all__ = ["read_material", "write_material", "phong_from_pbr", "pbr_from_phong", "decode_image",
-           "PHONG_KEYS"]
+__all__ = ["PHONG_KEYS", "decode_image", "pbr_from_phong", "phong_from_pbr", "read_material",
+           "write_default_material", "write_material"]
 
 #: Material fields stored in extras.durer (all but images and the name).
 PHONG_KEYS = ("color", "ka", "kd", "ks", "shininess", "emissive", "opacity", "shading", "specular",
               "specular_color", "normal_map_kind", "bump_scale", "filter", "wrap", "kr", "kt",
               "ior", "checker_scale", "checker_color", "double_sided")
-_NEAREST, _LINEAR, _CLAMP, _REPEAT = 9728, 9729, 33071, 10497
+_NEAREST, _LINEAR, _CLAMP, _REPEAT, _MIRROR = 9728, 9729, 33071, 10497, 33648
 _MIPMAPS = (9984, 9985, 9986, 9987)
 
 
@@ -53,7 +60,7 @@ def phong_from_pbr(base_rgb, metallic: float, roughness: float) -> dict:
     r = min(max(float(roughness), 0.0), 1.0)
     base = np.clip(np.asarray(base_rgb, dtype=np.float64)[:3], 0.0, None)
     shininess = 1024.0 if r < 1e-3 else min(max(2.0 / r ** 4 - 2.0, 1.0), 1024.0)
-    return {"color": base.tolist(), "ka": 0.2, "kd": 1.0 - 0.5 * m,
+    return {"color": base.tolist(), "ka": 0.2, "kd": 1.0 - 0.5 * m * (1.0 - r),
             "ks": 0.5 * (1.0 + m) * (1.0 - r), "shininess": shininess, "specular": "blinn",
             "specular_color": ((1.0 - m) + m * base).tolist()}
 
@@ -88,7 +95,7 @@ class ImageCache:
     """Decoded images of a file, each decoded once (materials sharing one share the array)."""
 
     def __init__(self, f: GltfFile):
-        self.f, self.images = f, {}
+        self.f, self.images, self.samplers_seen = f, {}, set()
 
     def texture(self, info, where):
         """(image, filter, wrap) of a textureInfo, or None."""
@@ -115,7 +122,20 @@ class ImageCache:
             self.images[source] = decode_image(data, here, f)
         sampler = f.item("samplers", tex["sampler"], f"textures[{tex_index}]", "sampler") \
             if "sampler" in tex else {}
-        return self.images[source], _filter(sampler), _wrap(sampler)
+        return self.images[source], _filter(sampler), self.wrap(sampler, tex.get("sampler"))
+
+    def wrap(self, s: dict, index) -> str:
+        """durer's one wrap mode for a sampler's wrapS and wrapT (see the module notes)."""
+        modes = (s.get("wrapS", _REPEAT), s.get("wrapT", _REPEAT))
+        if index not in self.samplers_seen:  # a sampler used by several textures: noted once
+            self.samplers_seen.add(index)
+            if _MIRROR in modes:
+                self.f.note("MIRRORED_REPEAT texture wrapping is drawn as REPEAT (durer's "
+                            "textures repeat or clamp)", f"samplers[{index}]")
+            if modes[0] != modes[1] and _CLAMP in modes:
+                self.f.note("samplers that clamp on one axis and repeat on the other are drawn "
+                            "clamped on both (durer has one wrap mode per texture)", f"samplers[{index}]")
+        return "clamp" if _CLAMP in modes else "repeat"
 
 
 def _filter(s: dict) -> str:
@@ -125,14 +145,30 @@ def _filter(s: dict) -> str:
     return "trilinear" if minf is None or minf in _MIPMAPS else "bilinear"
 
 
-def _wrap(s: dict) -> str:
-    return "clamp" if _CLAMP in (s.get("wrapS"), s.get("wrapT")) else "repeat"
+def read_material(f: GltfFile, index, images: ImageCache, where: str) -> dict | None:
+    """The fields of a durer Material for ``materials[index]``, or for glTF's default material
+    when ``index`` is None; None for the one durer writes for its own default material."""
+    m = {} if index is None else f.item("materials", index, where, "material")
+    here = "the default material" if index is None else f"materials[{index}]"
+    extras = f.dict_of(m, "extras", here)
+    own = f.dict_of(extras, "durer", f"{here}.extras")
+    if own.get("default") is True:
+        return None
+    out = _mapped(f, m, here, images)
+    if "durer" in extras:  # written by durer: its Phong fields are all there (or durer's defaults)
+        out = {k: v for k, v in out.items() if k in ("texture", "normal_map")}
+        out.update({k: v for k, v in own.items() if k in PHONG_KEYS})
+        bump = images.texture({"index": own["bump_texture"]}, f"{here}.extras.durer.bump_texture") \
+            if "bump_texture" in own else None
+        if bump is not None:
+            out["normal_map"] = bump[0]
+    if m.get("name"):
+        out["name"] = str(m["name"])
+    return out
 
 
-def read_material(f: GltfFile, index: int, images: ImageCache, where: str) -> dict:
-    """The fields of a durer Material for ``materials[index]``."""
-    m = f.item("materials", index, where, "material")
-    here = f"materials[{index}]"
+def _mapped(f: GltfFile, m: dict, here: str, images: ImageCache) -> dict:
+    """Phong fields of a glTF material by the mapping of the module notes."""
     pbr, at = f.dict_of(m, "pbrMetallicRoughness", here), f"{here}.pbrMetallicRoughness"
     base = f.numbers(pbr, "baseColorFactor", 4, at, [1.0, 1.0, 1.0, 1.0])
     out = phong_from_pbr(base, f.number(pbr, "metallicFactor", at, 1.0),
@@ -152,10 +188,6 @@ def read_material(f: GltfFile, index: int, images: ImageCache, where: str) -> di
     if normal is not None:
         out["normal_map"], out["normal_map_kind"] = normal[0], "normal"
         out["bump_scale"] = abs(f.number(m["normalTexture"], "scale", f"{here}.normalTexture", 1.0))
-    extras = f.dict_of(f.dict_of(m, "extras", here), "durer", f"{here}.extras")
-    out.update({k: v for k, v in extras.items() if k in PHONG_KEYS})
-    if m.get("name"):
-        out["name"] = str(m["name"])
     return out
 
 
@@ -196,15 +228,21 @@ def write_material(buf: BufferBuilder, mat: dict, images: dict, png) -> dict:
     if mat.get("texture") is not None:
         out["pbrMetallicRoughness"]["baseColorTexture"] = {
             "index": _texture_info(buf, images, mat["texture"], filt, wrap, png)}
+    own = {k: _plain(mat[k]) for k in PHONG_KEYS if mat.get(k) is not None}
     if mat.get("normal_map") is not None:
+        index = _texture_info(buf, images, mat["normal_map"], filt, wrap, png)
         if mat.get("normal_map_kind", "normal") == "normal":
-            out["normalTexture"] = {"index": _texture_info(buf, images, mat["normal_map"], filt, wrap, png),
-                                    "scale": float(mat.get("bump_scale", 1.0))}
-        else:
-            warnings.warn(f"material {mat.get('name')!r}: glTF has no bump (height) maps; not written",
-                          DurerWarning, stacklevel=4)
-    out["extras"] = {"durer": {k: _plain(mat[k]) for k in PHONG_KEYS if k in mat}}
+            out["normalTexture"] = {"index": index, "scale": float(mat.get("bump_scale", 1.0))}
+        else:  # glTF has no height maps: the texture is durer's alone
+            own["bump_texture"] = index
+    out["extras"] = {"durer": own}
     return out
+
+
+def write_default_material() -> dict:
+    """The JSON of durer's default material (what a shape with no material is drawn with):
+    its look for other readers, and a mark that durer reads back as "no material"."""
+    return {"pbrMetallicRoughness": pbr_from_phong({}), "extras": {"durer": {"default": True}}}
 
 
 def _plain(v):

@@ -7,6 +7,10 @@ dropped) and 6 (triangle fan) become triangles; points and lines (modes 0-3) hav
 and are skipped with a warning. glTF's texture coordinates start at the image's top left, durer's
 at the bottom left: v becomes 1 - v (and back when writing).
 
+Morph targets (``targets``, glTF 2.0 3.7.2.2) are applied with the weights the file gives for a
+static mesh (the node's ``weights``, else the mesh's, else zeros): POSITION, NORMAL, TEXCOORD_0
+and COLOR_0 each become base + sum_i w_i delta_i (normals renormalised), the mesh as authored.
+
 Write: positions, normals, texture coordinates and colours as float32 (glTF has no float64),
 indices as uint16 or uint32.
 """
@@ -21,7 +25,7 @@ from durer.errors import DurerWarning, MeshFormatError
 from durer.geometry.mesh import TriangleMesh
 from durer.io.gltf_data import BufferBuilder, GltfFile
 
-__all__ = ["read_primitive", "write_primitive", "strip_triangles", "fan_triangles"]
+__all__ = ["fan_triangles", "read_primitive", "strip_triangles", "write_primitive"]
 
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 _MODES = {0: "points", 1: "lines", 2: "line loop", 3: "line strip", 4: "triangles",
@@ -47,16 +51,47 @@ def fan_triangles(idx: np.ndarray) -> np.ndarray:
     return np.stack([idx[i + 1], idx[i + 2], np.full(n, idx[0])], axis=1)
 
 
+_MORPHED = {"POSITION": (3,), "NORMAL": (3,), "TEXCOORD_0": (2,), "COLOR_0": (3, 4)}
+
+
 def _attribute(f: GltfFile, attrs, key, widths, n, where):
+    """(n, width) values of attribute ``key`` of ``attrs`` (at ``where``), or None."""
     if key not in attrs:
         return None
-    a = f.accessor(attrs[key], f"{where}.attributes.{key}")
+    a = f.accessor(attrs[key], f"{where}.{key}")
     if a.shape[1] not in widths or len(a) != n:
-        raise f.error(f"{where}.attributes.{key}", f"expected {n} elements of "
+        raise f.error(f"{where}.{key}", f"expected {n} elements of "
                       f"{' or '.join(map(str, widths))} components, got shape {a.shape}")
     if not np.all(np.isfinite(a)):
-        raise f.data_error(f"{where}.attributes.{key}", "holds values that are not finite")
+        raise f.data_error(f"{where}.{key}", "holds values that are not finite")
     return a
+
+
+def _morph(f: GltfFile, prim, where, base: dict, weights) -> dict:
+    """``base`` attributes (key -> (n, k) array) plus the weighted deltas of the targets."""
+    targets = f.list_of(prim, "targets", where)
+    if not targets or not any(weights):
+        return base
+    if len(weights) != len(targets):
+        raise f.error(where, f"{len(targets)} morph targets but {len(weights)} weights")
+    out = {k: None if v is None else v.astype(np.float64) for k, v in base.items()}
+    n = len(base["POSITION"])
+    for i, (w, t) in enumerate(zip(weights, targets)):
+        here = f"{where}.targets[{i}]"
+        if not isinstance(t, dict):
+            raise f.error(here, "must be a JSON object")
+        for key, widths in _MORPHED.items():
+            d = _attribute(f, t, key, widths, n, here) if w and out[key] is not None else None
+            if d is not None:
+                if d.shape[1] != out[key].shape[1]:
+                    raise f.error(f"{here}.{key}", f"has {d.shape[1]} components, the base "
+                                  f"attribute {out[key].shape[1]}")
+                out[key] = out[key] + w * d
+    if out["NORMAL"] is not None:
+        length = np.linalg.norm(out["NORMAL"], axis=1, keepdims=True)
+        out["NORMAL"] = np.divide(out["NORMAL"], length, out=np.zeros_like(out["NORMAL"]),
+                                  where=length > 0)
+    return out
 
 
 def _faces(f: GltfFile, prim, n, where):
@@ -88,8 +123,9 @@ def _faces(f: GltfFile, prim, n, where):
     return tris
 
 
-def read_primitive(f: GltfFile, prim: dict, where: str, name: str) -> TriangleMesh | None:
-    """The TriangleMesh of one primitive, or None when it draws no surface (points, lines)."""
+def read_primitive(f: GltfFile, prim: dict, where: str, name: str, weights=()) -> TriangleMesh | None:
+    """The TriangleMesh of one primitive, its morph targets applied with ``weights`` (floats,
+    one per target; empty: none), or None when it draws no surface (points, lines)."""
     if not isinstance(prim, dict):
         raise f.error(where, "must be a JSON object")
     for ext in f.dict_of(prim, "extensions", where):
@@ -108,14 +144,16 @@ def read_primitive(f: GltfFile, prim: dict, where: str, name: str) -> TriangleMe
     faces = _faces(f, prim, n, where)
     if faces is None:
         return None
-    normals = _attribute(f, attrs, "NORMAL", (3,), n, where)
-    uv = _attribute(f, attrs, "TEXCOORD_0", (2,), n, where)
+    a = {key: _attribute(f, attrs, key, widths, n, f"{where}.attributes")
+         for key, widths in _MORPHED.items()}
+    a = _morph(f, prim, where, a, weights)
+    uv = a["TEXCOORD_0"]
     if uv is not None:
         uv = np.column_stack([uv[:, 0], 1.0 - uv[:, 1]])
-    colors = _attribute(f, attrs, "COLOR_0", (3, 4), n, where)
+    colors = a["COLOR_0"]
     if colors is not None:
         colors = np.clip(colors, 0.0, None)
-    return TriangleMesh(pos, faces, normals=normals, uvs=uv, colors=colors, name=name)
+    return TriangleMesh(a["POSITION"], faces, normals=a["NORMAL"], uvs=uv, colors=colors, name=name)
 
 
 def write_primitive(buf: BufferBuilder, mesh: TriangleMesh, faces: np.ndarray | None = None) -> dict:

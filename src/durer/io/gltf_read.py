@@ -2,11 +2,15 @@
 
 Each glTF node becomes a transform (TRS, or its matrix) named like the node and with the id
 ``nodes[i]`` that animation tracks target; under it come one shape per triangle primitive of its
-mesh (shapes of one glTF mesh share their TriangleMesh objects: instancing), its camera, its
-KHR_lights_punctual light, then its child nodes. What is read and how it is mapped:
+mesh (shapes of one glTF mesh share their TriangleMesh objects: instancing), its camera (id
+``nodes[i].camera``), its KHR_lights_punctual light (``nodes[i].light``), then its child nodes.
+A node durer wrote for a switch or lod (``extras.durer``, see :mod:`durer.io.gltf_write`)
+becomes that node again. What is read and how it is mapped:
 
 - cameras: perspective (yfov -> fov_y_deg, aspectRatio, znear, zfar; a missing zfar, meaning
   infinity, becomes 1000 znear) and orthographic (xmag, ymag -> the box +-xmag, +-ymag).
+  ``extras.durer`` on a camera holds what durer wrote there: fov_y_deg to the last digit, an
+  off-axis frustum, clip planes durer fits to the scene.
 - lights (KHR_lights_punctual) shine down the node's -Z: directional; point with the
   inverse-square falloff glTF prescribes (attenuation (0, 0, 1)); spot with
   cutoff_deg = outerConeAngle and the exponent that halves the intensity halfway between
@@ -15,23 +19,22 @@ KHR_lights_punctual light, then its child nodes. What is read and how it is mapp
 - animations: translation, rotation and scale channels; LINEAR (slerp for rotations), STEP,
   and CUBICSPLINE as Hermite segments (durer keeps one tangent per key: the mean of glTF's in-
   and out-tangents, exact where they agree; rotations are slerped between the keys).
-  Morph-target weights are skipped with a warning, as are skins (meshes stay in bind pose).
+  Morph targets are drawn with their static weights (:mod:`durer.io.gltf_mesh`); channels
+  animating the weights are skipped with a warning, as are skins (meshes stay in bind pose).
 - materials and meshes: :mod:`durer.io.gltf_material`, :mod:`durer.io.gltf_mesh`.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 
 import numpy as np
 
-from durer.errors import DurerWarning
 from durer.io.gltf_data import GltfFile
 from durer.io.gltf_material import ImageCache, read_material
 from durer.io.gltf_mesh import read_primitive
 
-__all__ = ["read_description", "SUPPORTED_EXTENSIONS", "spot_exponent"]
+__all__ = ["SUPPORTED_EXTENSIONS", "node_label", "read_description", "spot_exponent"]
 
 SUPPORTED_EXTENSIONS = ("KHR_lights_punctual", "KHR_materials_unlit",
                         "KHR_materials_emissive_strength")
@@ -71,35 +74,56 @@ class _Reader:
         self.seen = set()
 
     def material(self, index, where):
-        self.f.item("materials", index, where, "material")
+        """The key in materials of ``materials[index]`` (None: glTF's default material), or
+        None for durer's own default (a shape without a material)."""
+        if index is not None:
+            self.f.item("materials", index, where, "material")
         if index not in self._material_keys:
             m = read_material(self.f, index, self.images, where)
-            key = _unique(self.materials, m.get("name") or f"material{index}")
-            m["name"] = key
-            self.materials[key] = m
+            key = None
+            if m is not None:
+                fallback = "default" if index is None else f"material{index}"
+                key = _unique(self.materials, m.get("name") or fallback)
+                m["name"] = key
+                self.materials[key] = m
             self._material_keys[index] = key
         return self._material_keys[index]
 
-    def mesh(self, index, where):
-        """[(key in meshes, material key or None)] of a glTF mesh, read once."""
+    def weights(self, m, index, node_weights, where) -> tuple:
+        """The morph weights a node draws mesh ``index`` with: its own, the mesh's or zeros;
+        () when they change nothing."""
+        f = self.f
+        prims = [p for p in f.list_of(m, "primitives", f"meshes[{index}]") if isinstance(p, dict)]
+        n = max((len(f.list_of(p, "targets", f"meshes[{index}]")) for p in prims), default=0)
+        if n == 0:
+            return ()
+        w = f.numbers(m, "weights", n, f"meshes[{index}]", [0.0] * n)
+        if node_weights is not None:
+            w = f.numbers({"weights": node_weights}, "weights", n, where, None)
+        return tuple(w) if any(w) else ()
+
+    def mesh(self, index, where, node_weights=None):
+        """[(key in meshes, material key or None)] of a glTF mesh, read once per set of
+        morph weights."""
         f = self.f
         m = f.item("meshes", index, where, "mesh")
-        if index not in self._mesh_parts:
-            f.required(m, "primitives", f"meshes[{index}]")
+        f.required(m, "primitives", f"meshes[{index}]")
+        weights = self.weights(m, index, node_weights, where)
+        if (index, weights) not in self._mesh_parts:
             prims = f.list_of(m, "primitives", f"meshes[{index}]")
             base = _name(m.get("name"), f"mesh{index}")
             parts = []
             for j, prim in enumerate(prims):
                 here = f"meshes[{index}].primitives[{j}]"
                 key = _unique(self.meshes, base if len(prims) == 1 else f"{base}.{j}")
-                tm = read_primitive(f, prim, here, key)
+                targets = f.list_of(prim, "targets", here) if isinstance(prim, dict) else []
+                tm = read_primitive(f, prim, here, key, weights if targets else ())
                 if tm is None:
                     continue
                 self.meshes[key] = {"type": "mesh", "data": tm, "_where": here}
-                mat = self.material(prim["material"], here) if "material" in prim else None
-                parts.append((key, mat))
-            self._mesh_parts[index] = parts
-        return self._mesh_parts[index]
+                parts.append((key, self.material(prim.get("material"), here)))
+            self._mesh_parts[(index, weights)] = parts
+        return self._mesh_parts[(index, weights)]
 
     def camera(self, index, where):
         f = self.f
@@ -123,9 +147,10 @@ class _Reader:
                        near=f.number(o, "znear", at), far=f.number(o, "zfar", at))
         else:
             raise f.error(here, f"camera type must be perspective or orthographic, got {kind!r}")
-        fitted = f.dict_of(f.dict_of(cam, "extras", here), "durer", f"{here}.extras")
+        own = f.dict_of(f.dict_of(cam, "extras", here), "durer", f"{here}.extras")
+        _durer_camera(f, own, out, f"{here}.extras.durer")
         for key in ("near", "far"):  # planes durer wrote only because glTF needs them
-            if fitted.get(f"fit_{key}") is True:
+            if own.get(f"fit_{key}") is True:
                 out.pop(key, None)
         return out
 
@@ -177,26 +202,46 @@ class _Reader:
         out = {"type": "transform", "id": here, "_where": here}
         if _name(n.get("name")):
             out["name"] = _name(n["name"])
+        choices = self.choices(n, here)
+        if choices is not None:
+            out.update(choices)
+            out["children"] = [self.node(c, f"{here}.extras.durer.choices", depth + 1)
+                               for c in out.pop("choices")]
+            return out
         out.update(self.placement(n, here))
         kids = []
         if "mesh" in n:
             if "skin" in n:
-                warnings.warn(f"{f.path}: {here}: skinning is not supported; the mesh is drawn "
-                              "in its bind pose", DurerWarning, stacklevel=3)
-            for key, mat in self.mesh(n["mesh"], here):
+                f.note("skinning is not supported; the meshes are drawn in their bind pose",
+                       node_label(n, here))
+            for key, mat in self.mesh(n["mesh"], here, n.get("weights")):
                 shape = {"type": "shape", "mesh": key, "_where": here}
                 if mat is not None:
                     shape["material"] = mat
                 kids.append(shape)
         if "camera" in n:
-            kids.append(self.camera(n["camera"], here))
+            kids.append({**self.camera(n["camera"], here), "id": f"{here}.camera"})
         light = f.dict_of(f.dict_of(n, "extensions", here), _LIGHTS, f"{here}.extensions")
         if "light" in light:
-            kids.append(self.light(light["light"], f"{here}.extensions.{_LIGHTS}"))
+            kids.append({**self.light(light["light"], f"{here}.extensions.{_LIGHTS}"), "id": f"{here}.light"})
         for c in f.list_of(n, "children", here):
             kids.append(self.node(c, here, depth + 1))
         out["children"] = kids
         return out
+
+    def choices(self, n, here):
+        """The switch or lod durer wrote as this node (its fields, ``choices`` the nodes of its
+        children), or None for a plain node (also one another program changed since)."""
+        f = self.f
+        own = f.dict_of(f.dict_of(n, "extras", here), "durer", f"{here}.extras")
+        kind = own.get("type")
+        if kind not in ("switch", "lod") or any(k in n for k in _OWN_CONTENT):
+            return None
+        choices = f.list_of(own, "choices", f"{here}.extras.durer")
+        if not set(map(str, f.list_of(n, "children", here))) <= set(map(str, choices)):
+            return None
+        keys = ("which",) if kind == "switch" else ("ranges", "pixels", "center", "radius")
+        return {"type": kind, "choices": choices, **{k: own[k] for k in keys if k in own}}
 
     def placement(self, n, here):
         f = self.f
@@ -213,6 +258,49 @@ class _Reader:
         return out
 
 
+#: What a node durer wrote for a switch or lod never holds besides its children.
+_OWN_CONTENT = ("mesh", "camera", "extensions", "matrix", "translation", "rotation", "scale")
+
+
+def node_label(n: dict, here: str) -> str:
+    """``nodes[3] 'arm'``: a node's index and, where it has one, its name (for messages)."""
+    name = n.get("name") if isinstance(n, dict) else None
+    return f"{here} {name!r}" if isinstance(name, str) and name.strip() else here
+
+
+def _durer_camera(f: GltfFile, own: dict, out: dict, where: str) -> None:
+    """Take the fields durer keeps in a camera's extras: fov_y_deg exactly (glTF's yfov is in
+    radians, and degrees -> radians -> degrees may change the last digit), an off-axis frustum."""
+    def finite(key):
+        v = own.get(key)
+        return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
+    if out["kind"] == "perspective" and finite("fov_y_deg") and \
+            abs(math.radians(own["fov_y_deg"]) - math.radians(out["fov_y_deg"])) < 1e-9:
+        out["fov_y_deg"] = float(own["fov_y_deg"])
+    box = ("left", "right", "bottom", "top")
+    if out["kind"] == "perspective" and own.get("kind") == "frustum" and all(map(finite, box)):
+        if not (own["left"] < own["right"] and own["bottom"] < own["top"]):
+            raise f.error(where, "a frustum needs left < right and bottom < top")
+        for key in ("fov_y_deg", "aspect"):
+            out.pop(key, None)
+        out.update(kind="frustum", **{k: float(own[k]) for k in box})
+
+
+def _render(f: GltfFile, render: dict) -> dict:
+    """The render settings durer keeps in the scene's extras, sizes as integers."""
+    out = {k: v for k, v in render.items() if k in ("width", "height", "background", "ssaa")}
+    for key in ("width", "height", "ssaa"):
+        v = out.get(key)
+        if v is None:
+            continue
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
+                or v != int(v) or v < 1:
+            raise f.error("extras.durer.render", f"{key} must be a whole number >= 1, got {v!r}")
+        out[key] = int(v)
+    return out
+
+
 def _roots(f: GltfFile) -> list:
     """Indices of the nodes of the default scene (all parentless nodes when there are no scenes)."""
     scenes = f.items("scenes")
@@ -222,6 +310,9 @@ def _roots(f: GltfFile) -> list:
         return f.list_of(scene, "nodes", f"scenes[{index}]")
     children = {c for n in f.items("nodes") for c in f.list_of(n, "children", "nodes")
                 if isinstance(c, int)}
+    children |= {c for n in f.items("nodes") if isinstance(n, dict) and isinstance(n.get("extras"), dict)
+                 and isinstance(n["extras"].get("durer"), dict)
+                 for c in f.list_of(n["extras"]["durer"], "choices", "nodes") if isinstance(c, int)}
     return [i for i in range(len(f.items("nodes"))) if i not in children]
 
 
@@ -262,13 +353,14 @@ def read_description(f: GltfFile) -> dict:
         desc["active_camera"] = extras["active_camera"]
     render = f.dict_of(extras, "render", "extras.durer")
     if render:
-        desc["render"] = {k: v for k, v in render.items() if k in ("width", "height", "background", "ssaa")}
+        desc["render"] = _render(f, render)
     hmd = f.dict_of(extras, "hmd", "extras.durer")
     if hmd:
         desc["hmd"] = dict(hmd)  # checked against the optics when the scene is built
     headlight = f.dict_of(extras, "headlight", "extras.durer")
     if headlight:
         desc["headlight"] = dict(headlight)  # checked when the scene is built
+    f.warn_notes()
     return desc
 
 

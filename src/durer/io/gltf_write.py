@@ -5,46 +5,31 @@ among a node's children become one glTF mesh with a primitive per shape (the sam
 the same materials reuse the mesh: instancing survives); materials inherited from material and
 texture nodes are resolved per shape, as durer draws them (glTF has no inheritance). A mesh's
 own file materials (an OBJ with several) become one primitive per material group. Analytic
-shapes are written tessellated. glTF has no switch or level of detail: only the child durer
-draws by default is written (the active child, level 0), with a warning. Ambient lights, the
-active camera and the render settings go into the scene's ``extras.durer``.
+shapes are written tessellated. glTF has no switch or level of detail: the child durer draws by
+default (the active child, level 0) is the node's child, what other readers draw, and the node's
+``extras.durer`` lists every child, the others written as nodes outside the scene's hierarchy,
+for durer to read the whole node back. Ambient lights, the
+active camera and the render settings go into the scene's ``extras.durer``; what a camera, a
+light or a material holds beyond glTF's fields goes into its own ``extras.durer``, so that
+durer reads back what it wrote. A shape with no material is written with durer's default one
+(marked so, see :mod:`durer.io.gltf_material`): glTF's default material is another one.
 """
 
 from __future__ import annotations
 
-import io
 import math
 import warnings
 
 import numpy as np
 
-from durer.errors import DurerWarning, SceneError
-from durer.geometry.mesh import TriangleMesh
+from durer.errors import DurerWarning
 from durer.io.gltf_anim import write_animations
-from durer.io.gltf_data import BufferBuilder
-from durer.io.gltf_material import write_material
-from durer.io.gltf_mesh import write_primitive
-from durer.io.scene_assets import image_uint8
-from durer.io.scene_geometry import ANALYTIC, analytic_mesh, geometry_mesh, resolve_path, source_folder
+from durer.io.gltf_resources import ResourceWriter
 from durer.math.quat import Quaternion
 
 __all__ = ["build_document"]
 
 _LIGHTS = "KHR_lights_punctual"
-
-
-def _png(img) -> bytes:
-    """PNG bytes of an image array (glTF images are 8-bit PNG or JPEG)."""
-    from PIL import Image
-
-    a = image_uint8(img)
-    if a.dtype == np.uint16:
-        a = (a >> 8).astype(np.uint8)
-    if a.ndim == 3 and a.shape[2] == 1:
-        a = a[:, :, 0]
-    out = io.BytesIO()
-    Image.fromarray(np.ascontiguousarray(a)).save(out, format="PNG")
-    return out.getvalue()
 
 
 def _direction_rotation(d) -> list:
@@ -59,104 +44,14 @@ def _direction_rotation(d) -> list:
     return q.array[[1, 2, 3, 0]].tolist()
 
 
-class _Writer:
-    def __init__(self, desc: dict):
-        self.desc = desc
-        self.doc = {"asset": {"version": "2.0", "generator": "durer"}, "nodes": []}
-        self.buf = BufferBuilder(self.doc)
-        self.folder = source_folder(desc)
-        self.images, self.meshes, self.materials, self.cache = {}, {}, {}, {}
-        self.node_of = {}  # id(description node) -> glTF node index
-        self.ambient, self.used_ext = [], set()
-
-    # --- resources ------------------------------------------------------------------------
-    def material(self, mat) -> int | None:
-        if mat is None:
-            return None
-        if isinstance(mat, str):
-            if mat not in self.desc.get("materials", {}):
-                raise SceneError(f"no material named {mat!r} in the scene's materials")
-            mat = self.desc["materials"][mat]
-        if id(mat) not in self.materials:
-            fields = dict(mat)
-            for key in ("texture", "normal_map"):
-                if isinstance(fields.get(key), str):
-                    fields[key] = self.image_file(fields[key])
-            entry = write_material(self.buf, fields, self.images, _png)
-            self.used_ext.update(entry.get("extensions", {}))
-            self.doc.setdefault("materials", []).append(entry)
-            self.materials[id(mat)] = len(self.doc["materials"]) - 1
-        return self.materials[id(mat)]
-
-    def image_file(self, ref):
-        from durer.io.image import read_image
-
-        key = ("file", ref)
-        if key not in self.cache:
-            self.cache[key] = read_image(resolve_path(ref, self.folder))
-        return self.cache[key]
-
-    def geometry(self, shape) -> TriangleMesh:
-        geom = shape.get("geometry")
-        if geom is None:
-            name = shape.get("mesh")
-            if name not in self.desc.get("meshes", {}):
-                raise SceneError(f"no mesh named {name!r} in the scene's meshes")
-            geom = self.desc["meshes"][name]
-        kind = geom.get("type")
-        key = (kind, float(shape.get("extent", 100.0)) if kind == "plane" else 0.0) \
-            if kind in ANALYTIC else id(geom)  # every sphere is one tessellation, one glTF mesh
-        if key not in self.cache:
-            self.cache[key] = analytic_mesh(*key) if kind in ANALYTIC else \
-                geometry_mesh(geom, self.folder, cache=self.cache)
-        return self.cache[key]
-
-    def mesh(self, shapes) -> int:
-        """Index of the glTF mesh drawing ``shapes`` [(TriangleMesh, material index)]."""
-        key = tuple((id(m), mat) for m, mat in shapes)
-        if key not in self.meshes:
-            prims = []
-            for mesh, mat in shapes:
-                prims += self.primitives(mesh, mat)
-            self.doc.setdefault("meshes", []).append({"primitives": prims})
-            name = next((m.name for m, _ in shapes if m.name), None)
-            if name:
-                self.doc["meshes"][-1]["name"] = str(name)
-            self.meshes[key] = len(self.doc["meshes"]) - 1
-        return self.meshes[key]
-
-    def primitives(self, mesh: TriangleMesh, mat) -> list:
-        if mat is not None or mesh.face_groups is None or not mesh.materials:
-            p = write_primitive(self.buf, mesh)
-            if mat is not None:
-                p["material"] = mat
-            return [p]
-        out = []
-        for g in np.unique(mesh.face_groups):
-            p = write_primitive(self.buf, mesh, mesh.faces[mesh.face_groups == g])
-            if g < len(mesh.materials) and mesh.materials[g] is not None:
-                mm = mesh.materials[g]
-                key = ("mesh material", id(mm))
-                if key not in self.cache:
-                    self.cache[key] = _mesh_material(mm)
-                p["material"] = self.material(self.cache[key])
-            out.append(p)
-        return out
-
-
-def _mesh_material(mm) -> dict:
-    """Material fields for a mesh file's (MTL-like) material, as glTF can hold them: Kd the
-    base colour, Ns the shininess, Ke the emission, d the opacity, map_Kd the texture."""
-    out = {"name": mm.name, "color": [max(float(c), 0.0) for c in mm.kd],
-           "shininess": max(float(mm.ns), 1.0), "emissive": [max(float(c), 0.0) for c in mm.ke],
-           "opacity": min(max(float(mm.opacity), 0.0), 1.0)}
-    if mm.diffuse_image is not None:
-        out["texture"] = mm.diffuse_image
-    return out
-
-
-class _Tree(_Writer):
+class _Tree(ResourceWriter):
     """The node hierarchy: description nodes -> glTF nodes."""
+
+    def __init__(self, desc: dict):
+        super().__init__(desc)
+        self.node_of = {}  # id(description node) -> glTF node index
+        self.held_by = {}  # id(description light or camera) -> (the glTF node dict holding it, kind)
+        self.ambient = []  # ambient lights, for the scene's extras
 
     def child(self, g: dict, d=None) -> dict:
         """A new glTF node for description node ``d`` (or none), a child of ``g``."""
@@ -190,17 +85,6 @@ class _Tree(_Writer):
             self.cache[key] = fields
         return self.material(self.cache[key])
 
-    def children_of(self, d) -> list:
-        kids = d.get("children", [])
-        kind = d["type"]
-        if kind in ("switch", "lod") and len(kids) > 1:
-            warnings.warn(f"glTF has no {kind} node: only the child durer draws by default is "
-                          f"written for {d.get('name') or kind!r}", DurerWarning, stacklevel=4)
-        if kind == "switch":
-            w = d.get("which", -1)
-            return [kids[w]] if 0 <= w < len(kids) else []
-        return kids[:1] if kind == "lod" else kids
-
     def contents(self, g: dict, kids: list, state) -> None:
         """Fill glTF node ``g`` with what the description nodes ``kids`` hold."""
         shapes = []
@@ -213,23 +97,57 @@ class _Tree(_Writer):
             elif kind == "shape":
                 shapes.append((self.geometry(k), self.effective(k, state)))
             elif kind == "camera":
-                self.attach(g, "camera", *self.camera(k))
+                self.attach(g, "camera", *self.camera(k), d=k)
             elif kind == "light":
                 self.light(g, k)
             else:
-                sub = self.child(g, k)
-                if kind == "transform":
-                    sub.update(_placement(k))
-                self.contents(sub, self.children_of(k), state)
+                self.group(g, k, state)
         if shapes:
             g["mesh"] = self.mesh(shapes)
 
-    def attach(self, g, key, value, placement):
-        """Put a camera or light on ``g`` when it is free and needs no placement, else on a child."""
+    def group(self, g: dict, d: dict, state) -> int:
+        """Index of a new glTF node, a child of ``g``, for the group-like node ``d``."""
+        sub = self.child(g, d)
+        index = len(self.doc["nodes"]) - 1
+        if d["type"] == "transform":
+            sub.update(_placement(d))
+        if d["type"] in ("switch", "lod"):
+            self.choices(sub, d, state)
+        else:
+            self.contents(sub, d.get("children", []), state)
+        return index
+
+    def choices(self, g: dict, d: dict, state) -> None:
+        """A switch or lod, which glTF has not: the child durer draws by default under ``g``
+        (what other readers draw), every child listed in g's ``extras.durer``, the others as
+        nodes outside the scene's hierarchy, so that durer reads the whole node back."""
+        kids = d.get("children", [])
+        if d["type"] == "switch":
+            which = int(d.get("which", -1))
+            drawn, own = which, {"type": "switch", "which": which}
+        else:
+            drawn, own = 0, {"type": "lod", **{k: _plain(d[k]) for k in ("ranges", "pixels", "center",
+                                                                          "radius") if d.get(k) is not None}}
+        indices = []
+        for i, k in enumerate(kids):
+            parent = g if i == drawn else {}  # {}: a parent no node lists, so not in the scene
+            if k["type"] in ("group", "transform", "switch", "lod"):
+                indices.append(self.group(parent, k, state))
+            else:  # a shape, light or camera: a node of its own, so the choices stay apart
+                sub = self.child(parent)
+                indices.append(len(self.doc["nodes"]) - 1)
+                self.contents(sub, [k], state)
+        own["choices"] = indices
+        g["extras"] = {"durer": own}
+
+    def attach(self, g, key, value, placement, d):
+        """Put a camera or light (of description node ``d``) on ``g`` when it is free and needs
+        no placement, else on a child."""
         taken = "camera" in g if key == "camera" else _LIGHTS in g.get("extensions", {})
         if taken or placement:
             g = self.child(g)  # unnamed: the camera or light itself carries the name
             g.update(placement)
+        self.held_by[id(d)] = (g, key)
         if key == "camera":
             g["camera"] = value
         else:
@@ -240,11 +158,14 @@ class _Tree(_Writer):
         is glTF's centred one moved sideways)."""
         kind = d.get("kind", "perspective")
         near, far = d.get("near"), d.get("far")
-        fitted = {k: True for k, v in (("fit_near", near), ("fit_far", far)) if v is None}
+        own = {k: True for k, v in (("fit_near", near), ("fit_far", far)) if v is None}
         near, far = float(0.1 if near is None else near), float(100.0 if far is None else far)
         cam = {"type": "orthographic" if kind == "orthographic" else "perspective"}
-        if fitted:  # glTF needs the planes; durer fits the unset ones to the scene
-            cam["extras"] = {"durer": fitted}
+        if kind == "frustum":  # read back by durer as it was
+            own.update(kind="frustum", **{k: float(d[k]) for k in ("left", "right", "bottom", "top")})
+        elif kind != "orthographic":
+            own["fov_y_deg"] = float(d.get("fov_y_deg", 45.0))  # exact: no radians round trip
+        cam["extras"] = {"durer": own}  # fit_*: glTF needs the planes, durer fits unset ones
         if d.get("name"):
             cam["name"] = str(d["name"])
         placement = {}
@@ -257,7 +178,8 @@ class _Tree(_Writer):
         else:
             if kind == "frustum":  # glTF has no off-axis frustum: the symmetric one around it
                 warnings.warn(f"camera {d.get('name')!r}: glTF has no off-axis frustum; written "
-                              "as a symmetric perspective", DurerWarning, stacklevel=4)
+                              "as the symmetric perspective around it (durer reads the frustum "
+                              "back from the camera's extras)", DurerWarning, stacklevel=4)
                 half = max(abs(d["top"]), abs(d["bottom"]))
                 fov = 2.0 * math.atan(half / near)
                 aspect = max(abs(d["left"]), abs(d["right"])) / half
@@ -273,7 +195,9 @@ class _Tree(_Writer):
         light = d["light"]
         kind = light["type"]
         if kind == "ambient":
-            self.ambient.append({k: _plain(light[k]) for k in ("color", "intensity", "name") if light.get(k) is not None})
+            named = {"name": d["name"], **light} if d.get("name") else light
+            self.ambient.append({k: _plain(named[k]) for k in ("color", "intensity", "name")
+                                 if named.get(k) is not None})
             return
         spec = {"type": kind, "color": [float(c) for c in light.get("color", (1.0, 1.0, 1.0))],
                 "intensity": float(light.get("intensity", 1.0))}
@@ -288,8 +212,8 @@ class _Tree(_Writer):
             mid = math.acos(0.5 ** (1.0 / e)) if e > 0 else outer
             spec["spot"] = {"innerConeAngle": min(max(2.0 * mid - outer, 0.0), 0.999 * outer),
                             "outerConeAngle": outer}
-        if light.get("name"):
-            spec["name"] = str(light["name"])
+        if light.get("name") or d.get("name"):  # the node's name, where the light has none
+            spec["name"] = str(light.get("name") or d["name"])
         spec["extras"] = {"durer": extras}
         lights = self.doc.setdefault("extensions", {}).setdefault(_LIGHTS, {}).setdefault("lights", [])
         lights.append(spec)
@@ -301,13 +225,16 @@ class _Tree(_Writer):
         direction = np.asarray(light.get("direction", (0.0, -1.0, 0.0)), np.float64)
         if kind != "point" and not np.allclose(direction / np.linalg.norm(direction), (0, 0, -1), atol=1e-12):
             placement["rotation"] = _direction_rotation(direction)
-        self.attach(g, "light", len(lights) - 1, placement)
+        self.attach(g, "light", len(lights) - 1, placement, d)
 
 
 def _plain(v):
+    """A JSON value: lists of numbers, integers kept (an image width stays 800, not 800.0)."""
     if isinstance(v, (list, tuple, np.ndarray)):
-        return [float(x) for x in v]
-    return v if isinstance(v, (bool, str)) else float(v)
+        return [_plain(x) for x in v]
+    if isinstance(v, (bool, str)):
+        return v
+    return int(v) if isinstance(v, (int, np.integer)) else float(v)
 
 
 def _placement(d) -> dict:
@@ -326,7 +253,8 @@ def _placement(d) -> dict:
         out["translation"] = t.tolist()
     if d.get("rotation") is not None:
         q = np.asarray(d["rotation"], np.float64)
-        q = q / np.linalg.norm(q)
+        n = np.linalg.norm(q)
+        q = q if abs(n - 1.0) < 1e-12 else q / n  # unit already: as it is, so rewrites are exact
         if not np.allclose(q, (1.0, 0.0, 0.0, 0.0)):
             out["rotation"] = q[[1, 2, 3, 0]].tolist()
     if d.get("scale") is not None:
@@ -341,7 +269,7 @@ def build_document(desc: dict) -> tuple[dict, bytes]:
     w = _Tree(desc)
     root = desc["root"]
     holder = {}
-    w.contents(holder, w.children_of(root) if root["type"] != "transform" else [root], (None, None))
+    w.contents(holder, root.get("children", []) if root["type"] == "group" else [root], (None, None))
     roots = holder.pop("children", [])
     if holder:  # a mesh, camera or light right at the root: glTF needs a node to hold it
         holder["name"] = str(root.get("name") or "root")
@@ -360,16 +288,11 @@ def build_document(desc: dict) -> tuple[dict, bytes]:
                            if not k.startswith("_")} if isinstance(desc[key], dict) else desc[key]
     if extras:
         w.doc["extras"] = {"durer": extras}
-    by_name = {}
-    for d in _walk(root):
-        if d.get("name") and d["type"] == "transform":
-            by_name.setdefault(d["name"], id(d))
-        if d.get("id") and d["type"] == "transform":
-            by_name[d["id"]] = id(d)
-    anims = write_animations(w.buf, desc.get("animations", []),
-                             lambda target: w.node_of.get(by_name.get(target)))
+    anims, params = _animations(w, desc, root)
     if anims:
         w.doc["animations"] = anims
+    if params:  # tracks of light, camera and node parameters, which glTF cannot animate
+        w.doc.setdefault("extras", {}).setdefault("durer", {})["animations"] = params
     if w.used_ext:
         w.doc["extensionsUsed"] = sorted(w.used_ext)
     data = w.buf.data()
@@ -378,7 +301,34 @@ def build_document(desc: dict) -> tuple[dict, bytes]:
     return w.doc, data
 
 
-def _walk(d):
-    yield d
-    for c in d.get("children", ()):
-        yield from _walk(c)
+def _animations(w: _Tree, desc: dict, root: dict):
+    """(glTF animations, durer's own tracks for extras.durer) of the description's animations."""
+    index_of = {id(g): i for i, g in enumerate(w.doc["nodes"])}
+    by_name, labels, holder = {}, {}, {}
+    for d, path in _walk(root, root.get("name") or "root"):
+        for k in (d.get("name"), d.get("id")):
+            if k:
+                labels.setdefault(k, repr(d.get("name") or path))
+        if id(d) in w.node_of:
+            where = (w.node_of[id(d)], "node")
+        elif id(d) in w.held_by:
+            g, kind = w.held_by[id(d)]
+            where = (index_of[id(g)], kind)
+        else:
+            continue
+        tables = (holder, by_name) if d["type"] == "transform" else (holder,)
+        for table in tables:  # as durer finds a target: by id, else the first node of the name
+            value = where if table is holder else where[0]
+            if d.get("name"):
+                table.setdefault(d["name"], value)
+            if d.get("id"):
+                table[d["id"]] = value
+    return write_animations(w.buf, desc.get("animations", []), by_name.get,
+                            lambda target: labels.get(target, repr(target)), holder.get)
+
+
+def _walk(d, path):
+    """(node, its path: names, or #index where a node has none) of a description subtree."""
+    yield d, path
+    for i, c in enumerate(d.get("children", ())):
+        yield from _walk(c, f"{path}/{c.get('name') or f'#{i}'}")

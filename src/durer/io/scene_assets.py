@@ -11,7 +11,7 @@ import numpy as np
 
 from durer.geometry.mesh import TriangleMesh
 
-__all__ = ["externalize", "copy_description", "rebase", "image_uint8", "safe_name"]
+__all__ = ["copy_description", "externalize", "image_uint8", "rebase", "safe_name"]
 
 
 def safe_name(name, fallback: str) -> str:

@@ -7,6 +7,7 @@ line, the object it belongs to, the key), so that every message reads
 
 from __future__ import annotations
 
+import itertools
 import math
 import numbers
 
@@ -15,8 +16,8 @@ import numpy as np
 from durer.errors import SceneError
 from durer.math.color import linear_from_srgb
 
-__all__ = ["ANY", "At", "scene_error", "number", "integer", "vector", "color", "boolean", "choice",
-           "text", "node_name", "quaternion", "matrix4", "times", "scale3", "MAX_DEPTH"]
+__all__ = ["ANY", "MAX_DEPTH", "At", "boolean", "choice", "color", "integer", "matrix4", "node_name",
+           "number", "quaternion", "scale3", "scene_error", "text", "times", "vector"]
 
 #: Marks a key whose value the caller converts itself, rather than a check.
 ANY = object()
@@ -182,6 +183,6 @@ def times(v, at):
     if not isinstance(v, list) or not v or not all(_is_number(x) for x in v):
         raise at.error(f"must be a non-empty list of numbers (seconds), got {_show(v)}")
     t = [float(x) for x in v]
-    if not all(math.isfinite(x) for x in t) or any(b <= a for a, b in zip(t, t[1:])):
+    if not all(math.isfinite(x) for x in t) or any(b <= a for a, b in itertools.pairwise(t)):
         raise at.error("must be finite and strictly increasing")
     return t

@@ -39,7 +39,7 @@ from durer.io.atomic import write_text_atomic
 from durer.io.scene_check import scene_error
 from durer.io.scene_schema import scene_description
 
-__all__ = ["read_scene_yaml", "parse_scene_yaml", "write_scene_yaml", "dump_scene_yaml"]
+__all__ = ["dump_scene_yaml", "parse_scene_yaml", "read_scene_yaml", "write_scene_yaml"]
 
 
 class _Map(dict):
@@ -223,9 +223,12 @@ def dump_scene_yaml(description: dict) -> str:
         doc["name"] = description["name"]
     if description.get("active_camera"):
         doc["camera"] = description["active_camera"]
-    for key in ("render", "hmd", "headlight", "materials", "meshes"):
+    for key in ("render", "hmd", "headlight"):
         if description.get(key):
             doc[key] = _clean(description[key])
+    for key in ("materials", "meshes"):  # tables keyed by name: a name may start with '_'
+        if description.get(key):
+            doc[key] = {name: _clean(v) for name, v in description[key].items()}
     doc["nodes"] = [_yaml_node(c) for c in description["root"].get("children", [])]
     if description.get("animations"):
         doc["animations"] = _clean(description["animations"])

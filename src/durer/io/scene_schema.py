@@ -11,6 +11,7 @@ node). Angles in files are degrees and say so in their names (``fov_y_deg``, ``c
 from __future__ import annotations
 
 import difflib
+import itertools
 
 import numpy as np
 
@@ -20,7 +21,7 @@ from durer.io.scene_tracks import animation
 from durer.math import MathError
 from durer.math.quat import Quaternion
 
-__all__ = ["scene_description", "GEOMETRY_TYPES", "NODE_KEYS", "MATERIAL_KEYS", "LIGHT_KEYS"]
+__all__ = ["GEOMETRY_TYPES", "LIGHT_KEYS", "MATERIAL_KEYS", "NODE_KEYS", "scene_description"]
 
 _ANY = ANY
 MATERIAL_KEYS = {
@@ -280,7 +281,7 @@ def _thresholds(r, m, out, who):
         if not isinstance(v, list) or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
                                               and x >= 0 for x in v):
             raise at.error(f"must be a list of numbers >= 0, got {v!r}")
-        if not all((a < b) if increasing else (a > b) for a, b in zip(v, v[1:])):
+        if not all((a < b) if increasing else (a > b) for a, b in itertools.pairwise(v)):
             raise at.error(f"must be strictly {'increasing' if increasing else 'decreasing'}, got {v}")
         out[key] = [float(x) for x in v]
 
@@ -309,6 +310,10 @@ def _node(r: _Reader, value, line, depth=0):
         kids = r.sequence(m.get("children", []), m.lines.get("children", m.line), who, "children")
         out["children"] = [_node(r, c, getattr(kids, "lines", [line] * len(kids))[i], depth + 1)
                            for i, c in enumerate(kids)]
+    if kind == "switch" and out.get("which", -1) >= len(out["children"]):
+        n = len(out["children"])
+        raise r.fail(m.lines["which"], who, f"which {out['which']} is out of range ({n} "
+                     f"{'child' if n == 1 else 'children'}); -1 draws none")
     return {"type": kind, **out}
 
 

@@ -14,7 +14,7 @@ from durer.io.scene_check import ANY
 from durer.math import MathError
 from durer.math.quat import Quaternion
 
-__all__ = ["animation", "TRACK_KEYS"]
+__all__ = ["TRACK_KEYS", "animation"]
 
 #: The keys of a track and their checks.
 TRACK_KEYS = {"target": ck.node_name, "property": ck.text, "times": ck.times, "values": ANY,

@@ -25,18 +25,32 @@ from durer.io.scene_check import scene_error
 from durer.io.scene_file import read_scene_yaml, write_scene_yaml
 from durer.io.scene_geometry import ANALYTIC, geometry_mesh, resolve_path, source_folder
 from durer.io.vrml_scene import read_vrml_scene
-from durer.scene.animation import Animation, ParameterTrack, RotationTrack, ScaleTrack, TranslationTrack
+from durer.scene.animation import (
+    Animation,
+    ParameterTrack,
+    RotationTrack,
+    ScaleTrack,
+    TranslationTrack,
+)
 from durer.scene.export import scene_description
 from durer.scene.graph import Scene, light_from_dict
 from durer.scene.hmd import HMD
 from durer.scene.light import DirectionalLight
 from durer.scene.lod import LOD
 from durer.scene.material import Material
-from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Shape, Switch,
-                              TextureNode, Transform)
+from durer.scene.node import (
+    CameraNode,
+    Group,
+    LightNode,
+    MaterialNode,
+    Shape,
+    Switch,
+    TextureNode,
+    Transform,
+)
 
-__all__ = ["load_scene", "save_scene", "build_scene", "read_description", "convert_scene",
-           "SCENE_FORMATS"]
+__all__ = ["SCENE_FORMATS", "build_scene", "convert_scene", "load_scene", "read_description",
+           "save_scene"]
 
 #: extension -> format name
 SCENE_FORMATS = {".yaml": "yaml", ".yml": "yaml", ".gltf": "gltf", ".glb": "gltf", ".wrl": "vrml"}
@@ -97,7 +111,7 @@ class _Builder:
                 args[key] = self.image(args[key], value, label)
         try:
             return Material(**args)
-        except (TypeError, DurerError) as e:
+        except (TypeError, ValueError, DurerError) as e:  # ValueError: also a number that is not one
             raise self.fail(value, label, e) from None
 
     def geometry(self, d, label):
@@ -130,7 +144,7 @@ class _Builder:
         kids = [self.node(c) for c in d.get("children", ())]
         try:
             node = make(self, d, _fields(d), kids, label)
-        except (TypeError, DurerError) as e:  # TypeError: a parameter the node does not take
+        except (TypeError, ValueError, DurerError) as e:  # a parameter it does not take, a bad value
             raise self.fail(d, label, e) from None
         if d.get("id"):
             self.by_id[d["id"]] = node
@@ -192,8 +206,11 @@ def _track(b: _Builder, t: dict, label: str, root):
     if node is None:
         raise b.fail(t, label, f"target {ref!r}: no node has that name or id")
     prop = t.get("property")
-    times = np.asarray(t.get("times", ()), dtype=np.float64)
-    values = np.asarray(t.get("values", ()), dtype=np.float64)
+    try:
+        times = np.asarray(t.get("times", ()), dtype=np.float64)
+        values = np.asarray(t.get("values", ()), dtype=np.float64)
+    except (TypeError, ValueError):
+        raise b.fail(t, label, "times and values must be numbers") from None
     interp = t.get("interpolation", "linear")
     kwargs = {k: t[k] for k in ("before", "after") if k in t}
     if interp == "hermite":
@@ -208,7 +225,7 @@ def _track(b: _Builder, t: dict, label: str, root):
             return _CHANNELS[prop](node, times, values, interp, **kwargs)
         return ParameterTrack((_path_to(node, root), *str(prop).split(".")), times, values, interp,
                               **kwargs)
-    except DurerError as e:
+    except (TypeError, ValueError, DurerError) as e:  # also tangents that are not numbers
         raise b.fail(t, label, e) from None
 
 
@@ -295,6 +312,22 @@ def load_scene(path) -> Scene:
     return build_scene(read_description(path))
 
 
+def _check_storable(scene: Scene, path) -> None:
+    """Refuse meshes whose vertices glTF and the YAML writer's PLY files (float32) cannot hold,
+    rather than write a file durer would then refuse to read."""
+    limit = float(np.finfo(np.float32).max)
+    for node in scene.root.traverse():
+        g = getattr(node, "geometry", None)
+        v = getattr(g, "vertices", None)
+        if v is None or not len(v):
+            continue
+        ok = np.abs(v) <= limit  # False for NaN and infinity too
+        if not ok.all():
+            i = int(np.flatnonzero(~ok.all(axis=1))[0])
+            raise SceneError(f"{path}: not written: mesh {g.name or node.name or '(unnamed)'!r} vertex {i} "
+                             f"{v[i].tolist()} is not finite or beyond the float32 range scene files store")
+
+
 def save_scene(scene: Scene, path, **options) -> None:
     """Write ``scene`` as YAML (.yaml, .yml; meshes and textures as files beside it) or glTF
     (.gltf, .glb), atomically; ``options`` go to the writer (``embed`` for .gltf, ``assets``
@@ -307,7 +340,8 @@ def save_scene(scene: Scene, path, **options) -> None:
     if fmt is None:
         raise SceneError(f"{path}: unknown scene format {ext or '(no extension)'!r}: write "
                          ".yaml, .yml, .gltf or .glb")
-    desc = scene_description(scene)
+    _check_storable(scene, path)
+    desc = scene_description(scene, defaults=fmt == "gltf")  # glTF: every durer parameter, in extras
     (write_scene_yaml if fmt == "yaml" else write_gltf)(desc, path, **options)
 
 

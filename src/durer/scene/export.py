@@ -2,9 +2,13 @@
 YAML or glTF files (durer.scene.build.save_scene).
 
 Meshes go into the description's ``meshes`` table and materials into ``materials``, once per
-object, so that shapes sharing a mesh or a material still share it in the file. Every node gets
+object, so that shapes sharing a mesh or a material still share it in the file. A mesh with its
+file's own materials (an OBJ's MTL) also holds ``_materials``: the durer materials they are
+drawn with, for writers that store materials apart from the mesh (glTF). Every node gets
 an ``id`` (``n0``, ``n1``, ...) that animation tracks target. Materials and lights keep only the
-fields that differ from their defaults.
+fields that differ from their defaults (YAML files stay short), or all of them with
+``defaults=True`` (glTF files carry every durer parameter, so that they mean the same to a
+durer whose defaults differ).
 """
 
 from __future__ import annotations
@@ -20,10 +24,18 @@ from durer.scene.animation import ParameterTrack
 from durer.scene.graph import Scene
 from durer.scene.lod import LOD
 from durer.scene.material import Material
-from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Shape, Switch,
-                              TextureNode, Transform)
+from durer.scene.node import (
+    CameraNode,
+    Group,
+    LightNode,
+    MaterialNode,
+    Shape,
+    Switch,
+    TextureNode,
+    Transform,
+)
 
-__all__ = ["scene_description", "material_fields", "light_fields"]
+__all__ = ["light_fields", "material_fields", "scene_description"]
 
 _DEFAULT_MATERIAL = Material()
 
@@ -47,20 +59,21 @@ def _same(a, b) -> bool:
         return a == b
 
 
-def material_fields(m: Material) -> dict:
-    """The fields of a Material that differ from the defaults (images kept as arrays)."""
-    out = {f.name: _plain(getattr(m, f.name)) for f in fields(m)
-           if not _same(getattr(m, f.name), getattr(_DEFAULT_MATERIAL, f.name))}
-    return out
+def material_fields(m: Material, defaults: bool = False) -> dict:
+    """The fields of a Material that differ from the defaults, or all that are set with
+    ``defaults`` (images kept as arrays)."""
+    return {f.name: _plain(getattr(m, f.name)) for f in fields(m) if getattr(m, f.name) is not None
+            and (defaults or not _same(getattr(m, f.name), getattr(_DEFAULT_MATERIAL, f.name)))}
 
 
-def light_fields(light) -> dict:
-    """``{"type": kind, fields...}`` of a durer light, fields at their defaults left out."""
+def light_fields(light, defaults: bool = False) -> dict:
+    """``{"type": kind, fields...}`` of a durer light, fields at their defaults left out
+    unless ``defaults``."""
     default = type(light)()
     out = {"type": light.kind}
     for f in fields(light):
         v = getattr(light, f.name)
-        if v is not None and not _same(v, getattr(default, f.name)):
+        if v is not None and (defaults or not _same(v, getattr(default, f.name))):
             out[f.name] = _plain(v)
     return out
 
@@ -71,7 +84,8 @@ _CAMERA_DEFAULTS = CameraNode().params()
 
 
 class _Exporter:
-    def __init__(self):
+    def __init__(self, defaults: bool):
+        self.defaults = defaults
         self.meshes, self.materials = {}, {}
         self._mesh_keys, self._material_keys, self.ids = {}, {}, {}
 
@@ -85,7 +99,7 @@ class _Exporter:
     def material(self, m: Material) -> str:
         if id(m) not in self._material_keys:
             key = self._key(self.materials, m.name or f"material{len(self.materials)}")
-            self.materials[key] = {**material_fields(m), "name": key}
+            self.materials[key] = {**material_fields(m, self.defaults), "name": key}
             self._material_keys[id(m)] = key
         return self._material_keys[id(m)]
 
@@ -93,6 +107,10 @@ class _Exporter:
         if id(mesh) not in self._mesh_keys:
             key = self._key(self.meshes, mesh.name or f"mesh{len(self.meshes)}")
             self.meshes[key] = {"type": "mesh", "data": mesh}
+            if mesh.materials and mesh.face_groups is not None:  # as flatten draws them
+                self.meshes[key]["_materials"] = [
+                    None if mm is None else material_fields(Material.from_mesh_material(mm), self.defaults)
+                    for mm in mesh.materials]
             self._mesh_keys[id(mesh)] = key
         return self._mesh_keys[id(mesh)]
 
@@ -124,7 +142,7 @@ class _Exporter:
         elif isinstance(n, TextureNode):
             d.update({k: v for k, v in n.params().items() if k != "name" and v is not None})
         elif isinstance(n, LightNode):
-            d["light"] = light_fields(n.light)
+            d["light"] = light_fields(n.light, self.defaults)
         elif isinstance(n, CameraNode):
             d.update({k: v for k, v in n.params().items()
                       if k != "name" and v is not None and not _same(v, _CAMERA_DEFAULTS[k])})
@@ -152,11 +170,12 @@ class _Exporter:
         return out
 
 
-def scene_description(scene: Scene) -> dict:
-    """The plain description of a Scene (meshes and images as data, see the module notes)."""
+def scene_description(scene: Scene, *, defaults: bool = False) -> dict:
+    """The plain description of a Scene (meshes and images as data, see the module notes);
+    ``defaults``: materials and lights with every field, also those at their defaults."""
     if not isinstance(scene, Scene):
         raise SceneError(f"save_scene needs a Scene, got {type(scene).__name__}")
-    ex = _Exporter()
+    ex = _Exporter(defaults)
     root = ex.node(scene.root)
     if root["type"] != "group":
         root = {"type": "group", "children": [root]}
