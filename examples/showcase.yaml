@@ -1,14 +1,14 @@
-# durer's showcase scene as a scene file: durer render examples/showcase.yaml
-# Right-handed, +Y up, metres; colours linear RGB; angles in degrees (see docs/scene-format.md).
+# durer's showcase scene, the one `durer render` draws when given no file (this is a copy of
+# src/durer/data/showcase.yaml). Right-handed, +Y up, metres; colours linear RGB; degrees.
 name: showcase
 camera: main
 render: {width: 800, height: 600, background: [0.02, 0.02, 0.03]}
 
 materials:
-  floor: {color: [0.8, 0.8, 0.8], checker_scale: 8, checker_color: [0.05, 0.05, 0.05],
+  floor: {color: [1.0, 1.0, 1.0], texture: textures/checker.png, filter: trilinear,
           ka: 0.35, kd: 0.75, ks: 0.08, shininess: 16}
   glossy_red: {color: [0.75, 0.06, 0.05], ka: 0.2, kd: 0.75, ks: 0.6, shininess: 80}
-  brick: {color: "#a84a34", ka: 0.3, kd: 0.8, ks: 0.05, shininess: 8}
+  bricks: {color: [1.0, 1.0, 1.0], texture: textures/bricks.png, ka: 0.3, kd: 0.8, ks: 0.05, shininess: 8}
   gold: {color: [0.85, 0.6, 0.15], ka: 0.2, kd: 0.6, ks: 0.7, shininess: 48,
          specular: blinn, specular_color: [1.0, 0.85, 0.5]}
   blue: {color: [0.12, 0.3, 0.8], ka: 0.2, kd: 0.8, ks: 0.4, shininess: 24, shading: gouraud}
@@ -47,7 +47,7 @@ nodes:
     euler_deg: [0, 28, 0]
     scale: 0.65
     children:
-      - {type: shape, geometry: box, material: brick}
+      - {type: shape, geometry: box, material: bricks}
 
   - type: transform
     name: torus
@@ -62,7 +62,7 @@ nodes:
 
   - type: transform
     name: cone
-    translation: [0.25, 0.6, 1.5]
+    translation: [0.25, 0.6, 1.5]   # the cone is centred: its base stands on the floor
     children:
       - {type: shape, geometry: {type: cone, radius: 0.5, height: 1.2, segments: 48}, material: blue}
 

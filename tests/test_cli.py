@@ -106,7 +106,7 @@ def test_stereo_options_change_the_picture(cube_obj, small_hmd, tmp_path):
 @pytest.mark.parametrize("args,words", [
     (["--k1", "-3"], "non-monotonic"),
     (["--ipd", "200"], "ipd (200 mm) must be less than the screen width"),
-    (["-o", "x.exr"], "must be a .png or .npy"),
+    (["-o", "x.gif"], "images are written as .png, .npy"),
     (["--anaglyph", "--preview-lens", "p.png"], "does not go with --anaglyph"),
     (["--anaglyph", "--free-viewing", "cross"], "choose one"),
     (["--hmd", "oculus"], "unknown hmd 'oculus'"),

@@ -8,33 +8,49 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
 
-from durer.errors import DurerError, RenderError, SceneError
+from durer.errors import DurerError, DurerWarning, RenderError, SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.io import load, save, write_image, write_npy
 from durer.io.image import IMAGE_SUFFIXES, write_exr
+from durer.math.camera import look_at
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
+from durer.render.shading import stretch_depth_grey
 from durer.scene.camera import Camera, frame_bounds
 from durer.scene.flatten import flatten
 from durer.scene.graph import Scene
-from durer.scene.light import AmbientLight, DirectionalLight
+from durer.scene.light import AmbientLight, DirectionalLight, Light
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 
-__all__ = ["load", "save", "load_scene", "render", "prepare", "save_image", "default_lights", "SCENE_SUFFIXES"]
+__all__ = ["SCENE_SUFFIXES", "default_lights", "load", "load_scene", "prepare", "render", "save", "save_image"]
 
 _CHANNELS = ("color", "depth", "normal", "alpha", "object_id")
 
 
-def default_lights():
-    """An ambient light and a white key light from the upper left, in front (the benchmarks' light)."""
-    return [AmbientLight(intensity=1.0), DirectionalLight(direction=(-1.0, -1.0, -1.0), intensity=1.0)]
+# The key light's direction in view space: (-1, -1, -1) as the default framing
+# (frame_bounds' direction (0, 0.2, 1.5), +Y up) sees it, so that view is lit as before.
+_KEY_IN_VIEW = look_at(np.array([0.0, 0.2, 1.5]), np.zeros(3))[:3, :3] @ (-np.ones(3) / np.sqrt(3.0))
+
+
+def default_lights(camera: Camera | None = None):
+    """An ambient light and a white key light (the benchmarks' light): without a camera along
+    (-1, -1, -1) in the world; with one, fixed to the camera (above, right, in front of the
+    model as the default framing sees it), so every view of a model is lit."""
+    if camera is None:
+        direction = (-1.0, -1.0, -1.0)
+    else:
+        direction = camera.world_from_view[:3, :3] @ _KEY_IN_VIEW
+    return [AmbientLight(intensity=1.0), DirectionalLight(direction=tuple(direction), intensity=1.0)]
 
 
 #: File extensions read as whole scenes (nodes, lights, cameras) rather than as one mesh.
@@ -48,13 +64,14 @@ def load_scene(path):
     return _load(path)
 
 
-def _as_scene(what, material, lights):
-    """A RenderScene or a scene graph from whatever ``render`` was given."""
+def _as_scene(what, material):
+    """(RenderScene or scene graph, whether durer built it from meshes) from whatever
+    ``render`` was given; a RenderScene built from meshes has no lights yet."""
     if isinstance(what, (RenderScene, Scene)):
-        return what
+        return what, False
     if isinstance(what, (str, os.PathLike)):
         if Path(what).suffix.lower() in SCENE_SUFFIXES:
-            return load_scene(what)
+            return load_scene(what), False
         what = load(what)
     if isinstance(what, (TriangleMesh, PointCloud, LineSet, Instance, ShapeInstance)):
         what = [what]
@@ -63,7 +80,7 @@ def _as_scene(what, material, lights):
                          "cloud, a line set, a Scene or a RenderScene")
     items = [Instance(_points_of(w), material) if isinstance(w, (TriangleMesh, PointCloud, LineSet))
              else w for w in what]
-    return RenderScene.from_instances(items, lights=default_lights() if lights is None else lights)
+    return RenderScene.from_instances(items), True
 
 
 def _points_of(mesh):
@@ -78,22 +95,64 @@ def prepare(what, *, camera=None, material=None, lights=None, width=800, height=
     LineSet, a list of these or of Instances, a scene graph or a RenderScene; None is the
     showcase scene. A mesh (or mesh file) of vertices only is drawn as a point cloud.
 
-    The camera is, in order: the one given, the scene's own (files with a camera), or one that
-    frames the scene's bounding box (see ``frame_bounds``). Scene graphs are flattened for that
-    camera and image size (LOD choice, frustum culling).
+    camera : a Camera; or a function of (bounds (2, 3) float64, aspect = width / height)
+        giving one (a framing, e.g. ``lambda b, a: frame_bounds(b, 30, a, ortho=True)``); or
+        None: the scene's own (files with a camera), else one that frames the scene's bounding
+        box (see ``frame_bounds``). Scene graphs are flattened for that camera and image size
+        (LOD choice, frustum culling).
+    lights : a list of lights, or a function of the camera giving one (``default_lights`` is
+        one); given, they replace a scene's own lights (a VRML headlight included). None:
+        meshes get ``default_lights(camera)``; a scene graph keeps its lights, and one without
+        any gets the default lights too, with a DurerWarning; a RenderScene is left as it is.
     """
+    aspect = width / height
     if what is None:
-        from durer.scene.showcase import showcase
+        from durer.scene.showcase import showcase_scene
 
-        scene, own = showcase()
-        return scene, camera or own
-    scene = _as_scene(what, material, lights)
+        what = showcase_scene()
+    scene, built = _as_scene(what, material)
     if isinstance(scene, Scene):
-        if camera is None:
-            camera = scene.camera() if scene.active_camera is not None else frame_bounds(
-                _bounds(scene.bounds, what), fov_y_deg=fov_y_deg)
-        return flatten(scene, camera, width, height), camera
-    return scene, camera or frame_bounds(_bounds(lambda: scene.bounds, what), fov_y_deg=fov_y_deg)
+        if camera is None and scene.active_camera is not None:
+            camera = scene.camera()
+        camera = _framed(camera, scene.bounds, what, aspect, fov_y_deg)
+        flat = flatten(scene, camera, width, height)
+        if lights is None and not flat.lights:
+            warnings.warn("the scene has no lights: using the default lights (pass lights=[] to "
+                          "keep it dark)", DurerWarning, stacklevel=2)
+            lights = default_lights
+        return _lit(flat, lights, camera, False), camera
+    camera = _framed(camera, lambda: scene.bounds, what, aspect, fov_y_deg)
+    return _lit(scene, lights, camera, built), camera
+
+
+def _framed(camera, get_bounds, what, aspect, fov_y_deg=40.0):
+    """The camera ``prepare`` was given, or made: a framing function called with the bounds,
+    or None: the default framing."""
+    if isinstance(camera, Camera):
+        return camera
+    if camera is not None and not callable(camera):
+        raise DurerError(f"camera must be a Camera or a function of (bounds, aspect), got "
+                         f"{type(camera).__name__}")
+    bounds = _bounds(get_bounds, what)
+    made = frame_bounds(bounds, fov_y_deg, aspect) if camera is None else camera(bounds, aspect)
+    if not isinstance(made, Camera):
+        raise DurerError(f"the camera function gave a {type(made).__name__}, not a Camera")
+    return made
+
+
+def _lit(scene, lights, camera, built):
+    """``scene`` with the lights asked for (see ``prepare``); meshes durer placed get the
+    default lights when none are given."""
+    if lights is None and built:
+        lights = default_lights
+    if lights is None:
+        return scene
+    lights = tuple(lights(camera) if callable(lights) else lights)
+    bad = [x for x in lights if not isinstance(x, Light)]
+    if bad:
+        raise SceneError(f"lights must be durer lights, got {type(bad[0]).__name__}")
+    kept = {k: v for k, v in scene._cache.items() if k == "bounds"}  # the tables hold the lights
+    return dataclasses.replace(scene, lights=lights, _cache=kept)
 
 
 def _bounds(get, what):
@@ -109,27 +168,92 @@ def render(what=None, *, camera: Camera | None = None, material: Material | None
            lights=None, renderer: str = "raster", settings=None, **options) -> Framebuffer:
     """Render a mesh, a file, a list of meshes, a scene graph or a RenderScene.
 
-    None renders the showcase scene. Without a camera the scene's own is used, else one framing
-    its bounding box. A scene file's ``render`` settings (size, background, ssaa) apply unless
-    ``settings`` or an option says otherwise. renderer : "raster" (options are RasterSettings fields: width, height,
-    shading, cull, wireframe, ssaa, ...) or "raytrace" (RaytraceSettings fields).
+    None renders the showcase scene. camera and lights as :func:`prepare` takes them: without
+    a camera the scene's own is used, else one framing its bounding box; lights given replace
+    a scene file's. A scene file's ``render`` settings (size, background, ssaa) apply unless
+    ``settings`` or an option says otherwise. renderer : "raster" (options are RasterSettings
+    fields: width, height, shading, cull, wireframe, ssaa, ...) or "raytrace" (RaytraceSettings
+    fields). Depth shading (``shading="depth"``) spans the visible depths: the nearest covered
+    point is white, the farthest black. Warns (DurerWarning) when every covered pixel comes out
+    black, and when a wireframe's edges are so short on screen that they hide the surface.
     """
     if renderer not in ("raster", "raytrace"):
         raise DurerError(f"renderer must be 'raster' or 'raytrace', got {renderer!r}")
     if isinstance(what, (str, os.PathLike)) and Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what)
+    elif what is None:  # the showcase, with its render settings
+        from durer.scene.showcase import showcase_scene
+
+        what = showcase_scene()
     if settings is None and isinstance(what, Scene):  # the file's render block, under the options
         for key, value in (getattr(what, "render_settings", None) or {}).items():
             key = "samples" if key == "ssaa" and renderer == "raytrace" else key
             options.setdefault(key, tuple(value) if isinstance(value, list) else value)
-    size = dict(width=options.get("width", getattr(settings, "width", 800)),
-                height=options.get("height", getattr(settings, "height", 600)))
+    size = {"width": options.get("width", getattr(settings, "width", 800)),
+            "height": options.get("height", getattr(settings, "height", 600))}
     scene, camera = prepare(what, camera=camera, material=material, lights=lights, **size)
+    wireframe = options.get("wireframe", getattr(settings, "wireframe", "none"))
+    if wireframe not in (None, "none"):
+        _warn_dense_wireframe(scene, camera, size["width"], size["height"])
     if renderer == "raytrace":
         from durer.render.raytrace import render_raytrace
 
-        return render_raytrace(scene, camera, settings, **options)
-    return render_raster(scene, camera, settings, **options)
+        fb = render_raytrace(scene, camera, settings, **options)
+    else:
+        fb = render_raster(scene, camera, settings, **options)
+    background = options.get("background", getattr(settings, "background", (0.0, 0.0, 0.0)))
+    if options.get("shading", getattr(settings, "shading", None)) == "depth" and fb.has("depth"):
+        fb.color = stretch_depth_grey(fb.color, fb.alpha, fb.depth, camera.near, camera.far, background)
+    if wireframe not in ("only", "hidden-line"):  # black lines on a light background are meant
+        _warn_black(fb, background)
+    return fb
+
+
+# an sRGB-encoded 8-bit pixel is 0 below this linear value (half a step, over the 12.92 slope)
+_BLACK = 0.5 / 255.0 / 12.92
+_DENSE_EDGE_PX = 4.0  # mean edge length on screen under which 1-pixel lines cover most of a surface
+
+
+def _warn_black(fb, background):
+    color = fb.color
+    if max(background) < _BLACK:  # over black, any pixel brighter is a covered one: one max
+        black = float(color.max()) < _BLACK and bool(fb.alpha.any())
+    else:
+        covered = fb.alpha > 0
+        black = covered.any() and float(np.max(color, where=covered[..., None], initial=0.0)) < _BLACK
+    if black:
+        warnings.warn("every covered pixel is black: check the lights and materials", DurerWarning,
+                      stacklevel=3)
+
+
+def _warn_dense_wireframe(scene, camera, width, height):
+    """Warn when the faces in view have edges under _DENSE_EDGE_PX pixels on average: one
+    pixel wide lines then cover most of the surface (a larger image or a coarser mesh helps)."""
+    length = _mean_edge_pixels(scene.positions, scene.faces, camera.clip_from_world(width / height),
+                              width, height)
+    if length < _DENSE_EDGE_PX:
+        warnings.warn(f"the edges in view average {length:.1f} pixels on screen: the wireframe "
+                      "will cover the surface (render larger, or a coarser mesh)", DurerWarning,
+                      stacklevel=3)
+
+
+def _mean_edge_pixels(positions, faces, clip_from_world, width, height) -> float:
+    """Mean on-screen length in pixels of the edges of the faces in view (every corner in front
+    of the eye, the centroid inside the image); inf when none is. positions : (n, 3) float64,
+    faces : (m, 3) int, clip_from_world : (4, 4)."""
+    if len(faces) == 0:
+        return math.inf
+    h = np.asarray(positions, np.float64) @ clip_from_world[:, :3].T + clip_from_world[:, 3]
+    w = h[:, 3]
+    xy = h[:, :2] / np.where(w > 0, w, 1.0)[:, None] * (0.5 * width, 0.5 * height)
+    f = np.asarray(faces)
+    centre = xy[f].mean(axis=1)
+    inside = (w[f] > 0).all(axis=1) & (np.abs(centre[:, 0]) <= 0.5 * width) & \
+             (np.abs(centre[:, 1]) <= 0.5 * height)
+    if not inside.any():
+        return math.inf
+    p = xy[f[inside]]
+    return float(np.linalg.norm(p - np.roll(p, 1, axis=1), axis=2).mean())
 
 
 def save_image(fb: Framebuffer, path, channel: str = "color", *, bits: int = 8, srgb: bool = True) -> Path:
@@ -189,7 +313,7 @@ def check_image_path(path, channel: str = "color") -> None:
         raise DurerError(f"{path}: object ids need 16 bits or more: write .png, .npy or .exr")
     if ext == ".exr":
         try:
-            import OpenEXR  # noqa: F401
+            import OpenEXR
         except ImportError:
             raise DurerError(f"{path}: writing .exr needs OpenEXR: pip install 'durer[exr]'") from None
 

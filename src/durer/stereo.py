@@ -16,9 +16,10 @@ per-fragment and per-vertex correction, the through-the-lens preview) and
 from __future__ import annotations
 
 import os
+import warnings
 from pathlib import Path
 
-from durer.errors import SceneError
+from durer.errors import DurerWarning, SceneError
 from durer.render.distortion import (
     distort,
     distortion_mesh,
@@ -94,7 +95,7 @@ def render_stereo(what=None, hmd=None, renderer: str = "raster", head=None, *, m
         :func:`durer.render.stereo.render_stereo` (mode, distortion, chromatic, method,
         eye_buffer_scale, near, far, border, settings, and the renderer's own settings).
     """
-    from durer.api import SCENE_SUFFIXES, load_scene, prepare
+    from durer.api import SCENE_SUFFIXES, default_lights, load_scene, prepare
     from durer.render.stereo import render_stereo as _render
     from durer.scene.camera import frame_bounds
     from durer.scene.graph import Scene
@@ -108,6 +109,12 @@ def render_stereo(what=None, hmd=None, renderer: str = "raster", head=None, *, m
                 scene.bounds(), fov_y_deg=fov_y_deg)
         if hmd is None:
             hmd = getattr(scene, "hmd", None)
+        if lights is None and not scene.lights() and scene.headlight is None:
+            warnings.warn("the scene has no lights: using the default lights (pass lights=[] to "
+                          "keep it dark)", DurerWarning, stacklevel=2)
+            lights = default_lights(head)
+        if lights is not None:
+            options["lights"] = lights(head) if callable(lights) else lights
     else:
         scene, camera = prepare(what, camera=head if isinstance(head, Camera) else None,
                                 material=material, lights=lights, fov_y_deg=fov_y_deg)

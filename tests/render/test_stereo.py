@@ -229,3 +229,22 @@ def test_a_rendered_straight_bar_is_seen_straight_through_the_lens():
     shown = frame.color[rows, int(x_at) - 120:hi, 1].astype(np.float64)  # on the screen: bowed
     on_screen = (shown * (np.arange(int(x_at) - 120, hi) + 0.5)).sum(1) / shown.sum(1)
     assert np.ptp(on_screen) > 10
+
+
+def test_a_scene_without_lights_gets_the_default_lights_in_stereo_too():
+    import warnings as _warnings
+
+    from durer.errors import DurerWarning
+    from durer.scene.graph import Scene
+    from durer.scene.node import Shape
+    from durer.stereo import render_stereo as facade
+
+    scene = Scene()
+    scene.add(Shape("sphere"))
+    with pytest.warns(DurerWarning, match="the scene has no lights: using the default lights"):
+        lit = facade(scene, "viewmaster", distortion=False)
+    assert lit.color.max() > 0.3
+    with _warnings.catch_warnings():
+        _warnings.simplefilter("ignore")
+        dark = facade(scene, "viewmaster", distortion=False, lights=[])
+    assert dark.color.max() == 0.0 and dark.alpha.max() == 1.0  # drawn, unlit

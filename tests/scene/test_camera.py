@@ -5,7 +5,13 @@ import pytest
 
 from durer.errors import SceneError
 from durer.math.camera import viewport
-from durer.scene.camera import Camera, frame_bounds
+from durer.scene.camera import (
+    VIEWS,
+    Camera,
+    frame_bounds,
+    look_at_bounds,
+    view_direction,
+)
 
 
 def _project(camera, points, width, height):
@@ -80,11 +86,134 @@ def test_orthographic_keeps_sizes():
     np.testing.assert_allclose(near_pt, [300, 50], atol=1e-9)
 
 
-def test_frame_bounds_follows_the_benchmark_rule():
+def test_frame_bounds_keeps_the_benchmark_direction_and_fits_the_box():
     b = np.array([[-1.0, 0.0, -2.0], [3.0, 2.0, 0.0]])
     cam = frame_bounds(b)
-    c, d = b.mean(axis=0), np.linalg.norm(b[1] - b[0])
-    np.testing.assert_allclose(cam.eye, c + d * np.array([0, 0.2, 1.5]), atol=1e-12)
-    assert cam.near == pytest.approx(0.01 * d) and cam.far == pytest.approx(10 * d)
+    # it looks along the benchmark rule's direction, -(0, 0.2, 1.5), from in front of the box
+    np.testing.assert_allclose(cam.forward, -np.array([0, 0.2, 1.5]) / np.linalg.norm([0, 0.2, 1.5]),
+                               atol=1e-12)
+    assert cam.eye[2] > b[1, 2]
     with pytest.raises(SceneError):
         frame_bounds(np.full((2, 3), np.nan))
+
+
+# --- framing ------------------------------------------------------------------------------------
+def _corners(b):
+    return np.stack(np.meshgrid(*np.asarray(b).T, indexing="ij"), -1).reshape(-1, 3)
+
+
+def _ndc(camera, points, aspect):
+    clip = np.c_[points, np.ones(len(points))] @ camera.clip_from_world(aspect).T
+    return clip[:, :3] / clip[:, 3:4]
+
+
+@pytest.mark.parametrize("ortho", [False, True])
+def test_frame_bounds_fits_every_corner_and_is_tight(ortho):
+    rng = np.random.default_rng(7)
+    for _ in range(40):
+        lo = rng.uniform(-5, 5, 3)
+        b = np.stack([lo, lo + rng.uniform(0.01, 8, 3)])
+        aspect = rng.uniform(0.3, 3.0)
+        direction = rng.normal(size=3)
+        fov = rng.uniform(10, 100)
+        cam = frame_bounds(b, fov, aspect, direction, (0, 1, 0) if abs(direction[1]) < 0.9 * np.linalg.norm(direction)
+                           else (1, 0, 0), ortho=ortho)
+        ndc = _ndc(cam, _corners(b), aspect)
+        # inside 95 % of the half-image (the margin), between the clip planes
+        assert np.abs(ndc[:, :2]).max() <= 0.95 + 1e-9
+        assert np.all(np.abs(ndc[:, 2]) < 1)
+        # and no farther than needed: the box touches the margin on both sides of one axis
+        # (unless a very wide view has the eye at its least distance, 5 % of the diagonal)
+        if not ortho and cam.view_depth(_corners(b)).min() < 0.05 * np.linalg.norm(b[1] - b[0]) + 1e-9:
+            continue
+        binding = np.argmax(np.abs(ndc[:, :2]).max(axis=0))
+        assert ndc[:, binding].max() == pytest.approx(0.95, abs=1e-6)
+        assert ndc[:, binding].min() == pytest.approx(-0.95, abs=1e-6)
+        assert cam.kind == ("orthographic" if ortho else "perspective")
+
+
+def test_frame_bounds_in_a_wide_image_fits_the_width():
+    # a box wide in x, seen from the front in a 2:1 image: the width binds, not the height
+    b = np.array([[-4.0, -0.5, -0.5], [4.0, 0.5, 0.5]])
+    cam = frame_bounds(b, 40.0, 2.0, (0, 0, 1))
+    ndc = _ndc(cam, _corners(b), 2.0)
+    assert np.abs(ndc[:, 0]).max() == pytest.approx(0.95)
+    assert np.abs(ndc[:, 1]).max() < 0.5
+    # analytic: the front face (z = 0.5) reaches x = 4 at tan(fov_x / 2) * 0.95 of its depth
+    t = math.tan(math.radians(20.0)) * 2.0 * 0.95
+    assert cam.eye[2] == pytest.approx(0.5 + 4.0 / t)
+
+
+def test_a_very_wide_view_keeps_the_box_in_front_of_the_eye():
+    # 170 degrees would fit a cube seen along its diagonal with the eye on its nearest corner
+    b = np.array([[0.0, 0, 0], [1, 1, 1]])
+    cam = frame_bounds(b, 170.0, 1.0, (1, 1, 1), (0, 1, 0))
+    depth = cam.view_depth(_corners(b))
+    assert depth.min() > cam.near > 0
+    assert np.abs(_ndc(cam, _corners(b), 1.0)[:, :2]).max() <= 0.95
+
+
+def test_a_single_point_is_framed_in_a_unit_neighbourhood():
+    cam = frame_bounds(np.array([[1.0, 2.0, 3.0], [1.0, 2.0, 3.0]]))
+    assert 0.5 < np.linalg.norm(cam.eye - [1, 2, 3]) < 10
+
+
+def test_named_views_look_from_the_expected_side():
+    expected = {"front": (0, 0, 1), "back": (0, 0, -1), "right": (1, 0, 0), "left": (-1, 0, 0),
+                "top": (0, 1, 0), "bottom": (0, -1, 0), "iso": np.ones(3) / math.sqrt(3)}
+    assert set(expected) == set(VIEWS)
+    for name, want in expected.items():
+        d, up = view_direction(name)
+        np.testing.assert_allclose(d, want, atol=1e-12)
+        assert abs(d @ up) < 1e-12 and np.linalg.norm(up) == pytest.approx(1)
+    # looking straight down, the model's back (-Z) is at the image's top
+    np.testing.assert_allclose(view_direction("top")[1], (0, 0, -1), atol=1e-12)
+    np.testing.assert_allclose(view_direction("front")[1], (0, 1, 0), atol=1e-12)
+
+
+def test_azimuth_turns_counter_clockwise_seen_from_above_and_elevation_lifts():
+    d, _ = view_direction(azimuth_deg=90, elevation_deg=0)
+    np.testing.assert_allclose(d, (1, 0, 0), atol=1e-12)
+    d, _ = view_direction("front", azimuth_deg=30)
+    np.testing.assert_allclose(d, (math.sin(math.radians(30)), 0, math.cos(math.radians(30))), atol=1e-12)
+    d, _ = view_direction(elevation_deg=30)  # azimuth of the default view: 0
+    np.testing.assert_allclose(d, (0, 0.5, math.sqrt(3) / 2), atol=1e-12)
+    # the default view is the benchmark rule's direction
+    d, _ = view_direction()
+    np.testing.assert_allclose(d, np.array([0, 0.2, 1.5]) / np.linalg.norm([0, 0.2, 1.5]), atol=1e-12)
+
+
+def test_z_up_views_put_plus_z_up_and_the_front_at_minus_y():
+    for name, want_d, want_up in (("front", (0, -1, 0), (0, 0, 1)), ("right", (1, 0, 0), (0, 0, 1)),
+                                  ("top", (0, 0, 1), (0, 1, 0))):
+        d, up = view_direction(name, up_axis="z")
+        np.testing.assert_allclose(d, want_d, atol=1e-12)
+        np.testing.assert_allclose(up, want_up, atol=1e-12)
+    # the z-up frame is a rotation of the y-up one (right-handed, no mirror)
+    for az, el in ((10, 20), (200, -40)):
+        d, up = view_direction(azimuth_deg=az, elevation_deg=el, up_axis="z")
+        dy, upy = view_direction(azimuth_deg=az, elevation_deg=el)
+        np.testing.assert_allclose(np.cross(d, up), np.cross(dy, upy) @ np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]]),
+                                   atol=1e-12)
+
+
+def test_bad_views_are_refused():
+    with pytest.raises(SceneError, match="unknown view"):
+        view_direction("side")
+    with pytest.raises(SceneError, match="up axis"):
+        view_direction(up_axis="x")
+    with pytest.raises(SceneError, match="parallel"):
+        frame_bounds(np.array([[0.0, 0, 0], [1, 1, 1]]), direction=(0, 1, 0), up=(0, 1, 0))
+
+
+@pytest.mark.parametrize("ortho", [False, True])
+def test_look_at_bounds_places_the_eye_and_holds_the_box(ortho):
+    b = np.array([[-1.0, -1.0, -1.0], [1.0, 2.0, 1.0]])
+    cam = look_at_bounds((3.0, 4.0, 5.0), (0.0, 0.5, 0.0), (0, 1, 0), b, 50.0, 1.5, ortho=ortho)
+    np.testing.assert_allclose(cam.eye, (3, 4, 5), atol=1e-9)
+    f = np.array([0.0, 0.5, 0.0]) - (3, 4, 5)
+    np.testing.assert_allclose(cam.forward, f / np.linalg.norm(f), atol=1e-12)
+    ndc = _ndc(cam, _corners(b), 1.5)
+    assert np.all(np.abs(ndc[:, 2]) < 1)  # near and far hold the box
+    if ortho:
+        assert np.abs(ndc[:, :2]).max() == pytest.approx(0.95, abs=1e-9)

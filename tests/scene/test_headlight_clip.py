@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import durer
-from durer.errors import SceneError
+from durer.errors import DurerWarning, SceneError
 from durer.scene.build import load_scene, save_scene
 from durer.scene.camera import Camera, fit_clip_planes
 
@@ -46,8 +46,11 @@ def test_headlight_lights_what_the_camera_faces(tmp_path, renderer):
 
 
 def test_no_headlight_and_its_colour(tmp_path):
-    dark = durer.render(scene_file(tmp_path, "false"), width=33, height=33)
-    assert dark.color.max() == 0.0  # no light at all: black (the file asked for no headlight)
+    with pytest.warns(DurerWarning, match="no lights"):  # no light at all: the default lights
+        lit = durer.render(scene_file(tmp_path, "false"), width=33, height=33)
+    assert lit.color.max() > 0.5
+    dark = durer.render(scene_file(tmp_path, "false"), width=33, height=33, lights=[])
+    assert dark.color.max() == 0.0  # asked for no light: black
     red = durer.render(scene_file(tmp_path, "{color: [1, 0, 0], intensity: 0.5}"), width=33, height=33)
     assert red.color[16, 16] == pytest.approx([0.5, 0, 0], abs=0.01)
 

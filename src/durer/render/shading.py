@@ -15,20 +15,30 @@ import numpy as np
 from durer.config import EPS
 from durer.errors import RenderError
 from durer.kernels import layout as L
-from durer.kernels.interp import interpolate_kernel, normals_kernel
 from durer.kernels._jit import get_num_threads
 from durer.kernels.deferred import shade_visibility_phong_kernel
-from durer.kernels.shade import (F_CHECKER, F_DIFFUSE_TEX, F_DOUBLE_SIDED, F_NORMAL_TEX, SHADING_BITS,
-                                 SHIFT_SHININESS, light_vertices_kernel, material_flags, shade_kernel)
+from durer.kernels.interp import interpolate_kernel, normals_kernel
+from durer.kernels.shade import (
+    F_CHECKER,
+    F_DIFFUSE_TEX,
+    F_DOUBLE_SIDED,
+    F_NORMAL_TEX,
+    SHADING_BITS,
+    SHIFT_SHININESS,
+    light_vertices_kernel,
+    material_flags,
+    shade_kernel,
+)
 
 __all__ = [
-    "interpolate",
     "face_tangents",
-    "world_normals",
-    "split_lights",
+    "interpolate",
     "light_vertices",
     "shade_fragments",
     "shade_visibility",
+    "split_lights",
+    "stretch_depth_grey",
+    "world_normals",
 ]
 
 _SHADINGS = (L.SHADE_FLAT, L.SHADE_GOURAUD, L.SHADE_PHONG, L.SHADE_UNLIT, L.SHADE_NORMALS,
@@ -409,3 +419,31 @@ def _pixel_rgba(n):
     gets huge pages, where two would take thousands of page faults on first touch."""
     block = np.empty(n * 24, np.uint8)
     return block[:n * 8].view(np.int64), block[n * 8:].view(np.float32).reshape(n, 4)
+
+
+def stretch_depth_grey(color, alpha, depth, near, far, background=(0.0, 0.0, 0.0)) -> np.ndarray:
+    """A depth-shaded image's greys spread over the visible depths: (h, w, 3) float32.
+
+    The depth model writes g = (far - z) / (far - near) for the camera's planes, which leaves a
+    model a sliver of greys; here the nearest covered depth z_min becomes 1 (white) and the
+    farthest z_max 0 (black): g' = (z_max - z) / (z_max - z_min). The map is applied to each
+    pixel's blend c = a g + (1 - a) background (a the coverage), which is linear in g, so
+    anti-aliased edges keep their blend: c' = (c - (1 - a) bg - a g_lo) / (g_hi - g_lo)
+    + (1 - a) bg, clamped to [0, 1]. Lines drawn over the image map the same way (black and
+    white ones stay as they are). color (h, w, 3), alpha (h, w), depth (h, w) metric view
+    depth (inf where nothing), float32; near < far the camera's planes.
+    """
+    color = np.asarray(color, np.float32)
+    d = np.asarray(depth)
+    hit = np.isfinite(d)
+    if not hit.any():
+        return color
+    z_lo, z_hi = float(d[hit].min()), float(d[hit].max())
+    g_hi, g_lo = ((far - z_lo) / (far - near), (far - z_hi) / (far - near))
+    a = np.asarray(alpha, np.float32)[..., None]
+    under = (1.0 - a) * np.asarray(background, np.float32)
+    if g_hi - g_lo <= 1e-9:  # one depth (a face-on plane): all of it nearest
+        out = a + under
+    else:
+        out = (color - under - a * np.float32(g_lo)) * np.float32(1.0 / (g_hi - g_lo)) + under
+    return np.clip(out, 0.0, 1.0).astype(np.float32)

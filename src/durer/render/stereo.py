@@ -17,6 +17,8 @@ For ordinary screens: :func:`anaglyph` (red / cyan, Dubois's least-squares matri
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 
 from durer.errors import RenderError
@@ -136,10 +138,11 @@ def vertical_parallax(points, left: Camera, right: Camera, width: int, height: i
 def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode: str = "off-axis",
                   distortion: bool = True, chromatic=None, method=None, mesh_size=None,
                   eye_buffer_scale=None, near=None, far=None, border=None, settings=None,
-                  **options) -> StereoFrame:
+                  lights=None, **options) -> StereoFrame:
     """Render both eyes and compose the display's side-by-side image.
 
-    scene : a RenderScene, or a scene graph (flattened for each eye's camera).
+    scene : a RenderScene, or a scene graph (flattened for each eye's camera). lights : None
+        keeps the scene's, a list replaces them (the same for both eyes).
     renderer : "raster" or "raytrace"; ``settings``/``options`` are its settings (width and
         height come from the HMD and are refused here).
     distortion : pre-distort for the lenses (with ``chromatic`` aberration correction, default
@@ -179,7 +182,7 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
     eyes = {}
     for e in EYES:
         x0, y0, x1, y1 = regions[e]
-        eyes[e] = _render_eye(scene, cameras[e], renderer, x1 - x0, y1 - y0, settings, options)
+        eyes[e] = _render_eye(scene, cameras[e], renderer, x1 - x0, y1 - y0, settings, options, lights)
     transparent = bool(getattr(eyes["left"], "transparent_background", False))
     W, H = hmd.resolution
     if distortion:
@@ -205,8 +208,10 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
     return StereoFrame(rgb, alpha, eyes, cameras, regions, hmd, bool(distortion), transparent)
 
 
-def _render_eye(scene, camera, renderer, width, height, settings, options):
+def _render_eye(scene, camera, renderer, width, height, settings, options, lights=None):
     flat = flatten(scene, camera, width, height) if isinstance(scene, Scene) else scene
+    if lights is not None:
+        flat = dataclasses.replace(flat, lights=tuple(lights), _cache={})
     if renderer == "raytrace":
         from durer.render.raytrace import render_raytrace
 

@@ -18,7 +18,7 @@ import numpy as np
 from durer.errors import SceneError
 from durer.math import camera as cm
 
-__all__ = ["Camera", "frame_bounds"]
+__all__ = ["UP_AXES", "VIEWS", "Camera", "frame_bounds", "look_at_bounds", "view_direction"]
 
 _KINDS = ("perspective", "frustum", "orthographic")
 
@@ -79,7 +79,7 @@ class Camera:
 
     # --- construction ---------------------------------------------------------------------------
     @classmethod
-    def look_at(cls, eye, target, up=(0.0, 1.0, 0.0), **kwargs) -> "Camera":
+    def look_at(cls, eye, target, up=(0.0, 1.0, 0.0), **kwargs) -> Camera:
         """A camera at ``eye`` looking at ``target``, ``up`` giving the image's vertical."""
         eye, target, up = (_finite(n, v, 3) for n, v in (("eye", eye), ("target", target), ("up", up)))
         forward = target - eye
@@ -90,7 +90,7 @@ class Camera:
         return cls(cm.look_at(eye, target, up), **kwargs)
 
     @classmethod
-    def from_world_matrix(cls, world_from_view, **kwargs) -> "Camera":
+    def from_world_matrix(cls, world_from_view, **kwargs) -> Camera:
         """A camera placed by its own frame in the world (the inverse of the view matrix)."""
         m = _finite("matrix", world_from_view)
         if m.shape != (4, 4):
@@ -99,7 +99,7 @@ class Camera:
 
     @classmethod
     def from_intrinsics(cls, fx, fy, cx, cy, width, height, near=0.1, far=100.0,
-                        cv_from_world=None, **kwargs) -> "Camera":
+                        cv_from_world=None, **kwargs) -> Camera:
         """A camera from OpenCV pinhole intrinsics (pixels) and, optionally, extrinsics.
 
         cv_from_world : (4, 4) OpenCV extrinsics [R | t] (camera looking down +Z, +Y down);
@@ -178,18 +178,153 @@ def fit_clip_planes(view_from_world, bounds, kind="perspective") -> tuple[float,
     return max(lo - pad, far * 1e-3), far
 
 
-def frame_bounds(bounds, *, fov_y_deg=40.0, direction=(0.0, 0.2, 1.5), up=(0.0, 1.0, 0.0)) -> Camera:
-    """A camera that frames a bounding box: c + d * direction looking at c (d: its diagonal).
+#: Named views as (azimuth, elevation) in degrees; iso looks along -(1, 1, 1) (Y up).
+VIEWS = {"front": (0.0, 0.0), "back": (180.0, 0.0), "right": (90.0, 0.0), "left": (-90.0, 0.0),
+         "top": (0.0, 90.0), "bottom": (0.0, -90.0),
+         "iso": (45.0, math.degrees(math.asin(1.0 / math.sqrt(3.0))))}
+#: The framing without a view: slightly above, in front, along (0, 0.2, 1.5) (the benchmark scenes').
+DEFAULT_VIEW = (0.0, math.degrees(math.atan2(0.2, 1.5)))
+UP_AXES = ("y", "z")
+# world_from_yup for Z-up models: Y-up's +Y becomes +Z and its front (+Z) becomes -Y, as CAD
+# programs and Blender show a Z-up model's front (looking along +Y)
+_Z_FROM_Y = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+_MARGIN = 0.05  # the framed box's corners stay inside 95 % of the half-image
 
-    The default direction is the benchmark scenes' framing rule (slightly above, in front);
-    near = 0.01 d and far = 10 d.
+
+def view_direction(view=None, azimuth_deg=None, elevation_deg=None, up_axis="y"):
+    """(direction, up), both (3,) float64 unit: from the target towards the eye, and the
+    image's vertical, for a named view and/or angles about the target.
+
+    view : one of VIEWS or None (DEFAULT_VIEW); azimuth_deg, elevation_deg replace the view's
+    angles when given. Azimuth turns the eye about the up axis, counter-clockwise seen from
+    above: 0 in front (+Z for up_axis "y", -Y for "z"), 90 on the right (+X). Elevation lifts
+    it towards the up axis (90: straight above). up = d direction / d elevation, so it stays
+    defined looking straight down (top: the model's back at the image's top) or up.
     """
+    if view is not None and view not in VIEWS:
+        raise SceneError(f"unknown view {view!r}: choose from {', '.join(VIEWS)}")
+    if up_axis not in UP_AXES:
+        raise SceneError(f"up axis must be one of {', '.join(UP_AXES)}, got {up_axis!r}")
+    az, el = DEFAULT_VIEW if view is None else VIEWS[view]
+    az = az if azimuth_deg is None else float(azimuth_deg)
+    el = el if elevation_deg is None else float(elevation_deg)
+    if not (math.isfinite(az) and math.isfinite(el)):
+        raise SceneError(f"view angles must be finite, got azimuth {az}, elevation {el}")
+    a, e = math.radians(az), math.radians(el)
+    d = np.array([math.sin(a) * math.cos(e), math.sin(e), math.cos(a) * math.cos(e)])
+    u = np.array([-math.sin(a) * math.sin(e), math.cos(e), -math.cos(a) * math.sin(e)])
+    if up_axis == "z":
+        d, u = _Z_FROM_Y @ d, _Z_FROM_Y @ u
+    return d, u
+
+
+def _box(bounds):
+    """(8, 3) corners of a finite box (2, 3); a single point grows to a unit cube about it."""
     b = np.asarray(bounds, dtype=np.float64)
-    if b.shape != (2, 3) or not np.all(np.isfinite(b)):
+    if b.shape != (2, 3) or not np.all(np.isfinite(b)) or np.any(b[1] < b[0]):
         raise SceneError("cannot frame an empty or non-finite bounding box")
+    if np.abs(b).max() >= 1e30:  # durer.scene.render_scene.MAX_COORDINATE: products would overflow
+        raise SceneError(f"the scene reaches {np.abs(b).max():g}, beyond +-1e+30 (durer renders in "
+                         "float32; rescale the model)")
+    if not np.any(b[1] > b[0]):
+        b = b + np.array([[-0.5], [0.5]])  # a single point: frame a unit neighbourhood
+    return b, np.stack(np.meshgrid(*b.T, indexing="ij"), -1).reshape(-1, 3)
+
+
+def _basis(direction, up):
+    """Unit (direction, right, true up) of a camera looking along -direction."""
+    d = _finite("direction", direction, 3)
+    n = np.linalg.norm(d)
+    if n == 0.0:
+        raise SceneError("the framing direction must be nonzero")
+    d = d / n
+    r = np.cross(-d, _finite("up", up, 3))
+    if np.linalg.norm(r) < 1e-9 * max(np.linalg.norm(up), 1e-300):
+        raise SceneError("camera up vector is parallel to the viewing direction (or zero)")
+    r /= np.linalg.norm(r)
+    return d, r, np.cross(r, -d)
+
+
+def _ortho_camera(view, half_x, half_y, aspect, box, name=None):
+    """An orthographic camera at ``view`` whose box holds half-extents (half_x, half_y) at the
+    image's aspect, near and far fitted to ``box``."""
+    top = max(half_y, half_x / aspect, 1e-12)
+    near, far = fit_clip_planes(view, box, "orthographic")
+    return Camera(view, kind="orthographic", left=-top * aspect, right=top * aspect, bottom=-top,
+                  top=top, near=near, far=far, name=name)
+
+
+def frame_bounds(bounds, fov_y_deg=40.0, aspect=1.0, direction=(0.0, 0.2, 1.5), up=(0.0, 1.0, 0.0),
+                 ortho=False, margin=_MARGIN) -> Camera:
+    """A camera looking along -``direction`` (``direction`` points from the box towards the
+    eye) with the whole box in view: each of its 8 corners projects inside (1 - margin) of the
+    half-image, vertically (fov_y_deg) and horizontally (the image's aspect, width / height).
+
+    Perspective, with x, y, s each corner's offset from the box's centre c across, up and
+    towards the eye, and t = tan(fov / 2) (1 - margin) for each axis: the eye sits at
+    c + e_x right + e_y up + D direction, where a corner is in view when
+    |x - e_x| <= t_x (D - s) (and likewise in y). With A = max(x + t s), B = min(x - t s) that
+    holds for D >= (A - B) / (2 t), at e_x = (A + B) / 2: D is the least distance that fits
+    both axes, and the shift centres the box's projection, so it touches the margin on both
+    sides of the axis that binds. ortho: an orthographic camera whose box holds the corners'
+    extent about c, the same way. Near and far are fitted to the box (:func:`fit_clip_planes`).
+    bounds : (2, 3) float64 [min, max].
+    """
+    b, corners = _box(bounds)
+    aspect = _aspect(aspect)
+    d, r, u = _basis(direction, up)
     c = 0.5 * (b[0] + b[1])
-    d = float(np.linalg.norm(b[1] - b[0]))
-    if d <= 0:
-        d = 1.0  # a single point: frame a unit neighbourhood
-    eye = c + d * np.asarray(direction, dtype=np.float64)
-    return Camera.look_at(eye, c, up, fov_y_deg=fov_y_deg, near=0.01 * d, far=10.0 * d)
+    q = corners - c
+    s = q @ d
+    keep = 1.0 - float(margin)
+    if ortho:
+        dist = float(s.max()) + float(np.linalg.norm(b[1] - b[0]))  # anywhere outside the box
+        view = cm.look_at(c + dist * d, c, u)
+        return _ortho_camera(view, np.abs(q @ r).max() / keep, np.abs(q @ u).max() / keep, aspect, b)
+    ty = math.tan(math.radians(_fov(fov_y_deg)) / 2.0) * keep
+    dist, shift = 0.0, np.zeros(3)
+    for across, axis, t in ((q @ r, r, ty * aspect), (q @ u, u, ty)):
+        hi, lo = float(np.max(across + t * s)), float(np.min(across - t * s))
+        dist = max(dist, (hi - lo) / (2.0 * t))
+        shift += 0.5 * (hi + lo) * axis
+    # a very wide view could put the eye on the nearest corner: keep it a little in front
+    dist = max(dist, float(s.max()) + 0.05 * float(np.linalg.norm(b[1] - b[0])))
+    target = c + shift
+    view = cm.look_at(target + dist * d, target, u)
+    near, far = fit_clip_planes(view, b)
+    return Camera(view, fov_y_deg=fov_y_deg, near=near, far=far)
+
+
+def look_at_bounds(eye, target, up, bounds, fov_y_deg=40.0, aspect=1.0, ortho=False,
+                   margin=_MARGIN) -> Camera:
+    """A camera at ``eye`` looking at ``target`` (None: the box's centre), near and far fitted
+    to the box (2, 3); ortho: an orthographic camera whose box holds the box's corners, seen
+    from there, inside (1 - margin) of the half-image."""
+    b, corners = _box(bounds)
+    eye = _finite("eye", eye, 3)
+    target = 0.5 * (b[0] + b[1]) if target is None else _finite("target", target, 3)
+    if np.linalg.norm(eye - target) < 1e-12:
+        raise SceneError("camera eye and target are the same point")
+    _, r, u = _basis(eye - target, up)
+    view = cm.look_at(eye, target, u)
+    if ortho:
+        q = corners - target
+        keep = 1.0 - float(margin)
+        return _ortho_camera(view, np.abs(q @ r).max() / keep, np.abs(q @ u).max() / keep,
+                             _aspect(aspect), b)
+    near, far = fit_clip_planes(view, b)
+    return Camera(view, fov_y_deg=_fov(fov_y_deg), near=near, far=far)
+
+
+def _aspect(aspect):
+    a = float(aspect)
+    if not (math.isfinite(a) and a > 0):
+        raise SceneError(f"aspect must be > 0, got {aspect}")
+    return a
+
+
+def _fov(fov_y_deg):
+    f = float(fov_y_deg)
+    if not (0.0 < f < 180.0):
+        raise SceneError(f"camera fov_y_deg must be strictly between 0 and 180, got {f}")
+    return f
