@@ -24,9 +24,7 @@ per pixel, the classic "modulate" that also tints the specular; PHONG lights eve
 with the interpolated, renormalised normal, bent by the material's normal or bump map (FLAT
 and GOURAUD ignore those maps); UNLIT gives C; NORMALS gives 0.5 (n + 1) of PHONG's world
 normal; DEPTH gives (far - z) / (far - near) clamped to [0, 1] with z = -z_view the metric
-view-space depth: 1 at the near plane, 0 at the far plane, linear in between (``durer.render``
-then spreads it over the visible depths, nearest white, farthest black:
-:func:`durer.render.shading.stretch_depth_grey`).
+view-space depth: 1 at the near plane, 0 at the far plane, linear in between.
 
 The procedural checkerboard (M_CHECKER_SCALE = s > 0) takes M_COLOR where
 floor(u s) + floor(v s) is even and M_CHECKER_COLOR where it is odd: squares of side 1/s in uv.
