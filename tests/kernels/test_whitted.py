@@ -140,3 +140,42 @@ def test_local_lighting_is_the_rasterizers_equation():
         for li in range(len(lights)):
             got += np.array(kw.light_term(mats, m, lights, li, tuple(p), tuple(n), *v)[:6])
         np.testing.assert_allclose(got, ref, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("kind", [0, 2])  # SHAPE_SPHERE, SHAPE_BOX
+def test_the_uv_gradients_of_shapes_are_the_derivatives_of_their_uv(kind):
+    """The texture footprint of an analytic shape: its uv gradients against central
+    differences of shape_normal_uv's uv along the surface, on shapes placed by random affine
+    maps."""
+    from durer.kernels.shapes import shape_normal_uv
+    from durer.kernels.surface import _shape_uv_gradients
+
+    rng = np.random.default_rng(kind)
+    checked = 0
+    for _ in range(30):
+        m = np.eye(4)
+        m[:3, :3] = rng.normal(size=(3, 3)) + 2 * np.eye(3)
+        m[:3, 3] = rng.normal(size=3)
+        inv = np.linalg.inv(m)[None]
+        q = rng.normal(size=3)
+        q /= np.linalg.norm(q) if kind == 0 else np.abs(q).max()  # onto the surface
+
+        def on_surface(p, m=m, inv=inv):
+            qq = inv[0, :3, :3] @ p + inv[0, :3, 3]
+            qq = qq / np.linalg.norm(qq) if kind == 0 else qq
+            return m[:3, :3] @ qq + m[:3, 3]
+
+        p = on_surface(m[:3, :3] @ q + m[:3, 3])
+        n = np.array(shape_normal_uv(kind, inv, 0, *p)[:3])
+        tu, tv = _shape_uv_gradients(kind, inv, 0, *p)
+        t = unit(np.cross(n, rng.normal(size=3)))  # a direction along the surface
+        h = 1e-6
+        ahead = np.array(shape_normal_uv(kind, inv, 0, *on_surface(p + h * t))[3:])
+        behind = np.array(shape_normal_uv(kind, inv, 0, *on_surface(p - h * t))[3:])
+        near_edge = np.sort(np.abs(q))[-2] > 0.999 if kind == 2 else abs(q[1]) > 0.99
+        if np.abs(ahead - behind).max() > 0.5 or near_edge:
+            continue  # across the sphere's seam, near a pole or a box edge
+        np.testing.assert_allclose([np.dot(tu, t), np.dot(tv, t)], (ahead - behind) / (2 * h),
+                                   rtol=1e-4, atol=1e-6)
+        checked += 1
+    assert checked > 20

@@ -255,7 +255,7 @@ def as_durer(m):
                                      {"max_depth": 2}])
 def test_the_tracer_agrees_with_the_textbook_recursion(options):
     floor, spheres, lights = whitted_spec()
-    inst = [ShapeInstance("plane", as_durer(floor))]
+    inst = [ShapeInstance("plane", as_durer(floor), extent=1e5)]  # the textbook's is infinite
     inst += [ShapeInstance("sphere", as_durer(m), place(c, r)) for c, r, m in spheres]
     scene = RenderScene.from_instances(inst, [PointLight(position=p, color=c) for p, c in lights]
                                        + [AmbientLight()])
@@ -362,9 +362,11 @@ def test_a_camera_inside_a_closed_mesh_sees_its_inside():
     room = Instance(icosphere(5.0, 2), Material(color=(1, 1, 1), ka=0.2, kd=0.8, ks=0))
     scene = RenderScene.from_instances([room], [PointLight(position=(0, 0, 0)), AmbientLight()])
     cam = Camera.look_at((0, 0, 0), (0, 0, -1), fov_y_deg=60)
-    fb = render_raytrace(scene, cam, width=24, height=16)
+    fb = render_raytrace(scene, cam, width=24, height=16, cull="none")
     assert fb.mask.all() and np.isfinite(fb.depth).all()
     assert fb.color.min() > 0.5  # lit from inside: shading normals face the ray
+    culled = render_raytrace(scene, cam, width=24, height=16)  # its inside is all back faces
+    assert not culled.mask.any() and (culled.object_id == -1).all()
 
 
 def test_degenerate_triangles_and_an_empty_scene_render():
@@ -415,3 +417,143 @@ def test_bad_inputs_are_refused():
     with pytest.raises(RenderError, match="ior must be > 0"):
         render_raytrace(glass, cam, width=8, height=8)
     assert RaytraceSettings().max_depth == 5 and RaytraceSettings().cutoff == pytest.approx(1 / 255)
+
+
+# --- the rasterizer's options --------------------------------------------------------------------
+
+def test_the_rasterizers_options_are_ray_tracing_settings_with_its_defaults_and_checks():
+    from dataclasses import fields
+
+    from durer.render.settings import RasterSettings
+
+    shared = ("transparent_background", "shading", "cull", "wireframe", "line_color")
+    rt, ra = RaytraceSettings(), RasterSettings()
+    names = {f.name for f in fields(RaytraceSettings)}
+    for name in shared:
+        assert name in names
+        assert getattr(rt.raster_view(), name) == getattr(ra, name)
+    for bad in ({"cull": "sideways"}, {"shading": "toon"}, {"wireframe": "dotted"},
+                {"line_color": (1, 2)}):
+        (name, _value), = bad.items()
+        with pytest.raises(RenderError, match=name) as raster_error:
+            RasterSettings(**bad)
+        with pytest.raises(RenderError, match=name) as tracer_error:
+            RaytraceSettings(**bad)
+        assert str(raster_error.value) == str(tracer_error.value)
+    with pytest.raises(RenderError, match="the ray tracer has no ssaa"):
+        rt.replace(ssaa=2)
+
+
+def test_the_rasterizer_refuses_adaptive_anti_aliasing_naming_itself():
+    from durer.render.raster import render_raster
+    from durer.render.settings import RasterSettings
+
+    scene, cam = edge_scene()
+    for options in ({"adaptive": True}, {"adaptive_n": 4}):
+        with pytest.raises(RenderError, match="the rasterizer has no adaptive anti-aliasing"):
+            render_raster(scene, cam, width=8, height=8, **options)
+    with pytest.raises(RenderError, match="the rasterizer has no setting named bogus"):
+        RasterSettings().replace(bogus=1)
+    assert render_raytrace(scene, cam, width=8, height=8, adaptive=True).mask.any()
+
+
+def test_a_transparent_background_gives_rgba_with_alpha_zero_where_rays_miss():
+    from durer.render.raster import RasterSettings, render_raster
+
+    scene, cam = edge_scene()
+    fb = render_raytrace(scene, cam, width=24, height=18, transparent_background=True,
+                         background=(0.2, 0.3, 0.4))
+    img = fb.to_uint8()
+    assert img.shape == (18, 24, 4)
+    np.testing.assert_array_equal(img[..., 3] == 0, ~fb.mask)
+    assert (img[..., 3][fb.mask] == 255).all()
+    ref = render_raster(scene, cam, RasterSettings(24, 18, transparent_background=True,
+                                                   background=(0.2, 0.3, 0.4)))
+    assert (ref.to_uint8()[..., 3] != img[..., 3]).sum() <= 4  # silhouette ties
+    assert render_raytrace(scene, cam, width=8, height=8).to_uint8().shape == (8, 8, 3)
+
+
+@pytest.mark.parametrize("shading", ["unlit", "normals", "depth", "flat"])
+def test_a_shading_override_applies_to_every_material_as_in_the_rasterizer(shading):
+    from durer.render.raster import RasterSettings, render_raster
+
+    ball = Instance(icosphere(1.0, 3), Material(color=(0.9, 0.5, 0.2), ka=0.1, kd=0.8, ks=0.3))
+    scene = RenderScene.from_instances([ball], [DirectionalLight(direction=(-1, -1, -1)),
+                                                AmbientLight()])
+    cam = Camera.look_at((0, 0, 4), (0, 0, 0), fov_y_deg=40, near=2.0, far=6.0)
+    w = h = 48
+    fb = render_raytrace(scene, cam, width=w, height=h, shading=shading)
+    ref = render_raster(scene, cam, RasterSettings(w, h, shading=shading))
+    lit = render_raytrace(scene, cam, width=w, height=h)
+    m = fb.mask & ref.mask
+    if shading == "unlit":
+        np.testing.assert_allclose(fb.color[m], np.tile([0.9, 0.5, 0.2], (m.sum(), 1)), atol=1e-6)
+    elif shading == "normals":
+        np.testing.assert_allclose(fb.color[m], 0.5 * (fb.normal[m] + 1), atol=1e-6)
+    elif shading == "depth":
+        np.testing.assert_allclose(fb.color[m][:, 0], (6.0 - fb.depth[m]) / 4.0, atol=1e-5)
+    else:  # flat: one normal per face, lit at the hit rather than at the face's centroid
+        assert np.abs(fb.color[m] - ref.color[m]).mean() < 0.02
+    if shading != "flat":
+        np.testing.assert_allclose(fb.color[m], ref.color[m], atol=2e-3)
+    assert np.abs(lit.color[m] - fb.color[m]).max() > 0.05  # the override changed the image
+
+
+def open_sheet(double_sided=False):
+    """One quad facing +z, seen from behind (its back) and from the front by two cameras."""
+    v = np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float)
+    sheet = TriangleMesh(v, np.array([[0, 1, 2], [0, 2, 3]]))
+    return RenderScene.from_instances([Instance(sheet, unlit((1, 1, 1), double_sided=double_sided))])
+
+
+@pytest.mark.parametrize("cull, front_seen, back_seen", [("back", True, False), ("front", False, True),
+                                                         ("none", True, True)])
+def test_culling_of_camera_rays_matches_the_rasterizer(cull, front_seen, back_seen):
+    from durer.render.raster import RasterSettings, render_raster
+
+    front = Camera.look_at((0, 0, 3), (0, 0, 0), fov_y_deg=30)
+    back = Camera.look_at((0, 0, -3), (0, 0, 0), fov_y_deg=30)
+    for cam, seen in ((front, front_seen), (back, back_seen)):
+        for sided in (False, True):
+            scene = open_sheet(sided)
+            fb = render_raytrace(scene, cam, width=16, height=16, cull=cull)
+            ref = render_raster(scene, cam, RasterSettings(16, 16, cull=cull))
+            assert fb.mask[8, 8] == (seen or sided)  # double-sided faces are never culled
+            assert (fb.object_id[8, 8] == 0) == (seen or sided)
+            np.testing.assert_array_equal(fb.mask, ref.mask)
+    mirror = ShapeInstance("plane", Material(color=(1, 1, 1), ka=0, kd=0, ks=0, kr=1.0),
+                           place((0, 0, -5), rot=rot_x(90)))
+    ball = ShapeInstance("sphere", unlit((1, 0, 0)), place((0, 0, 4.0), 0.5))
+    cam = Camera.look_at((0, 0, 0), (0, 0, -1), fov_y_deg=30)  # the ball is behind the camera
+    seen = render_raytrace(RenderScene.from_instances([mirror, ball]), cam, width=15, height=15,
+                           cull=cull)
+    if front_seen:  # reflected rays are never culled: the mirror shows the ball's back
+        np.testing.assert_allclose(seen.color[7, 7], [1, 0, 0])
+
+
+@pytest.mark.parametrize("mode", ["over", "visible", "only", "hidden-line"])
+def test_wireframe_edges_are_the_rasterizers_drawn_over_the_traced_image(mode):
+    from durer.render.raster import RasterSettings, render_raster
+
+    ball = Instance(icosphere(1.0, 1), Material(color=(0.8, 0.8, 0.8)))
+    scene = RenderScene.from_instances([ball], [DirectionalLight(direction=(-1, -1, -1))])
+    cam = Camera.look_at((0, 0, 4), (0, 0, 0), fov_y_deg=40)
+    w = h = 64
+    opts = {"wireframe": mode, "line_color": (1, 0, 1)}
+    fb = render_raytrace(scene, cam, width=w, height=h, **opts)
+    ref = render_raster(scene, cam, RasterSettings(w, h, **opts))
+    line = lambda img: np.all(np.isclose(img, [1, 0, 1], atol=1e-6), axis=2)
+    ours, theirs = line(fb.color), line(ref.color)
+    assert theirs.sum() > 100
+    assert (ours != theirs).sum() <= (0 if mode in ("over", "only") else 0.03 * theirs.sum())
+    plain = render_raytrace(scene, cam, width=w, height=h)
+    if mode in ("only", "hidden-line"):  # on the background: no surface shaded
+        np.testing.assert_array_equal(fb.color[~ours], 0.0)
+        np.testing.assert_array_equal(fb.alpha, ours.astype(np.float32))
+    else:
+        np.testing.assert_array_equal(fb.color[~ours], plain.color[~ours])
+    if mode in ("visible", "hidden-line"):  # the edges of the far side are hidden
+        assert ours.sum() < 0.75 * line(render_raytrace(scene, cam, width=w, height=h,
+                                                        wireframe="over",
+                                                        line_color=(1, 0, 1)).color).sum()
+    np.testing.assert_array_equal(fb.object_id, plain.object_id)  # the buffers stay the surfaces'

@@ -10,16 +10,20 @@ Trumbore 1997) accepts barycentrics a hair outside [0, 1] (``BARY_TOL``): two tr
 share an edge then both claim a ray through it, so a closed mesh has no cracks; the closest
 hit is the same either way.
 
+Back-face culling (camera rays only, in the ray tracer): a triangle faces a ray when
+d . (e1 x e2) < 0 (counter-clockwise seen from the front, as the rasterizer's front faces);
+``CULL_BACK`` ignores the triangles that do not face the ray, ``CULL_FRONT`` those that do,
+each only where its ``cullable`` flag is set (single-sided materials).
+
 The analytic shapes are durer.kernels.shapes (re-exported here).
 """
 
 from __future__ import annotations
 
-
 import numba
 import numpy as np
 from numba.core import cgutils, types
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 from durer.kernels._jit import inline, njit, pjit, prange
 from durer.kernels.shapes import (  # re-exported: the shapes are part of the intersection API
@@ -36,12 +40,17 @@ from durer.kernels.shapes import (  # re-exported: the shapes are part of the in
 
 __all__ = [
     "BARY_TOL",
-    "MISS",
-    "borrow",
+    "CULL_BACK",
+    "CULL_FRONT",
+    "CULL_NONE",
     "LANES",
+    "MISS",
+    "NO_RING",
+    "borrow",
     "bvh_any",
     "bvh_any_packet",
     "bvh_first",
+    "bvh_occluded",
     "claim",
     "intersect_any_kernel",
     "intersect_first_kernel",
@@ -59,6 +68,7 @@ __all__ = [
 BARY_TOL = 1e-10  # barycentric slack that makes shared edges watertight
 _TINY = 1e-30  # a direction component below this is treated as this (no 0 * inf)
 _CHUNK = 256  # rays per parallel work item
+CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2  # the rasterizer's cull modes, as integer tags
 
 
 @intrinsic
@@ -213,10 +223,60 @@ def _record(boxes, links, node, planes, q, inv, t_min, t_max):
 # Inlining bvh_any measured 5 % slower on shadow rays, so it stays a call.
 
 @inline
+def _culled(tri, k, dx, dy, dz, cull):
+    """Whether packed triangle k is culled for direction d (see the module docstring)."""
+    e1x, e1y, e1z, e2x, e2y, e2z = tri[k, 3], tri[k, 4], tri[k, 5], tri[k, 6], tri[k, 7], tri[k, 8]
+    facing = (dx * (e1y * e2z - e1z * e2y) + dy * (e1z * e2x - e1x * e2z)
+              + dz * (e1x * e2y - e1y * e2x))  # d . (e1 x e2): negative for a front face
+    return facing >= 0.0 if cull == CULL_BACK else facing <= 0.0
+
+
+NO_RING = (-1, -1, -1)  # no face whose neighbours a ray ignores
+
+
+@inline
+def _in_ring(corners, k, ring):
+    """Whether packed triangle k (vertex ids corners[k], (m, 3) int32 in leaf order) has a
+    corner in ring (3 vertex ids)."""
+    for i in range(3):
+        c = corners[k, i]
+        if c == ring[0] or c == ring[1] or c == ring[2]:
+            return True
+    return False
+
+
+def _accepted(filters, tri, k, dx, dy, dz):
+    """Whether the candidate hit of packed triangle k passes bvh_first's filters: () passes
+    every triangle; (skip2, cull, cullable, ring, corners) drops packed triangle skip2, the
+    triangles culled by cull (CULL_*) whose flag in cullable (m,) uint8 (leaf order) is set,
+    and with ring (3 vertex ids, NO_RING for none) those with a corner among them (corners
+    (m, 3) int32: each packed triangle's vertex ids)."""
+    if len(filters) == 0:
+        return True
+    skip2, cull, cullable, ring, corners = filters
+    return k != skip2 and not (cull != CULL_NONE and cullable[k] != 0
+                               and _culled(tri, k, dx, dy, dz, cull)) and not (
+        ring[0] >= 0 and _in_ring(corners, k, ring))
+
+
+@overload(_accepted, inline="always")
+def _accepted_jit(filters, tri, k, dx, dy, dz):
+    """_accepted compiled for its filters' type: no test at all without filters."""
+    if isinstance(filters, types.Omitted) or (isinstance(filters, types.BaseTuple)
+                                              and len(filters) == 0):
+        return lambda filters, tri, k, dx, dy, dz: True
+    return _accepted
+
+
+@inline
 def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, t_min, t_max,
-              skip=-1):
+              skip=-1, filters=()):
     """Closest triangle hit: (t, k, u, v) with k the packed (leaf-order) index, -1 and MISS if none.
-    The packed triangle ``skip`` is ignored (a ray continuing through the surface it just hit).
+    The packed triangle ``skip`` is ignored (a ray continuing through the surface it just hit),
+    and those that the filters drop (see _accepted: another skipped triangle, culling, the
+    neighbours of a face). The filters are tested on a candidate hit only, so they cost
+    nothing to the boxes and triangles a ray misses, and without them (the batched queries)
+    they are compiled away.
 
     boxes (12 k,) float64 and links (4 k,) int32: the pair records of :mod:`durer.kernels.bvh`,
     flattened (record r at 12 r and 4 r: a constant stride, which indexes faster than a 2-D
@@ -240,7 +300,7 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
                     t, u, v = ray_triangle(tri[k, 0], tri[k, 1], tri[k, 2], tri[k, 3],
                                            tri[k, 4], tri[k, 5], tri[k, 6], tri[k, 7],
                                            tri[k, 8], ox, oy, oz, dx, dy, dz, t_min, best)
-                    if t < best and k != skip:
+                    if t < best and k != skip and _accepted(filters, tri, k, dx, dy, dz):
                         best, bu, bv, bk = t, u, v, k
         go_a = ca == 0 and ta < MISS and ta <= best
         go_b = cb == 0 and tb < MISS and tb <= best
@@ -264,9 +324,31 @@ def bvh_first(boxes, links, tri, sphere, stack, tstack, ox, oy, oz, dx, dy, dz, 
     return best, bk, bu, bv
 
 
+_NO_FACES = np.zeros((1, 3), np.int32)  # the faces of no ring (NO_RING never reads them)
+
+
 @njit
 def bvh_any(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_max):
     """Whether any triangle is hit with t in (t_min, t_max): the shadow-ray query."""
+    return _any_hit(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_max, -1,
+                    NO_RING, _NO_FACES)
+
+
+@njit
+def bvh_occluded(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_max, skip,
+                 ring, corners):
+    """:func:`bvh_any`, but for the packed triangle ``skip`` (-1: none), which a shadow ray
+    leaving a flat triangle cannot meet again, and the triangles with a corner in ring (see
+    _accepted), which are ignored."""
+    return _any_hit(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_max, skip,
+                    ring, corners)
+
+
+@inline
+def _any_hit(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_max, skip, ring,
+             corners):
+    """The traversal of bvh_any and bvh_occluded, inlined into each (a call that passes arrays
+    would count their references)."""
     ix, iy, iz = _inv(dx), _inv(dy), _inv(dz)
     inv, q, planes = (ix, iy, iz), (ox * ix, oy * iy, oz * iz), _planes(ix, iy, iz)
     outside = outside_sphere(sphere[0], sphere[1], sphere[2], sphere[3], ox, oy, oz, dx, dy, dz,
@@ -283,6 +365,8 @@ def bvh_any(boxes, links, tri, sphere, stack, ox, oy, oz, dx, dy, dz, t_min, t_m
                                            tri[k, 4], tri[k, 5], tri[k, 6], tri[k, 7],
                                            tri[k, 8], ox, oy, oz, dx, dy, dz, t_min,
                                            t_max)[0] < MISS
+                        if hit and (k == skip or (ring[0] >= 0 and _in_ring(corners, k, ring))):
+                            hit = False  # tested on a hit only: no cost to the many misses
         go_a = ca == 0 and ta < MISS
         go_b = cb == 0 and tb < MISS
         node = -1

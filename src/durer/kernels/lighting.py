@@ -7,16 +7,25 @@ with S_L the shadow ray's verdict (1 lit, 0 blocked; with transparent shadows th
 the occluders' transmittances). Shading models (M_SHADING): PHONG and GOURAUD light every hit
 with its interpolated normal, FLAT with the face's geometric normal (at the hit), UNLIT,
 NORMALS and DEPTH give what the rasterizer gives.
+
+A shadow ray ignores the triangle it leaves (a flat face cannot shade itself) and, from a
+smooth-shaded triangle that the light grazes (g.L < RAISE_BAND, g the face's normal), starts
+at the shadow-terminator point of :func:`_terminator`, blended in as g.L falls to 0. Where
+the light grazes it (N.L < RING_BAND, N the shading normal), nor does a smooth-shaded face's
+shadow ray stop at the faces that share a corner with it: they stand for the same smooth
+surface, which its shading normal says faces the light (the raised point lifts it over convex
+neighbours only; saddles and the pits of a noisy scan left dark specks).
 """
 
 from __future__ import annotations
 
 import math
 
-
 from durer.kernels._jit import inline, njit
 from durer.kernels.intersect import (
+    CULL_NONE,
     MISS,
+    NO_RING,
 )
 from durer.kernels.layout import (
     L_COLOR,
@@ -46,15 +55,25 @@ from durer.kernels.layout import (
     SHADE_UNLIT,
     SPEC_BLINN,
 )
-from durer.kernels.surface import NO_SKIP, _base_color, _blocked, _closest, _surface
-
+from durer.kernels.surface import (
+    NO_FOOT,
+    NO_SKIP,
+    _base_color,
+    _blocked,
+    _closest,
+    _hit_point,
+    _lift,
+    _surface,
+)
 
 __all__ = [
     "P_BACKGROUND",
+    "P_CULL",
     "P_CUTOFF",
-    "P_EPS",
     "P_FAR",
     "P_FIELDS",
+    "P_FOOT0",
+    "P_FOOT1",
     "P_FRESNEL",
     "P_MAX_DEPTH",
     "P_NEAR",
@@ -64,43 +83,70 @@ __all__ = [
 ]
 
 
+RAISE_BAND = 0.1  # g.L under which a shadow ray starts from the raised point (fully at g.L <= 0)
+RING_BAND = 0.5  # N.L under which a shadow ray passes over the faces around its own
+
 # params (P_FIELDS,) float64: the scalar settings of a render, by column
-P_MAX_DEPTH, P_CUTOFF, P_SHADOWS, P_TRANSPARENT, P_FRESNEL, P_EPS = 0, 1, 2, 3, 4, 5
+P_MAX_DEPTH, P_CUTOFF, P_SHADOWS, P_TRANSPARENT, P_FRESNEL = 0, 1, 2, 3, 4
+P_CULL = 5  # CULL_* of durer.kernels.intersect, for camera rays
 P_BACKGROUND = 6  # 6..8
 P_NEAR, P_FAR = 9, 10
-P_FIELDS = 11
+P_FOOT0, P_FOOT1 = 11, 12  # a secondary ray's footprint: P_FOOT0 + P_FOOT1 x path length, per pixel
+P_FIELDS = 13
 
 
-@inline
-def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, eps, cutoff, bstack,
-                   tstack):
+@njit
+def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, cutoff, bstack, tstack,
+                   skip, ring):
     """The share of light that reaches along a shadow ray through transparent occluders: the
     product over the surfaces crossed of (1 - alpha) + alpha kt; 0 at the first opaque one.
+    The triangle whose key is ``skip`` (the one the ray leaves) is ignored, and with ring the
+    triangles that share a corner with it (see durer.kernels.surface._blocked).
 
     Past a triangle the ray goes on from the side it arrived at, ignoring that triangle: had it
-    started eps past it, it would miss whatever lies within eps behind (a glass object standing
-    on the floor would cast no shadow of its base). Past a shape, which it may cross again, it
-    starts eps beyond the surface."""
+    started past it, it would miss whatever lies just behind (a glass object standing on the
+    floor would cast no shadow of its base). Past a shape, which it may cross again, it starts
+    beyond the surface. A call of its own, not inlined: the kernel compiles faster, and the
+    arrays are borrowed (durer.kernels.intersect.borrow), so the call counts no references."""
     materials = tab[0]
     f = 1.0
-    skip = NO_SKIP
+    skips = (skip, NO_SKIP)
     while f >= cutoff:
-        t, kind, ident, bu, bv, skip = _closest(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack,
-                                                tstack, skip)
+        t, kind, ident, bu, bv, key = _closest(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack,
+                                               tstack, skips, CULL_NONE, ring)
         if kind < 0:
             break
-        px, py, pz = ox + t * dx, oy + t * dy, oz + t * dz
-        srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz)
+        skips = (key, skips[0])
+        px, py, pz, mag = _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
+        srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
         m = srf[11]
-        alpha = _base_color(tab, m, srf[6], srf[7])[3]
+        alpha = _base_color(tab, m, srf[6], srf[7], (0.0, 0.0, 0.0, 0.0))[3]
         f *= (1.0 - alpha) + alpha * materials[m, M_KT]
         side = 1.0 if srf[3] * dx + srf[4] * dy + srf[5] * dz > 0.0 else -1.0  # far side
-        side = -side if skip >= 0 else side  # a triangle: the arrival side
-        ox, oy, oz = px + side * eps * srf[3], py + side * eps * srf[4], pz + side * eps * srf[5]
+        side = -side if key >= 0 else side  # a triangle: the arrival side
+        ox, oy, oz = _lift((px, py, pz), (srf[3], srf[4], srf[5]), side, mag)
         dist -= t
     return f if f >= cutoff else 0.0
 
 
+@njit
+def _terminator(positions, normals, faces, f, bu, bv, p, sign):
+    """The shadow-ray origin of a point p of triangle f seen from the side ``sign`` (+1 front,
+    -1 back) of its vertex normals (Hanika 2021, "Hacking the Shadow Terminator", Ray Tracing
+    Gems II ch. 4): p raised to the tangent plane of each corner's normal that it lies below,
+    the three blended by the barycentrics. On a coarse smooth-shaded mesh the points that the
+    interpolated normal turns to a light then see it past the neighbouring faces, which the
+    flat faces themselves would not (the jagged dark patches of the shadow terminator)."""
+    qx, qy, qz = p
+    for k in range(3):
+        w = 1.0 - bu - bv if k == 0 else (bu if k == 1 else bv)
+        c = faces[f, k]
+        nx, ny, nz = sign * normals[c, 0], sign * normals[c, 1], sign * normals[c, 2]
+        h = (p[0] - positions[c, 0]) * nx + (p[1] - positions[c, 1]) * ny + \
+            (p[2] - positions[c, 2]) * nz  # height over corner c's tangent plane
+        if h < 0.0:
+            qx, qy, qz = qx - w * h * nx, qy - w * h * ny, qz - w * h * nz
+    return qx, qy, qz
 
 
 @njit
@@ -166,16 +212,26 @@ def light_term(materials, m, lights, li, p, n, vx, vy, vz):
 
 
 @inline
-def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tstack):
+def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tstack, hit):
     """Ie + C (ka Ia + sum_L S_L D_L) + sum_L S_L Spec_L at point p (3-tuple) with shading
     normal n and geometric normal g (both facing the viewer), C = col (3), V = (vx, vy, vz),
-    S_L the shadow ray's verdict. Returns r, g, b and the number of shadow rays cast."""
+    S_L the shadow ray's verdict. hit: (kind, face, key, u, v, magnitude, sign, smooth) of the
+    point (see _hit_point; sign +1 where the ray met the front; smooth: the shading normal is
+    interpolated, so shadow rays start from the terminator-corrected point). Returns r, g, b
+    and the number of shadow rays cast."""
     materials, lights, ambient = tab[0], tab[1], tab[2]
+    kind, face, key, bu, bv, mag, sign, smooth = hit
+    key = key + 0  # an int64, never the literal -1 of a shape hit: one compiled signature
     ka = materials[m, M_KA]
     dr, dg, db = ka * ambient[0], ka * ambient[1], ka * ambient[2]
     sr, sg, sb = 0.0, 0.0, 0.0
-    eps, cutoff = params[P_EPS], params[P_CUTOFF]
+    cutoff = params[P_CUTOFF]
     cast = 0
+    q, raised = p, False  # the raised point, made when the first shadow ray needs it
+    ring = NO_RING
+    if kind == 0 and smooth:
+        faces = geo[4]
+        ring = (int(faces[face, 0]), int(faces[face, 1]), int(faces[face, 2]))
     for li in range(lights.shape[0]):
         d = light_term(materials, m, lights, li, p, n, vx, vy, vz)
         if d[0] == d[1] == d[2] == d[3] == d[4] == d[5] == 0.0:
@@ -183,13 +239,28 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
         shadow = 1.0
         if params[P_SHADOWS] != 0.0 and lights[li, L_SHADOWS] != 0.0:
             lx, ly, lz, dist = d[6], d[7], d[8], d[9]
-            side = eps if lx * g[0] + ly * g[1] + lz * g[2] >= 0.0 else -eps
-            ox, oy, oz = p[0] + side * g[0], p[1] + side * g[1], p[2] + side * g[2]
+            g_dot_l = lx * g[0] + ly * g[1] + lz * g[2]
+            side = 1.0 if g_dot_l >= 0.0 else -1.0
+            # the raised point where the light grazes the face or lies below it, blended out
+            # above: well lit, the neighbours of a convex patch are below the ray anyway, and
+            # the raised point could sink into other nearby geometry (eyes set in a head)
+            o = p
+            if ring[0] >= 0 and g_dot_l < RAISE_BAND:  # a smooth-shaded triangle, grazed
+                if not raised:
+                    q, raised = _terminator(geo[0], geo[1], geo[4], face, bu, bv, p, sign), True
+                amount = min(1.0 - g_dot_l * (1.0 / RAISE_BAND), 1.0)
+                o = (p[0] + amount * (q[0] - p[0]), p[1] + amount * (q[1] - p[1]),
+                     p[2] + amount * (q[2] - p[2]))
+            ox, oy, oz = _lift(o, g, side, mag)
             cast += 1
+            # the neighbours are passed over where the light grazes the shading normal only:
+            # there they stand for a surface that faces it; under a high light a neighbour in
+            # the way is a crease (and passing over it would cost every crease's shadow ray)
+            near = ring if n[0] * lx + n[1] * ly + n[2] * lz < RING_BAND else NO_RING
             if params[P_TRANSPARENT] != 0.0:
-                shadow = _transmittance(geo, acc, shp, tab, ox, oy, oz, lx, ly, lz, dist, eps,
-                                        cutoff, bstack, tstack)
-            elif _blocked(acc, shp, ox, oy, oz, lx, ly, lz, dist, bstack):
+                shadow = _transmittance(geo, acc, shp, tab, ox, oy, oz, lx, ly, lz, dist, cutoff,
+                                        bstack, tstack, key, near)
+            elif _blocked(acc, shp, ox, oy, oz, lx, ly, lz, dist, bstack, key, near):
                 shadow = 0.0
         dr, dg, db = dr + shadow * d[0], dg + shadow * d[1], db + shadow * d[2]
         sr, sg, sb = sr + shadow * d[3], sg + shadow * d[4], sb + shadow * d[5]
@@ -198,22 +269,22 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
             materials[m, M_EMISSIVE + 2] + col[2] * db + sb, cast)
 
 
-
-
 @inline
-def _shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, bu, bv, p, d, bstack, tstack):
-    """Local colour and the surface at a hit: (r, g, b, alpha, material, n (3), g (3), normal
-    for the AOV (3), object, shadow rays cast, front); n and g turned to face the incoming d,
-    front whether d hit the outer side."""
+def _shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, key, bu, bv, p, mag, d, foot,
+               bstack, tstack):
+    """Local colour and the surface at a hit: (r, g, b, alpha, material, n (3), g (3), shadow
+    rays cast, front); n and g turned to face the incoming d,
+    front whether d hit the outer side. key, mag: the hit's packed triangle (NO_SKIP for a
+    shape) and magnitude (_hit_point); foot: its ray footprint (durer.kernels.surface)."""
     materials = tab[0]
-    srf = _surface(geo, shp, tab, kind, ident, bu, bv, p[0], p[1], p[2])
-    m, obj = srf[11], srf[12]
+    srf = _surface(geo, shp, tab, kind, ident, bu, bv, p[0], p[1], p[2], foot)
+    m = srf[11]
     sign = -1.0 if d[0] * srf[3] + d[1] * srf[4] + d[2] * srf[5] > 0.0 else 1.0
     g = (sign * srf[3], sign * srf[4], sign * srf[5])
     n = (sign * srf[0], sign * srf[1], sign * srf[2])
     if n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0.0:
         n = g  # an interpolated normal turned away from the viewer: use the true one
-    c = _base_color(tab, m, srf[6], srf[7])
+    c = _base_color(tab, m, srf[6], srf[7], (srf[13], srf[14], srf[15], srf[16]))
     col = (c[0] * srf[8], c[1] * srf[9], c[2] * srf[10])
     model = int(materials[m, M_SHADING])
     cast = 0
@@ -225,7 +296,8 @@ def _shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, bu, bv, p, d, 
         z = -(view_row[0] * p[0] + view_row[1] * p[1] + view_row[2] * p[2] + view_row[3])
         r = gr = b = min(max((params[P_FAR] - z) / (params[P_FAR] - params[P_NEAR]), 0.0), 1.0)
     else:
-        ns = g if model == SHADE_FLAT else n
-        r, gr, b, cast = _local(geo, acc, shp, tab, params, p, ns, g, -d[0], -d[1], -d[2], m,
-                                col, bstack, tstack)
-    return r, gr, b, c[3], m, n, g, (srf[0], srf[1], srf[2]), obj, cast, sign > 0.0
+        flat = model == SHADE_FLAT
+        hit = (kind, ident, key, bu, bv, mag, sign, not flat)
+        r, gr, b, cast = _local(geo, acc, shp, tab, params, p, g if flat else n, g, -d[0], -d[1],
+                                -d[2], m, col, bstack, tstack, hit)
+    return r, gr, b, c[3], m, n, g, cast, sign > 0.0

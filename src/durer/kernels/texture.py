@@ -14,6 +14,12 @@ The pack is the one of :mod:`durer.kernels.layout`: ``texels (T, 4) float32`` li
   level-0 texels, clamped to [0, count - 1]; it blends bilinear samples of levels floor(lambda)
   and floor(lambda) + 1 by the fraction of lambda.
 - Non-finite coordinates sample the texel at (0, 0) rather than reading out of bounds.
+
+A ray tracer has no screen-space derivatives; it has a ray footprint instead (ray
+differentials, Igehy 1999): the offsets a, b across the ray of a one-pixel step in x and in y
+at the hit's distance. Carried along the ray onto the surface's plane and through the texture
+coordinates' gradients there, they give the same uv derivatives (:func:`footprint_duv`), so
+the same level of detail, as the rasterizer has for that pixel.
 """
 
 from __future__ import annotations
@@ -34,8 +40,16 @@ from durer.kernels.layout import (
 )
 
 __all__ = [
-    "sample", "sample_level", "lod_lambda", "sample_kernel", "lod_kernel", "normal_map",
-    "height_map", "material_texture", "material_normal",
+    "footprint_duv",
+    "height_map",
+    "lod_kernel",
+    "lod_lambda",
+    "material_normal",
+    "material_texture",
+    "normal_map",
+    "sample",
+    "sample_kernel",
+    "sample_level",
 ]
 
 
@@ -163,6 +177,33 @@ def sample_kernel(texels, levels, textures, tex, uv, lam, filt, wrap, out):
         out[i, 1] = g
         out[i, 2] = b
         out[i, 3] = a
+
+
+_GRAZING = 1e-12  # |cos| of the incidence below which a footprint counts as this grazing
+
+
+@njit
+def footprint_duv(foot, g, tu, tv):
+    """(du/dx, dv/dx, du/dy, dv/dy) of a ray footprint on a plane.
+
+    foot (9-tuple): a (3), b (3) the footprint's offsets across the ray per pixel step in x and
+    y, d (3) the unit ray direction; g (3) the plane's normal; tu, tv (3) the world gradients
+    of u and v on the plane. Each offset moves along d onto the plane (dP = a - (a.g)/(d.g) d,
+    Igehy's transfer) and changes uv by (dP.tu, dP.tv). A grazing ray (|d.g| below 1e-12 |g|)
+    is taken at that angle: the coarsest level, rather than a division by zero.
+    """
+    ax, ay, az, bx, by, bz, dx, dy, dz = foot
+    gx, gy, gz = g
+    dn = dx * gx + dy * gy + dz * gz
+    lim = _GRAZING * math.sqrt(gx * gx + gy * gy + gz * gz)
+    if abs(dn) < lim:
+        dn = lim if dn >= 0.0 else -lim
+    ka = (ax * gx + ay * gy + az * gz) / dn
+    kb = (bx * gx + by * gy + bz * gz) / dn
+    pax, pay, paz = ax - ka * dx, ay - ka * dy, az - ka * dz
+    pbx, pby, pbz = bx - kb * dx, by - kb * dy, bz - kb * dz
+    return (pax * tu[0] + pay * tu[1] + paz * tu[2], pax * tv[0] + pay * tv[1] + paz * tv[2],
+            pbx * tu[0] + pby * tu[1] + pbz * tu[2], pbx * tv[0] + pby * tv[1] + pbz * tv[2])
 
 
 @pjit

@@ -14,6 +14,11 @@ The stages, in order (each lives in its own module and is tested on its own):
 7. output merging: opaque fragments replace, transparent ones are blended back to front,
    then edges for wireframe modes, then the supersampling resolve, then the scene's line
    segments and points (:mod:`durer.render.primitives`, which the ray tracer shares).
+
+Depth, normal and object id are those of the nearest opaque surface (material opacity 1): a
+transparent face in front never writes them, as it never writes the z-buffer; it is blended
+into the colour and the alpha only (alpha = a + (1 - a) alpha behind, so a face of opacity
+0.4 over nothing gives 0.4). The ray tracer follows the same rule (durer.render.raytrace).
 """
 
 from __future__ import annotations

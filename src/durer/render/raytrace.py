@@ -3,9 +3,16 @@
 Orchestration only; the tracing loop is :mod:`durer.kernels.whitted`, the BVH
 :mod:`durer.kernels.bvh`, the intersection tests :mod:`durer.kernels.intersect`. Triangles
 are traced through a BVH; the faces that tessellate an analytic shape are skipped and the
-exact shape is intersected instead. Local lighting is the rasterizer's equation
-(:mod:`durer.kernels.shade`, evaluated one light at a time by
-:func:`durer.kernels.whitted.light_term`) with a shadow ray per light that reaches the point.
+exact shape is intersected instead, within what the rasterizer draws: a plane is the square
+its tessellation covers (the shape's extent), not the infinite plane. Local lighting is the
+rasterizer's equation (:mod:`durer.kernels.shade`, evaluated one light at a time by
+:func:`durer.kernels.whitted.light_term`) with a shadow ray per light that reaches the point;
+a smooth-shaded triangle's shadow rays start from its shadow-terminator point (Hanika 2021,
+:func:`durer.kernels.lighting._terminator`), and every new ray starts off its surface by an
+offset scaled to the hit's magnitude (Waechter and Binder 2019, :mod:`durer.kernels.surface`).
+Trilinear textures are read at the level of detail of the ray's footprint: the camera's ray
+differentials for camera rays (and through what they see through), the same level as the
+rasterizer's; a cone of the pixel's spread for reflected and refracted rays.
 
 | setting | default | meaning |
 |---|---|---|
@@ -22,18 +29,35 @@ exact shape is intersected instead. Local lighting is the rasterizer's equation
 | adaptive_threshold | 0.3 | |
 | adaptive_n | 3 | |
 | background | (0, 0, 0) | linear RGB of rays that hit nothing |
+| transparent_background | False | alpha 0 where nothing is drawn (RGBA output) |
+| shading | None | overrides every material's shading: flat, gouraud, phong, unlit, normals, depth |
+| cull | "back" | back-face culling of camera rays: "back", "front" or "none"; faces of double-sided materials are never culled |
+| wireframe | "none" | as the rasterizer's: "over", "visible", "only" (edges on the background), "hidden-line" |
+| line_color | as RasterSettings | linear RGB of edges |
 | point_size | 1 | pixels a point covers across (a square) |
 | threads | None | threads for the parallel kernels (None: all) |
 
-Line segments and points are not traced: they are drawn over the traced image with the
-rasterizer's kernels (:mod:`durer.render.primitives`), depth tested against the depth of each
+shading, cull, wireframe, line_color and transparent_background mean what they mean in
+:class:`durer.render.settings.RasterSettings`, whose checks they pass. Culling applies to
+camera rays and to their continuation through what they see through (as the rasterizer culls
+its blended faces too), never to reflected, refracted or shadow rays. Gouraud shading lights
+every hit with its interpolated normal, as Phong does.
+
+Line segments, points and wireframe edges are not traced: they are drawn over the traced
+image with the rasterizer's kernels (:mod:`durer.render.primitives`,
+:func:`durer.render.pipeline.draw_mesh_edges`), depth tested against the depth of each
 pixel's centre ray, so both renderers give them the same pixels.
 
 The framebuffer's ``stats`` (a dict attribute) counts the rays traced (camera, secondary,
 shadow) and the pixels that adaptive anti-aliasing supersampled. Depth, normal and object id
 come from the ray through each pixel's centre, traced the first time one of them is read, so
-a render that wants colour only does not pay for them. Camera rays start on the near plane and
-end on the far plane, as the rasterizer clips; secondary rays are unbounded.
+a render that wants colour only does not pay for them. They are those of the first opaque
+surface (material opacity 1) the ray meets: a transparent surface in front never writes them,
+as the rasterizer blends transparent faces without writing its buffers. Alpha is the coverage
+by opacity: 1 - the share of the camera rays that reach nothing through the surfaces they cross
+(a surface of opacity 0.4 over nothing: 0.4, as the rasterizer blends it). Camera rays start
+on the near plane and end on the far plane, as the rasterizer clips; secondary rays are
+unbounded.
 """
 
 from __future__ import annotations
@@ -45,9 +69,11 @@ import numpy as np
 
 from durer.config import MAX_PIXELS, MAX_SIDE
 from durer.errors import RenderError
+from durer.kernels import intersect as ki
 from durer.kernels import layout as L
 from durer.kernels import whitted as kw
 from durer.kernels._jit import threads
+from durer.render import pipeline
 from durer.render.bvh import build_bvh
 from durer.render.framebuffer import Framebuffer
 from durer.render.primitives import (
@@ -57,7 +83,7 @@ from durer.render.primitives import (
     window_depth_from_view,
 )
 from durer.render.rays import camera_table
-from durer.render.settings import MAX_POINT_SIZE
+from durer.render.settings import MAX_POINT_SIZE, RasterSettings
 from durer.render.shading import face_tangents, split_lights
 from durer.render.tables import scene_tables
 from durer.scene.camera import Camera
@@ -67,6 +93,9 @@ __all__ = ["MAX_DEPTH", "RaytraceSettings", "render_raytrace", "scene_bvh"]
 
 MAX_DEPTH = 64  # deeper recursion buys nothing visible and only risks runaway renders
 _SAMPLINGS = ("grid", "jittered")
+_SHARED = ("cull", "shading", "wireframe", "line_color", "transparent_background")  # as raster's
+_RASTER_DEFAULT = {f.name: f.default for f in fields(RasterSettings)}
+_CULL_ID = {"none": ki.CULL_NONE, "back": ki.CULL_BACK, "front": ki.CULL_FRONT}
 
 
 def _positive_int(name, v, top=None):
@@ -93,6 +122,11 @@ class RaytraceSettings:
     adaptive_threshold: float = 0.3
     adaptive_n: int = 3
     background: tuple = (0.0, 0.0, 0.0)
+    transparent_background: bool = _RASTER_DEFAULT["transparent_background"]
+    shading: str | None = _RASTER_DEFAULT["shading"]
+    cull: str = _RASTER_DEFAULT["cull"]
+    wireframe: str = _RASTER_DEFAULT["wireframe"]
+    line_color: tuple | None = _RASTER_DEFAULT["line_color"]
     point_size: int = 1
     threads: int | None = None
 
@@ -127,9 +161,21 @@ class RaytraceSettings:
         self.background = tuple(float(x) for x in bg)
         if self.threads is not None:
             self.threads = _positive_int("threads", self.threads)
+        self.raster_view()  # the settings shared with the rasterizer pass its checks
+
+    def raster_view(self) -> RasterSettings:
+        """The rasterizer's settings of the same size, background and shared fields (cull,
+        shading, wireframe, line_color, transparent_background): their checks and defaults
+        are the rasterizer's, and so is the line colour resolved from them."""
+        return RasterSettings(width=self.width, height=self.height, background=self.background,
+                              **{name: getattr(self, name) for name in _SHARED})
 
     def replace(self, **changes) -> RaytraceSettings:
         unknown = set(changes) - {f.name for f in fields(self)}
+        raster_only = sorted(unknown & set(_RASTER_DEFAULT))
+        if raster_only:
+            raise RenderError(f"the ray tracer has no {', '.join(raster_only)}: rasterizer "
+                              "settings (samples supersamples the ray tracer)")
         if unknown:
             raise RenderError(f"unknown ray tracing settings: {', '.join(sorted(unknown))}")
         values = {f.name: getattr(self, f.name) for f in fields(self)}
@@ -149,16 +195,32 @@ def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettin
         settings = settings.replace(**overrides)
     if scene.n_faces == 0 and scene.n_lines == 0 and scene.n_points == 0:
         return nothing_in_view(scene, settings)
-    with threads(settings.threads):
-        if scene.n_lines == 0 and scene.n_points == 0:
-            return _render(scene, camera, settings)
+    st = settings
+    with threads(st.threads):
         if scene.n_faces == 0:  # only lines and points: no ray meets anything
-            fb = empty_frame(settings.width, settings.height, settings.background)
-            depth = np.ones((settings.height, settings.width), np.float32)
-        else:
-            fb = _render(scene, camera, settings)
-            depth = window_depth_from_view(fb.depth, camera)
-        return draw_primitives(fb, scene, camera, depth, settings.point_size)
+            fb = empty_frame(st.width, st.height, st.background,
+                             transparent_background=st.transparent_background)
+            return draw_primitives(fb, scene, camera, np.ones((st.height, st.width), np.float32),
+                                   st.point_size)
+        fb = _render(scene, camera, st)
+        if st.wireframe != "none":
+            _draw_wireframe(fb, scene, camera, st)
+        if scene.n_lines == 0 and scene.n_points == 0:
+            return fb
+        return draw_primitives(fb, scene, camera, window_depth_from_view(fb.depth, camera),
+                               st.point_size)
+
+
+def _draw_wireframe(fb, scene, camera, st):
+    """The mesh edges over the traced image, as the rasterizer draws them: every edge ("over",
+    "only"), or those its surfaces do not hide, depth tested against the window depth of the
+    centre rays ("visible", "hidden-line")."""
+    w, h = st.width, st.height
+    tested = st.wireframe in ("visible", "hidden-line")
+    depth = window_depth_from_view(fb.depth, camera) if tested else None
+    pipeline.draw_mesh_edges(scene.positions, scene.faces, camera.clip_from_world(w / h), w, h,
+                             np.asarray(st.raster_view().line_color, np.float32), fb.color,
+                             depth_buffer=depth, coverage=fb.alpha)
 
 
 def scene_bvh(scene: RenderScene):
@@ -173,13 +235,14 @@ def scene_bvh(scene: RenderScene):
 _CORNERS = np.array([[x, y, z] for x in (-1, 1) for y in (-1, 1) for z in (-1, 1)], float)
 
 
-def _shapes(scene):
+def _shapes(scene, materials):
     """Shape arrays for the kernel: types, object_from_world (s, 4, 4), materials, objects,
-    a world bounding ball (centre, radius; radius -1 for the unbounded plane) and the world
-    forms of round spheres and planes (see durer.kernels.whitted.FAST_SPHERE)."""
+    a world bounding ball (centre, radius; radius -1 for the plane) and the world forms of
+    round spheres and planes, each plane's square and the culling flags (see
+    durer.kernels.whitted.FAST_SPHERE)."""
     if scene.shape_type is None or len(scene.shape_type) == 0:
         return (np.zeros(0, np.int32), np.zeros((0, 4, 4)), np.zeros(0, np.int32),
-                np.zeros(0, np.int32), np.zeros((0, 4)), np.zeros((0, 6)))
+                np.zeros(0, np.int32), np.zeros((0, 4)), np.zeros((0, kw.FAST_COLUMNS)))
     xf = np.asarray(scene.shape_world_from_object, np.float64)
     if (np.abs(np.linalg.det(xf[:, :3, :3])) < 1e-300).any():
         raise RenderError("an analytic shape has a singular world_from_object matrix")
@@ -191,24 +254,46 @@ def _shapes(scene):
     bound[:, 3] = np.where(kind == L.SHAPE_SPHERE, sphere_reach, reach) * (1 + 1e-9) + 1e-12
     bound[kind == L.SHAPE_PLANE, 3] = -1.0
     inv = np.linalg.inv(xf)
-    return (kind, inv, np.ascontiguousarray(scene.shape_material, np.int32),
-            np.ascontiguousarray(scene.shape_object, np.int32), bound, _fast_forms(kind, xf, inv))
+    shape_material = np.ascontiguousarray(scene.shape_material, np.int32)
+    fast = _fast_forms(kind, xf, inv)
+    fast[:, kw.FAST_EXTENT:kw.FAST_EXTENT + 4] = _plane_squares(scene, kind, inv)
+    fast[:, kw.FAST_AXES:kw.FAST_AXES + 8] = inv[:, [0, 2], :].reshape(-1, 8)
+    fast[:, kw.FAST_CULLABLE] = materials[shape_material, L.M_DOUBLE_SIDED] == 0.0
+    return (kind, inv, shape_material, np.ascontiguousarray(scene.shape_object, np.int32), bound,
+            fast)
+
+
+def _plane_squares(scene, kind, inv):
+    """(s, 4) per plane (x_lo, x_hi, z_lo, z_hi): the object-space bounds of the faces that
+    tessellate it, the square the rasterizer draws (empty where it has none; unbounded when
+    the scene does not say which faces stand for which shape)."""
+    out = np.tile([-np.inf, np.inf, -np.inf, np.inf], (len(kind), 1))
+    for s in np.flatnonzero(kind == L.SHAPE_PLANE):
+        if scene.face_shape is None:
+            continue
+        corners = np.unique(scene.faces[scene.face_shape == s])
+        if len(corners) == 0:
+            out[s] = (np.inf, -np.inf, np.inf, -np.inf)
+            continue
+        obj = scene.positions[corners] @ inv[s, :3, :3].T + inv[s, :3, 3]
+        out[s] = (obj[:, 0].min(), obj[:, 0].max(), obj[:, 2].min(), obj[:, 2].max())
+    return out
 
 
 def _fast_forms(kind, xf, inv):
-    """(s, 6) rows: (FAST_SPHERE, centre, radius^2, 1 / radius) for a sphere placed by a
-    similarity (its world form is a round sphere), (FAST_PLANE, unit normal, n . origin, 0) for
-    every plane, else FAST_GENERAL (the object-space path)."""
-    fast = np.zeros((len(kind), 6))
+    """(s, FAST_COLUMNS) rows: (FAST_SPHERE, centre, radius^2, 1 / radius) for a sphere placed
+    by a similarity (its world form is a round sphere), (FAST_PLANE, unit normal, n . origin, 0)
+    for every plane, else FAST_GENERAL (the object-space path); the other columns 0."""
+    fast = np.zeros((len(kind), kw.FAST_COLUMNS))
     for s, (k, m, mi) in enumerate(zip(kind, xf, inv)):
         lin = m[:3, :3]
         gram = lin.T @ lin
         r2 = np.trace(gram) / 3.0
         if k == L.SHAPE_SPHERE and np.abs(gram - r2 * np.eye(3)).max() <= 1e-12 * r2:
-            fast[s] = (kw.FAST_SPHERE, *m[:3, 3], r2, 1.0 / np.sqrt(r2))
+            fast[s, :6] = (kw.FAST_SPHERE, *m[:3, 3], r2, 1.0 / np.sqrt(r2))
         elif k == L.SHAPE_PLANE:
             n = mi[1, :3] / np.linalg.norm(mi[1, :3])  # the inverse transpose maps the normal
-            fast[s] = (kw.FAST_PLANE, *n, float(n @ m[:3, 3]), 0.0)
+            fast[s, :6] = (kw.FAST_PLANE, *n, float(n @ m[:3, 3]), 0.0)
     return fast
 
 
@@ -226,19 +311,8 @@ def _check_materials(materials):
         raise RenderError(f"material {int(np.argmax(bad))}: ior must be > 0, got {ior[bad][0]}")
 
 
-def _offset(scene, camera, bvh):
-    """How far new rays start off a surface: small against the scene's size, large against
-    the rounding error of a hit point."""
-    sizes = [float(np.abs(camera.eye).max()), 1e-6]
-    if bvh.n_triangles:
-        sizes.append(float(np.abs(bvh.bounds).max()))
-    if scene.shape_world_from_object is not None and len(scene.shape_world_from_object):
-        sizes.append(float(np.abs(scene.shape_world_from_object[:, :3, :]).max()))
-    return 1e-8 * max(sizes)
-
-
 def _kernel_inputs(scene, camera, st):
-    tables = scene_tables(scene)
+    tables = scene_tables(scene, st.shading)
     _check_materials(tables.materials)
     ambient, lights = split_lights(tables.lights)
     bvh = scene_bvh(scene)
@@ -246,31 +320,44 @@ def _kernel_inputs(scene, camera, st):
         tangents, bitangents = face_tangents(scene.positions, scene.uvs, scene.faces)
     else:
         tangents = bitangents = np.zeros((0, 3))
+    single = tables.materials[:, L.M_DOUBLE_SIDED] == 0.0
+    cullable = single[scene.face_material[bvh.prim]].astype(np.uint8)  # leaf order
+    cam = camera_table(camera, st.width, st.height)
     params = np.zeros(kw.P_FIELDS)
     params[[kw.P_MAX_DEPTH, kw.P_CUTOFF, kw.P_SHADOWS, kw.P_TRANSPARENT, kw.P_FRESNEL]] = (
         st.max_depth, st.cutoff, st.shadows, st.transparent_shadows, st.fresnel)
-    params[kw.P_EPS] = _offset(scene, camera, bvh)
+    params[kw.P_CULL] = _CULL_ID[st.cull]
     params[kw.P_BACKGROUND:kw.P_BACKGROUND + 3] = st.background
     params[kw.P_NEAR], params[kw.P_FAR] = camera.near, camera.far
+    params[kw.P_FOOT0], params[kw.P_FOOT1] = _spread(cam, st.width, st.height)
     geometry = (scene.positions, scene.normals, scene.uvs, scene.colors, scene.faces,
                 scene.face_material, scene.face_object, tangents, bitangents)
     accel = (bvh.boxes.reshape(-1), bvh.links.reshape(-1), bvh.triangles, bvh.sphere, bvh.prim,
-             bvh.depth)  # the traversal reads the pair records flattened
+             cullable, scene.faces[bvh.prim], bvh.depth)  # the pair records read flattened
     table_args = (tables.materials, lights, ambient, tables.texels, tables.levels, tables.textures)
-    view = (camera_table(camera, st.width, st.height),
-            np.ascontiguousarray(camera.view_from_world[2]), params)
-    return tuple(_frozen(a) for a in geometry + accel + _shapes(scene) + table_args + view)
+    view = (cam, np.ascontiguousarray(camera.view_from_world[2]), params)
+    return tuple(_frozen(a) for a in geometry + accel + _shapes(scene, tables.materials)
+                 + table_args + view)
+
+
+def _spread(cam, width, height):
+    """(width at the near plane, growth per unit of distance) of the footprint of one pixel,
+    from the camera table (6, 3): the pixel's step there, and the step of the far-minus-near
+    vector over the length of the centre ray's (the spread angle; 0 for orthographic)."""
+    centre = cam[3] + 0.5 * width * cam[4] + 0.5 * height * cam[5]
+    return float(np.linalg.norm(cam[1])), float(np.linalg.norm(cam[4]) / np.linalg.norm(centre))
 
 
 _DTYPES = {"f": np.float64, "i": np.int32}
 
 
 def _frozen(a):
-    """A C-contiguous read-only view with a canonical dtype (float64, int32; float32 texels and
-    int64 texture indices kept): the kernel then compiles for one signature only."""
+    """A C-contiguous read-only view with a canonical dtype (float64, int32; float32 texels,
+    int64 texture indices and uint8 flags kept): the kernel then compiles for one signature
+    only."""
     if not isinstance(a, np.ndarray):
         return a
-    dtype = a.dtype if a.dtype in (np.float32, np.int64) else _DTYPES[a.dtype.kind]
+    dtype = a.dtype if a.dtype in (np.float32, np.int64, np.uint8) else _DTYPES[a.dtype.kind]
     out = np.ascontiguousarray(a, dtype=dtype).view()
     out.flags.writeable = False
     return out
@@ -315,18 +402,24 @@ def _render(scene, camera, st):
     inputs = _kernel_inputs(scene, camera, st)
     color = np.empty((h * w, 3), np.float32)  # every pixel is written
     alpha = np.empty(h * w, np.float32)
-    nothing = np.zeros(0, np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
-    out = (color, alpha, *nothing)
-    counts = _trace(None, st.samples, st.sampling == "jittered", kw.MODE_COLOR, st, inputs, out)
-    refined = 0
-    if st.adaptive:
-        edges = kw.edge_pixels(color, w, h, st.adaptive_threshold)
-        refined = len(edges)
-        counts = counts + _trace(edges, st.adaptive_n, True, kw.MODE_COLOR, st, inputs, out)
+    counts, refined = np.zeros(3, np.int64), 0
+    if st.wireframe in ("only", "hidden-line"):  # edges on the background: no surface shaded
+        color[:] = np.asarray(st.background, np.float32)
+        alpha.fill(0.0)
+    else:
+        nothing = np.zeros(0, np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
+        out = (color, alpha, *nothing)
+        counts = _trace(None, st.samples, st.sampling == "jittered", kw.MODE_COLOR, st, inputs,
+                        out)
+        if st.adaptive:
+            edges = kw.edge_pixels(color, w, h, st.adaptive_threshold)
+            refined = len(edges)
+            counts = counts + _trace(edges, st.adaptive_n, True, kw.MODE_COLOR, st, inputs, out)
     stats = {"camera_rays": int(counts[0]), "secondary_rays": int(counts[1]),
              "shadow_rays": int(counts[2]), "rays": int(counts.sum()),
              "supersampled_pixels": refined}
     fb = Framebuffer(color.reshape(h, w, 3), alpha.reshape(h, w),
+                     transparent_background=st.transparent_background,
                      lazy=_lazy_aovs(st, inputs, h * w))
     fb.stats = stats  # the renderer's counts, beside the buffers
     return fb
