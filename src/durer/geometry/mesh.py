@@ -13,6 +13,7 @@ import numpy as np
 
 from durer.errors import DurerError
 from durer.geometry import measure, normals as _normals, topology as _topology
+from durer.math._arrays import readonly
 
 __all__ = ["TriangleMesh", "MeshMaterial", "concatenate"]
 
@@ -37,13 +38,6 @@ class MeshMaterial:
     bump_map: str | None = None  # map_bump / bump path
     diffuse_image: np.ndarray | None = field(default=None, repr=False)  # (h, w, c) uint8, row 0 top
     bump_image: np.ndarray | None = field(default=None, repr=False)
-
-
-def _readonly(a):
-    """A read-only view of ``a``; the caller's own array stays writeable."""
-    a = a.view()
-    a.flags.writeable = False
-    return a
 
 
 class TriangleMesh:
@@ -90,8 +84,8 @@ class TriangleMesh:
             raise DurerError(
                 f"face index out of range: indices span [{f.min()}, {f.max()}] "
                 f"but there are {len(v)} vertices")
-        self.vertices = _readonly(v)
-        self.faces = _readonly(f)
+        self.vertices = readonly(v)
+        self.faces = readonly(f)
         self.normals = self._per_vertex(normals, 3, "normals")
         self.uvs = self._per_vertex(uvs, 2, "uvs")
         self.colors = None
@@ -99,13 +93,13 @@ class TriangleMesh:
             c = np.ascontiguousarray(colors, dtype=np.float64)
             if c.ndim != 2 or c.shape != (len(v), c.shape[1]) or c.shape[1] not in (3, 4):
                 raise DurerError(f"colors must have shape (n, 3) or (n, 4), got {c.shape}")
-            self.colors = _readonly(c)
+            self.colors = readonly(c)
         self.face_groups = None
         if face_groups is not None:
             g = np.ascontiguousarray(face_groups, dtype=np.int32)
             if g.shape != (len(f),):
                 raise DurerError(f"face_groups must have shape ({len(f)},), got {g.shape}")
-            self.face_groups = _readonly(g)
+            self.face_groups = readonly(g)
         self.group_names = list(group_names) if group_names is not None else []
         self.materials = list(materials) if materials is not None else []
         self.name = name
@@ -116,7 +110,7 @@ class TriangleMesh:
         a = np.ascontiguousarray(a, dtype=np.float64)
         if a.shape != (len(self.vertices), k):
             raise DurerError(f"{what} must have shape ({len(self.vertices)}, {k}), got {a.shape}")
-        return _readonly(a)
+        return readonly(a)
 
     @property
     def n_vertices(self) -> int:
@@ -135,7 +129,7 @@ class TriangleMesh:
     @cached_property
     def face_normals(self):
         """(m, 3) float64 unit outward face normals; zero for degenerate faces."""
-        return _readonly(_normals.face_normals(self.vertices, self.faces))
+        return readonly(_normals.face_normals(self.vertices, self.faces))
 
     @cached_property
     def vertex_normals(self):
@@ -149,12 +143,12 @@ class TriangleMesh:
             return self.normals
         w = self.welded
         n = _normals.vertex_normals_area_weighted(w.vertices, w.faces)
-        return _readonly(n[self.weld_map] if w is not self else n)
+        return readonly(n[self.weld_map] if w is not self else n)
 
     @cached_property
     def face_areas(self):
         """(m,) float64 triangle areas."""
-        return _readonly(measure.face_areas(self.vertices, self.faces))
+        return readonly(measure.face_areas(self.vertices, self.faces))
 
     @cached_property
     def area(self) -> float:
@@ -169,7 +163,7 @@ class TriangleMesh:
     @cached_property
     def bounds(self):
         """(2, 3) float64 axis-aligned box: [min corner, max corner] of all vertices."""
-        return _readonly(measure.bounding_box(self.vertices))
+        return readonly(measure.bounding_box(self.vertices))
 
     @property
     def extents(self):
@@ -189,7 +183,7 @@ class TriangleMesh:
     @cached_property
     def centroid(self):
         """(3,) float64 area-weighted centre of the surface."""
-        return _readonly(measure.area_centroid(self.vertices, self.faces))
+        return readonly(measure.area_centroid(self.vertices, self.faces))
 
     # --- topology, on vertices welded by position ---------------------------------------------
 
@@ -228,12 +222,12 @@ class TriangleMesh:
     def edges(self):
         """(e, 2) int64 undirected edges of the welded mesh, each once, as indices into
         ``vertices`` (the first vertex at each welded position)."""
-        return _readonly(self._original_index(self.topology.edges))
+        return readonly(self._original_index(self.topology.edges))
 
     @cached_property
     def boundary_edges(self):
         """(b, 2) int64 edges used by one face only (welded), in that face's direction."""
-        return _readonly(self._original_index(self.topology.boundary))
+        return readonly(self._original_index(self.topology.boundary))
 
     @cached_property
     def euler_characteristic(self) -> int:
@@ -262,7 +256,7 @@ class TriangleMesh:
     @cached_property
     def components(self):
         """(m,) int64 label of each face's connected piece (welded), numbered from 0."""
-        return _readonly(self.topology.components)
+        return readonly(self.topology.components)
 
     @property
     def n_components(self) -> int:

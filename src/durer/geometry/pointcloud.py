@@ -3,7 +3,7 @@
 A :class:`PointCloud` is points with optional normals and colours (a scan, a vertex-only PLY,
 VRML's PointSet); a :class:`LineSet` is segments between points (VRML's IndexedLineSet,
 polylines, wireframes). Renderers draw both unlit: each point or segment takes its own colour,
-else its material's (see ``durer.scene.render_scene.unlit_color``).
+else its material's (see ``durer.scene.assemble.unlit_color``).
 """
 
 from __future__ import annotations
@@ -13,14 +13,9 @@ import numpy as np
 from durer.errors import DurerError
 from durer.geometry.normals import normal_matrix, normalize_rows
 from durer.geometry.sampling import sample_surface
+from durer.math._arrays import readonly
 
 __all__ = ["LineSet", "PointCloud", "sample_point_cloud"]
-
-
-def _readonly(a):
-    a = a.view()
-    a.flags.writeable = False
-    return a
 
 
 class PointCloud:
@@ -42,20 +37,20 @@ class PointCloud:
             raise DurerError(f"points must have shape (n, 3), got {np.shape(points)}")
         if not np.all(np.isfinite(p)):
             raise DurerError("points must be finite")
-        self.points = _readonly(p)
+        self.points = readonly(p)
         self.normals = None
         if normals is not None:
             n = np.ascontiguousarray(normals, dtype=np.float64)
             if n.shape != p.shape:
                 raise DurerError(f"normals must have shape {p.shape}, got {n.shape}")
-            self.normals = _readonly(n)
+            self.normals = readonly(n)
         self.colors = None
         if colors is not None:
             c = np.ascontiguousarray(colors, dtype=np.float64)
             if c.ndim != 2 or len(c) != len(p) or c.shape[1] not in (3, 4):
                 raise DurerError(f"colors must have shape ({len(p)}, 3) or ({len(p)}, 4), "
                                  f"got {c.shape}")
-            self.colors = _readonly(c)
+            self.colors = readonly(c)
 
     @classmethod
     def from_mesh(cls, mesh) -> PointCloud:
@@ -112,7 +107,7 @@ def _rgb(colors, n, what):
     c = np.ascontiguousarray(colors, dtype=np.float64)
     if c.shape != (n, 3) or not np.all(np.isfinite(c)):
         raise DurerError(f"{what} must be finite with shape ({n}, 3), got {np.shape(colors)}")
-    return _readonly(c)
+    return readonly(c)
 
 
 class LineSet:
@@ -140,8 +135,8 @@ class LineSet:
                              f"range ({len(p)} points)")
         if colors is not None and segment_colors is not None:
             raise DurerError("a line set has colours per point or per segment, not both")
-        self.points = _readonly(p)
-        self.segments = _readonly(np.ascontiguousarray(e, dtype=np.int64))
+        self.points = readonly(p)
+        self.segments = readonly(np.ascontiguousarray(e, dtype=np.int64))
         self.colors = None if colors is None else _rgb(colors, len(p), "line set colors")
         self.segment_colors = (None if segment_colors is None else
                                _rgb(segment_colors, len(e), "line set segment_colors"))

@@ -1,10 +1,19 @@
-"""durer.io: files <-> plain data. Mesh formats (OBJ + MTL, OFF, STL, PLY, VRML 2.0), images,
-atomic writes.
+"""durer.io: files <-> plain data. Two kinds of reader, kept apart:
 
-``load(path)`` picks the reader by content, then extension; ``save(mesh, path)`` the writer by
-extension. Every writer replaces its file atomically. Every reader raises
-:class:`durer.errors.MeshFormatError` (a ValueError) naming the file and the line or byte
-offset of bad input; a missing material library or texture is a DurerWarning.
+- mesh readers give a :class:`~durer.geometry.mesh.TriangleMesh` (``load(path)`` picks one by
+  content, then extension; ``save(mesh, path)`` the writer by extension): ``obj`` and
+  ``obj_write`` (with ``mtl``), ``off``, ``stl``, ``ply/``, and ``vrml/`` (``read_vrml``, a
+  VRML file merged into one mesh); ``registry`` is the table of these formats.
+- scene readers give the plain scene description (documented in :mod:`durer.io.scene_file`),
+  which durer.scene.build turns into a scene graph: ``scene_file/`` (durer's YAML files),
+  ``gltf/`` (glTF 2.0, read and written), ``vrml/`` (``read_vrml_scene``, import only).
+
+Beside them: ``image`` (textures in, renders out), ``atomic`` (every writer replaces its file
+atomically), and the private helpers ``_text`` (reading files, numbers in bulk), ``_corners``
+and ``_polygon`` that the mesh readers share. Every reader raises
+:class:`durer.errors.MeshFormatError` (a ValueError; :class:`durer.errors.SceneError` for YAML
+and glTF scenes) naming the file and the line or byte offset of bad input; a missing material
+library or texture is a DurerWarning.
 """
 
 from durer.io.atomic import atomic_write, write_bytes_atomic, write_text_atomic
@@ -13,13 +22,10 @@ from durer.io.mtl import read_mtl, write_mtl
 from durer.io.obj import read_obj
 from durer.io.obj_write import write_obj
 from durer.io.off import read_off, write_off
-from durer.io.ply import read_ply
-from durer.io.ply_write import write_ply
+from durer.io.ply import read_ply, write_ply
 from durer.io.registry import FORMATS, detect_format, load, save
 from durer.io.stl import read_stl, write_stl
-from durer.io.vrml import read_vrml
-from durer.io.vrml_parse import VrmlDocument, VrmlNode, parse_vrml
-from durer.io.vrml_write import write_vrml
+from durer.io.vrml import VrmlDocument, VrmlNode, parse_vrml, read_vrml, write_vrml
 
 __all__ = [
     "load", "save", "detect_format", "FORMATS",

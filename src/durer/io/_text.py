@@ -15,17 +15,42 @@ import numpy as np
 
 from durer.errors import DurerWarning, MeshFormatError
 
-__all__ = ["read_bytes", "read_reused", "check_utf8", "utf8_or_latin1", "LineIndex", "parse_block", "token_layout", "IS_SPACE",
-           "blank_comments", "count_tokens"]
+__all__ = ["IS_SPACE", "LineIndex", "blank_comments", "check_utf8", "count_tokens", "not_utf8", "parse_block",
+           "read_bytes", "read_file", "read_reused", "token_layout", "utf8_or_latin1"]
 
 #: True for the bytes that separate tokens in every text format here (space, \t, \n, \v, \f, \r).
 IS_SPACE = np.zeros(256, dtype=bool)
 IS_SPACE[[9, 10, 11, 12, 13, 32]] = True
 
 
+def read_file(path, into=None, *, kind: str = "file", error=None):
+    """``into(f)`` on ``path`` opened for binary reading (by default all its bytes).
+
+    An OSError becomes the durer error ``error(message)`` (default: a MeshFormatError naming
+    ``path``), the message one of: ``no such {kind}``, ``is a folder, not a file``,
+    ``cannot read the {kind} ({reason})``. Scene readers pass an error that puts the path first.
+    """
+    try:
+        with open(path, "rb") as f:
+            return f.read() if into is None else into(f)
+    except OSError as e:
+        if isinstance(e, FileNotFoundError):
+            message = f"no such {kind}"
+        elif isinstance(e, IsADirectoryError):
+            message = "is a folder, not a file"
+        else:
+            message = f"cannot read the {kind} ({e.strerror or e})"
+        raise (error or (lambda m: MeshFormatError(m, path)))(message) from None
+
+
+def not_utf8(data: bytes, e: UnicodeDecodeError) -> tuple[int, str]:
+    """The line (1-based) of the byte ``e`` stopped at, and a message naming that byte."""
+    return data.count(b"\n", 0, e.start) + 1, f"byte 0x{data[e.start]:02x} is not UTF-8 text"
+
+
 def read_bytes(path) -> bytes:
     """The whole file at ``path``, or a MeshFormatError saying why it cannot be read."""
-    return _read(path, lambda f: f.read())
+    return read_file(path)
 
 
 #: files up to this size go into one buffer per thread, kept for the next read (see read_reused)
@@ -65,20 +90,7 @@ def read_reused(path) -> np.ndarray:
         out = buf[:got]
         out.flags.writeable = False
         return out
-    return _read(path, into)
-
-
-def _read(path, into):
-    """``into(file)`` on ``path`` opened for binary reading; OS errors as MeshFormatError."""
-    try:
-        with open(path, "rb") as f:
-            return into(f)
-    except FileNotFoundError:
-        raise MeshFormatError("no such file", path) from None
-    except IsADirectoryError:
-        raise MeshFormatError("is a folder, not a file", path) from None
-    except OSError as e:
-        raise MeshFormatError(f"cannot read the file ({e.strerror or e})", path) from None
+    return read_file(path, into)
 
 
 def check_utf8(data: bytes, path, start: int = 0) -> None:

@@ -17,16 +17,22 @@ import numpy as np
 from durer.errors import MeshFormatError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.orient import orient_outward
+from durer.io._text import read_file
 from durer.io.obj import read_obj
 from durer.io.obj_write import write_obj
 from durer.io.off import read_off, write_off
-from durer.io.ply import read_ply
-from durer.io.ply_write import write_ply
+from durer.io.ply import read_ply, write_ply
 from durer.io.stl import read_stl, write_stl
-from durer.io.vrml import read_vrml
-from durer.io.vrml_write import write_vrml
+from durer.io.vrml import read_vrml, write_vrml
 
-__all__ = ["FORMATS", "detect_format", "load", "save"]
+__all__ = ["FORMATS", "SCENE_FORMATS", "SCENE_SUFFIXES", "SCENE_WRITE_SUFFIXES", "detect_format", "load", "save"]
+
+#: Scene files (nodes, lights, cameras; read with durer.scene.build) by extension -> format.
+SCENE_FORMATS = {".yaml": "yaml", ".yml": "yaml", ".gltf": "gltf", ".glb": "gltf", ".wrl": "vrml"}
+#: File extensions read as whole scenes rather than as one mesh.
+SCENE_SUFFIXES = tuple(SCENE_FORMATS)
+#: Scene file extensions that can be written too (VRML scenes are import only).
+SCENE_WRITE_SUFFIXES = tuple(ext for ext, fmt in SCENE_FORMATS.items() if fmt != "vrml")
 
 
 @dataclass(frozen=True)
@@ -51,17 +57,12 @@ _OBJ_LINE = re.compile(rb"^(v|vt|vn|f|o|g|usemtl|mtllib|s)[ \t]", re.MULTILINE)
 
 
 def _head(path, size: int = 4096) -> tuple[bytes, int]:
-    try:
-        with open(path, "rb") as f:
-            head = f.read(size)
-            f.seek(0, os.SEEK_END)
-            return head, f.tell()
-    except FileNotFoundError:
-        raise MeshFormatError("no such file", path) from None
-    except IsADirectoryError:
-        raise MeshFormatError("is a folder, not a file", path) from None
-    except OSError as e:
-        raise MeshFormatError(f"cannot read the file ({e.strerror or e})", path) from None
+    """The first ``size`` bytes of the file at ``path`` and its length in bytes."""
+    def into(f):
+        head = f.read(size)
+        f.seek(0, os.SEEK_END)
+        return head, f.tell()
+    return read_file(path, into)
 
 
 def _sniff(head: bytes, size: int) -> str | None:

@@ -14,6 +14,7 @@ import numbers
 import numpy as np
 
 from durer.math import quat_ops as ops
+from durer.math._arrays import readonly
 from durer.math._validate import MathError, as_vectors
 from durer.math.euler import euler_to_matrix, matrix_to_euler
 
@@ -39,7 +40,7 @@ class Quaternion:
             q = as_vectors(w, 4, "q")  # Quaternion(array): the (4,) form of from_array
         else:
             q = as_vectors([w, x, y, z], 4, "quaternion")
-        self._q = _readonly(q)
+        self._q = readonly(np.array(q, dtype=np.float64))  # a copy: the caller's array is its own
 
     @classmethod
     def from_array(cls, q) -> Quaternion:
@@ -188,12 +189,6 @@ class Quaternion:
     def slerp(self, other, t):
         """Spherical interpolation to ``other``; see :func:`slerp`."""
         return slerp(self, other, t)
-
-
-def _readonly(a: np.ndarray) -> np.ndarray:
-    a = np.array(a, dtype=np.float64)
-    a.flags.writeable = False
-    return a
 
 
 def _as_quat(q) -> Quaternion:

@@ -33,6 +33,7 @@ from durer.kernels import raster_setup as ksetup
 from durer.kernels import resolve as kresolve
 from durer.kernels import vertex as kvertex
 from durer.kernels._jit import get_num_threads
+from durer.render.settings import CULL_MODES
 
 __all__ = ["Fragments", "ClippedTriangles", "VisibilityBuffer", "vertex_processing", "clip_triangles",
            "window_transform", "signed_area", "cull_mask", "rasterize_visibility", "resolve", "rasterize",
@@ -40,7 +41,6 @@ __all__ = ["Fragments", "ClippedTriangles", "VisibilityBuffer", "vertex_processi
            "draw_lines", "draw_points", "work_buffer", "CULL_MODES", "DEPTH_COMPARES",
            "LINE_DEPTH_BIAS"]
 
-CULL_MODES = ("none", "back", "front")  # index = kernels.raster_bin.CULL_* id
 DEPTH_COMPARES = kraster.COMPARES
 STRIP_ROWS = 32  # rows per screen strip: small enough to balance threads, large enough to bin cheaply
 
