@@ -70,3 +70,79 @@ def test_numba_only_in_kernels():
                 assert all(not a.name.startswith("numba") for a in node.names), path
             elif isinstance(node, ast.ImportFrom) and node.module:
                 assert not node.module.startswith("numba"), path
+
+
+# --- import cycles ------------------------------------------------------------------------------
+def _module_name(path: Path) -> str:
+    parts = list(path.relative_to(SRC.parent).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _import_graph() -> dict:
+    """durer module -> the durer modules it imports, by every import statement in it: at the
+    top and inside functions alike (an import deferred into a function still closes a cycle)."""
+    paths = {_module_name(p): p for p in SRC.rglob("*.py")}
+    graph = {}
+    for name, path in paths.items():
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        targets = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                targets |= {a.name for a in node.names if a.name in paths}
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:  # relative: from the package, one level up per extra dot
+                    anchor = package.split(".")[:len(package.split(".")) - node.level + 1]
+                    base = ".".join(anchor + ([base] if base else []))
+                for a in node.names:  # "from pkg import module" imports the module
+                    target = f"{base}.{a.name}" if f"{base}.{a.name}" in paths else base
+                    if target in paths:
+                        targets.add(target)
+        graph[name] = targets - {name}
+    return graph
+
+
+def _cycles(graph: dict) -> list:
+    """The strongly connected components of more than one node (Tarjan), each sorted."""
+    index, low, stack, on_stack, found = {}, {}, [], set(), []
+
+    def visit(v):
+        index[v] = low[v] = len(index)
+        stack.append(v)
+        on_stack.add(v)
+        for w in graph.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on_stack:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            component = []
+            while not component or component[-1] != v:
+                component.append(stack.pop())
+                on_stack.discard(component[-1])
+            if len(component) > 1:
+                found.append(sorted(component))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return sorted(found)
+
+
+def test_the_cycle_finder_finds_cycles_and_only_cycles():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": set()}) == []
+    assert _cycles({"a": {"b"}, "b": {"a"}, "c": {"d"}, "d": {"c", "a"}}) == [["a", "b"], ["c", "d"]]
+
+
+def test_the_import_graph_sees_relative_and_deferred_imports():
+    graph = _import_graph()
+    assert "durer.scene.node" in graph["durer.scene.lod"]  # from durer.scene.node import Shape
+    assert "durer.scene.build" in graph["durer.api"]  # imported inside a function
+    assert "durer.io" in graph["durer.api"]  # from durer.io import load: the package
+
+
+def test_no_import_cycles_among_durer_modules():
+    cycles = _cycles(_import_graph())
+    assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)

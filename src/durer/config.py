@@ -19,3 +19,8 @@ MAX_SIDE = 32768
 
 #: numba's on-disk cache of compiled kernels (True except when debugging numba itself).
 JIT_CACHE = os.environ.get("DURER_JIT_CACHE", "1") != "0"
+
+#: The analytic shapes durer draws exactly (ray tracing) and tessellates to rasterize, and their
+#: integer ids (a RenderScene's shape_type, the kernels' SHAPE_* tags). In object space: the
+#: unit sphere at the origin, the plane y = 0 facing +Y (uv = (x, -z)), the box [-1, 1]^3.
+SHAPE_KINDS = {"sphere": 0, "plane": 1, "box": 2}

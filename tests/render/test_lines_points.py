@@ -13,12 +13,13 @@ from durer.kernels import lines as klines
 from durer.render.primitives import window_depth_from_view
 from durer.render.raster import render_raster
 from durer.render.raytrace import render_raytrace
+from durer.scene.assemble import unlit_color
 from durer.scene.camera import Camera
 from durer.scene.flatten import flatten
 from durer.scene.graph import Scene
 from durer.scene.material import Material
 from durer.scene.node import Group, Shape, Transform
-from durer.scene.render_scene import Instance, RenderScene, unlit_color
+from durer.scene.render_scene import Instance, RenderScene
 
 W, H = 48, 36
 CAM = Camera.look_at((0.3, 0.2, 4.0), (0.0, 0.0, 0.0), fov_y_deg=50, near=0.5, far=20)

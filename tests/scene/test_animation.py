@@ -2,15 +2,23 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.interpolate import CubicHermiteSpline
 from scipy.spatial.transform import Rotation, Slerp
 
 from durer.errors import SceneError
-from durer.scene.animation import (Animation, Keyframes, ParameterTrack, RotationKeyframes,
-                                   RotationTrack, ScaleTrack, TranslationTrack)
-from durer.scene.behaviour import KeyframePath, OrbitPath
+from durer.scene.camera_path import KeyframePath, OrbitPath
 from durer.scene.graph import Scene
+from durer.scene.keyframes import (
+    Animation,
+    Keyframes,
+    ParameterTrack,
+    RotationKeyframes,
+    RotationTrack,
+    ScaleTrack,
+    TranslationTrack,
+)
 from durer.scene.light import PointLight
 from durer.scene.material import Material
 from durer.scene.node import CameraNode, LightNode, MaterialNode, Shape, Transform

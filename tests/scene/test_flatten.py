@@ -1,4 +1,5 @@
-"""flatten: the same RenderScene as from_instances of the drawn shapes, and frustum culling."""
+"""flatten and RenderScene.from_instances: the RenderScene of the drawn shapes as a slow
+per-vertex builder (tests/scene/oracles.py) makes it, and frustum culling."""
 
 import numpy as np
 import pytest
@@ -14,23 +15,28 @@ from durer.scene.light import PointLight
 from durer.scene.material import Material
 from durer.scene.node import Group, LightNode, MaterialNode, Shape, Transform
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
+from tests.scene.oracles import build_render_scene
 
 ARRAYS = ("positions", "normals", "uvs", "colors", "faces", "face_material", "face_object",
-          "face_shape", "shape_type", "shape_world_from_object", "shape_material", "shape_object")
+          "face_shape", "shape_type", "shape_world_from_object", "shape_material", "shape_object",
+          "line_positions", "line_colors", "line_object", "point_positions", "point_colors",
+          "point_object")
 
 
-def assert_same_render_scene(got: RenderScene, want: RenderScene):
+def assert_matches_oracle(got: RenderScene, instances):
+    """``got`` equals the oracle's build of ``instances`` (floats to 1e-12: the oracle
+    multiplies homogeneous points, durer adds the translation)."""
+    want = build_render_scene(instances)
     for name in ARRAYS:
-        a, b = getattr(got, name), getattr(want, name)
+        a, b = getattr(got, name), want[name]
         assert a.shape == b.shape and a.dtype == b.dtype, name
         if a.dtype.kind == "f":
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12, err_msg=name)
         else:
             np.testing.assert_array_equal(a, b, err_msg=name)
         assert not a.flags.writeable, name
-    assert got.materials == want.materials
-    assert got.object_names == want.object_names and got.has_uvs == want.has_uvs
-    assert len(got.lights) == len(want.lights)
+    assert got.materials == want["materials"]
+    assert got.object_names == want["object_names"] and got.has_uvs == want["has_uvs"]
 
 
 def _file_mesh():
@@ -45,7 +51,7 @@ def _file_mesh():
                         name="tile")
 
 
-def test_flatten_equals_from_instances_of_the_drawn_shapes():
+def test_flatten_and_from_instances_match_the_oracle():
     ball, tile, cube = icosphere(1.0, 1), _file_mesh(), box(1.0)
     red, blue = Material(color=(1, 0, 0), name="red"), Material(color=(0, 0, 1), name="blue")
     m_a = translate((1.0, 2.0, 3.0)) @ rotate_y(0.4)
@@ -62,7 +68,7 @@ def test_flatten_equals_from_instances_of_the_drawn_shapes():
         Shape(tile, name="tile2"),
         LightNode(PointLight(position=(0, 3, 0))),
     ])
-    want = RenderScene.from_instances([
+    drawn = [
         Instance(ball, None, np.eye(4), "ball0"),
         Instance(tile, None, m_a, None),
         Instance(ball, red, m_a, "ball1"),
@@ -71,9 +77,12 @@ def test_flatten_equals_from_instances_of_the_drawn_shapes():
         Instance(cube, red, m_a @ m_b, None),
         ShapeInstance("plane", red, m_a, "floor", extent=3.0),
         Instance(tile, None, np.eye(4), "tile2"),
-    ], [PointLight(position=(0, 3, 0))])
+    ]
     got = flatten(root, cull=False)
-    assert_same_render_scene(got, want)
+    assert_matches_oracle(got, drawn)
+    assert len(got.lights) == 1 and np.allclose(got.lights[0].position, [0, 3, 0])
+    assert_matches_oracle(RenderScene.from_instances(drawn), drawn)
+    assert got.n_faces > 0 and got.materials[0].name == "default"  # ball0 has none
 
 
 def test_many_placements_of_one_mesh_match_one_at_a_time():
@@ -82,13 +91,13 @@ def test_many_placements_of_one_mesh_match_one_at_a_time():
     mats = [translate(rng.normal(size=3) * 5) @ rotate_y(rng.uniform(0, 6)) @ scale(rng.uniform(0.5, 2, 3))
             for _ in range(300)]
     root = Group([Transform(matrix=m, children=[Shape(ball)]) for m in mats])
-    assert_same_render_scene(flatten(root, cull=False),
-                             RenderScene.from_instances([Instance(ball, None, m) for m in mats]))
+    assert_matches_oracle(flatten(root, cull=False), [Instance(ball, None, m) for m in mats])
 
 
 def test_empty_scene_flattens_to_an_empty_render_scene():
     got = flatten(Group([Group()]))
-    assert_same_render_scene(got, RenderScene.from_instances([]))
+    assert_matches_oracle(got, [])
+    assert_matches_oracle(RenderScene.from_instances([]), [])
 
 
 def _frustum_camera():
@@ -183,3 +192,20 @@ def test_bad_input_raises():
     singular = Transform(scale=(1.0, 0.0, 1.0), children=[Shape(box(1.0))])
     with pytest.raises(SceneError, match="singular"):
         flatten(Group([singular]), cull=False)
+
+
+def test_points_lines_and_shapes_in_a_tree_match_the_oracle():
+    from durer.geometry.pointcloud import LineSet, PointCloud
+
+    rng = np.random.default_rng(8)
+    cloud = PointCloud(rng.normal(size=(12, 3)), colors=rng.uniform(size=(12, 3)))
+    lines = LineSet(rng.normal(size=(6, 3)), [[0, 1], [2, 3], [4, 5]])
+    green = Material(color=(0, 1, 0), emissive=(0.5, 0.5, 0.0))
+    m = translate((0.5, -1.0, 2.0)) @ scale((1.0, -1.0, 3.0))
+    root = Group([Transform(matrix=m, children=[
+        Shape(cloud), MaterialNode(green), Shape(lines, name="wires"), Shape("box"),
+        Shape(_file_mesh())])])
+    drawn = [Instance(cloud, None, m), Instance(lines, green, m, "wires"),
+             ShapeInstance("box", green, m), Instance(root.children[0].children[4].geometry, green, m)]
+    assert_matches_oracle(flatten(root, cull=False), drawn)
+    assert_matches_oracle(RenderScene.from_instances(drawn), drawn)

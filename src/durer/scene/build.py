@@ -18,23 +18,25 @@ import warnings
 
 import numpy as np
 
+from durer.config import SHAPE_KINDS
 from durer.errors import DurerError, DurerWarning, SceneError
 from durer.io.gltf import read_gltf, write_gltf
 from durer.io.image import read_image
-from durer.io.scene_check import scene_error
+from durer.io.registry import SCENE_FORMATS
 from durer.io.scene_file import read_scene_yaml, write_scene_yaml
-from durer.io.scene_geometry import ANALYTIC, geometry_mesh, resolve_path, source_folder
-from durer.io.vrml_scene import read_vrml_scene
-from durer.scene.animation import (
+from durer.io.scene_file.check import scene_error
+from durer.io.scene_file.geometry import geometry_mesh, resolve_path, source_folder
+from durer.io.vrml.scene import read_vrml_scene
+from durer.scene.export import scene_description
+from durer.scene.graph import Scene
+from durer.scene.hmd import HMD
+from durer.scene.keyframes import (
     Animation,
     ParameterTrack,
     RotationTrack,
     ScaleTrack,
     TranslationTrack,
 )
-from durer.scene.export import scene_description
-from durer.scene.graph import Scene, light_from_dict
-from durer.scene.hmd import HMD
 from durer.scene.light import DirectionalLight
 from durer.scene.lod import LOD
 from durer.scene.material import Material
@@ -48,12 +50,10 @@ from durer.scene.node import (
     TextureNode,
     Transform,
 )
+from durer.scene.serialize import light_from_dict
 
-__all__ = ["SCENE_FORMATS", "build_scene", "convert_scene", "load_scene", "read_description",
+__all__ = ["build_scene", "convert_scene", "load_scene", "read_description",
            "save_scene"]
-
-#: extension -> format name
-SCENE_FORMATS = {".yaml": "yaml", ".yml": "yaml", ".gltf": "gltf", ".glb": "gltf", ".wrl": "vrml"}
 
 
 def _fields(d: dict) -> dict:
@@ -127,7 +127,7 @@ class _Builder:
         return self.meshes[name]
 
     def _geometry(self, geom, d, label):
-        if isinstance(geom, str) or geom.get("type") in ANALYTIC:
+        if isinstance(geom, str) or geom.get("type") in SHAPE_KINDS:
             return geom if isinstance(geom, str) else geom["type"]
         try:
             return geometry_mesh(geom, self.folder, cache=self.files)
@@ -254,7 +254,7 @@ def build_scene(description: dict) -> Scene:
     """The Scene a plain description (durer.io.scene_file) describes.
 
     Its root is a Group named "root" (unless the description names it); ``render`` settings of
-    the file (width, height, background, ssaa) are kept as ``scene.render_settings`` (a dict).
+    the file (width, height, background, ssaa) are ``scene.render_settings`` (a dict).
     """
     if not isinstance(description, dict) or not isinstance(description.get("root"), dict):
         raise SceneError("a scene description is a dict with a 'root' node")
@@ -265,10 +265,10 @@ def build_scene(description: dict) -> Scene:
     animations = _animations(b, description, root)
     cam = description.get("active_camera")
     try:
-        scene = Scene(root, active_camera=cam, animations=animations, name=description.get("name"))
+        scene = Scene(root, active_camera=cam, animations=animations, name=description.get("name"),
+                      render_settings=_fields(description.get("render", {})))
     except SceneError as e:
         raise SceneError(f"{b.source}: camera {cam!r}: {e}") from None
-    scene.render_settings = dict(_fields(description.get("render", {})))
     scene.hmd = _hmd(b, description.get("hmd"))
     scene.headlight = _headlight(b, description.get("headlight"))
     return scene

@@ -223,7 +223,7 @@ def _box(bounds):
     b = np.asarray(bounds, dtype=np.float64)
     if b.shape != (2, 3) or not np.all(np.isfinite(b)) or np.any(b[1] < b[0]):
         raise SceneError("cannot frame an empty or non-finite bounding box")
-    if np.abs(b).max() >= 1e30:  # durer.scene.render_scene.MAX_COORDINATE: products would overflow
+    if np.abs(b).max() >= 1e30:  # durer.scene.assemble.MAX_COORDINATE: products would overflow
         raise SceneError(f"the scene reaches {np.abs(b).max():g}, beyond +-1e+30 (durer renders in "
                          "float32; rescale the model)")
     if not np.any(b[1] > b[0]):

@@ -13,15 +13,11 @@ durer whose defaults differ).
 
 from __future__ import annotations
 
-from dataclasses import fields
-
-import numpy as np
-
 from durer.errors import SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
-from durer.scene.animation import ParameterTrack
 from durer.scene.graph import Scene
+from durer.scene.keyframes import ParameterTrack
 from durer.scene.lod import LOD
 from durer.scene.material import Material
 from durer.scene.node import (
@@ -34,49 +30,9 @@ from durer.scene.node import (
     TextureNode,
     Transform,
 )
+from durer.scene.serialize import light_fields, material_fields, plain, same
 
-__all__ = ["light_fields", "material_fields", "scene_description"]
-
-_DEFAULT_MATERIAL = Material()
-
-
-def _plain(v):
-    if isinstance(v, np.ndarray) and v.ndim <= 2 and v.size <= 16:
-        return v.tolist()
-    if isinstance(v, tuple):
-        return [_plain(x) for x in v]
-    if isinstance(v, np.generic):
-        return v.item()
-    return v
-
-
-def _same(a, b) -> bool:
-    if a is None or b is None or isinstance(a, np.ndarray) and a.ndim >= 2:
-        return a is b
-    try:
-        return bool(np.array_equal(np.asarray(a), np.asarray(b)))
-    except (TypeError, ValueError):
-        return a == b
-
-
-def material_fields(m: Material, defaults: bool = False) -> dict:
-    """The fields of a Material that differ from the defaults, or all that are set with
-    ``defaults`` (images kept as arrays)."""
-    return {f.name: _plain(getattr(m, f.name)) for f in fields(m) if getattr(m, f.name) is not None
-            and (defaults or not _same(getattr(m, f.name), getattr(_DEFAULT_MATERIAL, f.name)))}
-
-
-def light_fields(light, defaults: bool = False) -> dict:
-    """``{"type": kind, fields...}`` of a durer light, fields at their defaults left out
-    unless ``defaults``."""
-    default = type(light)()
-    out = {"type": light.kind}
-    for f in fields(light):
-        v = getattr(light, f.name)
-        if v is not None and (defaults or not _same(v, getattr(default, f.name))):
-            out[f.name] = _plain(v)
-    return out
-
+__all__ = ["scene_description"]
 
 _IDENTITY_TRS = {"translation": (0.0, 0.0, 0.0), "rotation": (1.0, 0.0, 0.0, 0.0),
                  "scale": (1.0, 1.0, 1.0), "center": (0.0, 0.0, 0.0)}
@@ -122,11 +78,11 @@ class _Exporter:
         if isinstance(n, Transform):
             p = n.params()
             d.update({k: p[k] for k in ("matrix", "translation", "rotation", "scale", "center")
-                      if k in p and not (k in _IDENTITY_TRS and _same(p[k], _IDENTITY_TRS[k]))})
+                      if k in p and not (k in _IDENTITY_TRS and same(p[k], _IDENTITY_TRS[k]))})
         elif isinstance(n, Switch):
             d["which"] = n.which
         elif isinstance(n, LOD):
-            d.update({k: _plain(v) for k, v in n.params().items() if k != "name" and v is not None})
+            d.update({k: plain(v) for k, v in n.params().items() if k != "name" and v is not None})
         elif isinstance(n, Shape):
             g = n.geometry
             if isinstance(g, (PointCloud, LineSet)):
@@ -145,7 +101,7 @@ class _Exporter:
             d["light"] = light_fields(n.light, self.defaults)
         elif isinstance(n, CameraNode):
             d.update({k: v for k, v in n.params().items()
-                      if k != "name" and v is not None and not _same(v, _CAMERA_DEFAULTS[k])})
+                      if k != "name" and v is not None and not same(v, _CAMERA_DEFAULTS[k])})
         elif type(n) is not Group:
             raise SceneError(f"{n!r}: a {type(n).__name__} cannot be written to a scene file")
         if isinstance(n, Group):
@@ -189,11 +145,11 @@ def scene_description(scene: Scene, *, defaults: bool = False) -> dict:
         desc["active_camera"] = cam.name
     settings = getattr(scene, "render_settings", None)
     if settings:
-        desc["render"] = {k: _plain(v) for k, v in settings.items()}
+        desc["render"] = {k: plain(v) for k, v in settings.items()}
     hmd = getattr(scene, "hmd", None)
     if hmd is not None:
         desc["hmd"] = hmd.to_dict()
     headlight = getattr(scene, "headlight", None)
     if headlight is not None:
-        desc["headlight"] = {"color": _plain(headlight.color), "intensity": float(headlight.intensity)}
+        desc["headlight"] = {"color": plain(headlight.color), "intensity": float(headlight.intensity)}
     return desc

@@ -7,33 +7,34 @@ in clip space, all beyond one of the 6 planes (x < -w, x > w, y < -w, y > w, z <
 That test is conservative: a box it keeps may still be invisible, one it drops never is.
 Groups holding lights or cameras are never culled, so lights outside the view still shine.
 
-The result equals ``RenderScene.from_instances`` of the drawn shapes in traversal order, but is
-built faster: the placements of one mesh are transformed together as batched matrix products,
-not one instance at a time.
+The drawn shapes, in traversal order, become placements (durer.scene.assemble) of the one
+assembler that ``RenderScene.from_instances`` also uses.
 """
 
 from __future__ import annotations
 
-from collections import defaultdict
-
 import numpy as np
 
 from durer.errors import SceneError
-from durer.geometry.mesh import TriangleMesh
+from durer.scene.assemble import Placement
 from durer.scene.camera import Camera
 from durer.scene.graph import Scene
 from durer.scene.lod import LOD
-from durer.scene.material import Material
-from durer.scene.node import (IDENTITY, Group, LightNode, MaterialNode, Node, Shape, Switch,
-                              TextureNode)
-from durer.scene.render_scene import (ARRAY_FIELDS, SHAPE_KINDS, RenderScene, ShapeInstance, check_vertices,
-                                      primitive_arrays)
+from durer.scene.node import (
+    IDENTITY,
+    Group,
+    LightNode,
+    MaterialNode,
+    Node,
+    Shape,
+    Switch,
+    TextureNode,
+)
+from durer.scene.render_scene import RenderScene
 
 __all__ = ["flatten", "outside_frustum"]
 
-_DEFAULT = Material(name="default")  # what from_instances gives faces without a material
 _CORNER_BITS = np.array([[(i >> 2) & 1, (i >> 1) & 1, i & 1] for i in range(8)])
-_TESSELLATIONS: dict = {}  # (kind, extent) -> mesh: analytic shapes are tessellated once
 
 
 def outside_frustum(clip_from_object, boxes) -> np.ndarray:
@@ -85,7 +86,9 @@ def flatten(scene, camera: Camera | None = None, width: int = 800, height: int =
     headlight = getattr(scene, "headlight", None)
     if headlight is not None and camera is not None:  # it rides with the camera (VRML's headlight)
         lights = lights + [headlight.transformed(camera.world_from_view)]
-    out = _assemble(records, lights)
+    placements = [Placement(shape.geometry, world, material, shape.name, shape.extent)
+                  for shape, world, material in records]
+    out = RenderScene.from_placements(placements, lights, lambda k: records[k][0].path)
     outside = walker.culled + shapes - len(records)
     if outside:
         object.__setattr__(out, "outside_view", outside)
@@ -153,131 +156,3 @@ class _Walker:
         if key not in self._textured:  # one material per combination, so shapes share it
             self._textured[key] = texture.apply(material)
         return self._textured[key]
-
-
-def _tessellation(kind, extent):
-    key = (kind, extent if kind == "plane" else None)
-    if key not in _TESSELLATIONS:
-        _TESSELLATIONS[key] = ShapeInstance(kind, extent=extent).tessellate()
-    return _TESSELLATIONS[key]
-
-
-class _Materials:
-    """Material ids in first-use order, as RenderScene.from_instances assigns them."""
-
-    def __init__(self):
-        self.table, self._index, self._converted, self._file_ids = [], {}, {}, {}
-
-    def id(self, m) -> int:
-        if id(m) not in self._index:
-            self._index[id(m)] = len(self.table)
-            self.table.append(m)
-        return self._index[id(m)]
-
-    def faces_of(self, mesh):
-        """(m,) int32 ids of a mesh's faces from its file materials (registered once)."""
-        if id(mesh) not in self._file_ids:
-            ids = []
-            for mm in mesh.materials:
-                if mm is None:
-                    ids.append(self.id(_DEFAULT))
-                    continue
-                if id(mm) not in self._converted:
-                    self._converted[id(mm)] = Material.from_mesh_material(mm)
-                ids.append(self.id(self._converted[id(mm)]))
-            ids = np.array(ids, np.int32)
-            self._file_ids[id(mesh)] = ids[np.clip(mesh.face_groups, 0, len(ids) - 1)]
-        return self._file_ids[id(mesh)]
-
-
-def _assemble(records, lights) -> RenderScene:
-    """The RenderScene of (shape, world_from_shape, material) records, in their order."""
-    # a mesh per record; None for points and lines, which have no faces
-    meshes = [r[0].geometry if isinstance(r[0].geometry, TriangleMesh) else
-              _tessellation(r[0].geometry, r[0].extent) if isinstance(r[0].geometry, str) else None
-              for r in records]
-    worlds = np.stack([r[1] for r in records]) if records else np.zeros((0, 4, 4))
-    if not np.all(np.isfinite(worlds)):
-        bad = int(np.nonzero(~np.all(np.isfinite(worlds), axis=(1, 2)))[0][0])
-        raise SceneError(f"{records[bad][0].path}: its world matrix is not finite")
-    mats = _Materials()
-    face_ids = [None if mesh is None else mats.id(m) if m is not None else
-                (mats.faces_of(mesh) if mesh.materials and mesh.face_groups is not None
-                 else mats.id(_DEFAULT)) for (_, _, m), mesh in zip(records, meshes)]
-    nv = np.array([0 if m is None else m.n_vertices for m in meshes], np.int64)
-    nf = np.array([0 if m is None else m.n_faces for m in meshes], np.int64)
-    v_off = np.concatenate([[0], np.cumsum(nv)])
-    f_off = np.concatenate([[0], np.cumsum(nf)])
-    if v_off[-1] >= 2**31:
-        raise SceneError("more than 2**31 vertices in one scene")
-    out = dict(positions=np.zeros((v_off[-1], 3)), normals=np.zeros((v_off[-1], 3)),
-               uvs=np.zeros((v_off[-1], 2)), colors=np.ones((v_off[-1], 3)),
-               faces=np.zeros((f_off[-1], 3), np.int32), face_material=np.zeros(f_off[-1], np.int32),
-               face_object=np.zeros(f_off[-1], np.int32))
-    groups = defaultdict(list)
-    for k, mesh in enumerate(meshes):
-        if mesh is not None:
-            groups[id(mesh)].append(k)
-    for ks in groups.values():
-        _place_group(meshes[ks[0]], np.array(ks), worlds, v_off, f_off, face_ids, records, out)
-    names = tuple(r[0].name or (r[0].geometry if isinstance(r[0].geometry, str) else r[0].geometry.name)
-                  or f"object{k}" for k, r in enumerate(records))
-    prims = [(k, r[0].geometry, r[1], r[2]) for k, (r, m) in enumerate(zip(records, meshes)) if m is None]
-    scene = RenderScene(**out, materials=tuple(mats.table), lights=tuple(lights), object_names=names,
-                        has_uvs=any(m is not None and m.uvs is not None for m in meshes),
-                        **_shape_table(records, face_ids, f_off), **primitive_arrays(prims))
-    for name in ARRAY_FIELDS:
-        getattr(scene, name).flags.writeable = False
-    return scene
-
-
-def _rows(off, ks, count):
-    """Destination rows of the blocks of ``count`` rows of records ``ks`` (ascending): a slice
-    when the records are consecutive (the usual case, and a plain copy), else an index array."""
-    if ks[-1] - ks[0] == len(ks) - 1:
-        return slice(int(off[ks[0]]), int(off[ks[0]]) + len(ks) * count)
-    return (off[ks][:, None] + np.arange(count)).reshape(-1)
-
-
-def _place_group(mesh, ks, worlds, v_off, f_off, face_ids, records, out):
-    """Write the k placements of one mesh into the output arrays, as batched products."""
-    check_vertices(mesh.vertices, mesh.name or records[ks[0]][0].path)
-    lin = worlds[ks, :3, :3]
-    det = np.linalg.det(lin)
-    if np.any(np.abs(det) < 1e-300):
-        bad = records[ks[np.argmax(np.abs(det) < 1e-300)]][0]
-        raise SceneError(f"{bad.path}: its world matrix is singular")
-    n, f = mesh.n_vertices, mesh.n_faces
-    rows, frows = _rows(v_off, ks, n), _rows(f_off, ks, f)
-    pos = np.matmul(mesh.vertices, np.transpose(lin, (0, 2, 1))) + worlds[ks, None, :3, 3]
-    out["positions"][rows] = pos.reshape(-1, 3)
-    nrm = np.matmul(np.asarray(mesh.vertex_normals, np.float64), np.linalg.inv(lin))  # inverse transpose
-    length = np.linalg.norm(nrm, axis=2, keepdims=True)
-    out["normals"][rows] = np.divide(nrm, length, out=np.zeros_like(nrm), where=length > 0).reshape(-1, 3)
-    if mesh.uvs is not None:
-        out["uvs"][rows] = np.broadcast_to(mesh.uvs, (len(ks), n, 2)).reshape(-1, 2)
-    if mesh.colors is not None:
-        out["colors"][rows] = np.broadcast_to(mesh.colors[:, :3], (len(ks), n, 3)).reshape(-1, 3)
-    faces = np.asarray(mesh.faces, np.int64)
-    # a mirror flips the winding; swap two corners to keep the front counter-clockwise
-    placed = np.where((det < 0)[:, None, None], faces[:, [0, 2, 1]], faces) + v_off[ks][:, None, None]
-    out["faces"][frows] = placed.reshape(-1, 3)
-    out["face_object"][frows] = np.repeat(ks, f)
-    fm = np.empty((len(ks), f), np.int32)
-    for j, k in enumerate(ks):  # a material id per placement, or the mesh's per-face ids
-        fm[j] = face_ids[k]
-    out["face_material"][frows] = fm.reshape(-1)
-
-
-def _shape_table(records, face_ids, f_off):
-    """The analytic-shape arrays of RenderScene: one row per analytic shape, and per face the
-    shape it tessellates (or -1)."""
-    face_shape = np.full(f_off[-1], -1, np.int32)
-    ks = [k for k, r in enumerate(records) if isinstance(r[0].geometry, str)]
-    for s, k in enumerate(ks):
-        face_shape[f_off[k]:f_off[k + 1]] = s
-    return dict(face_shape=face_shape,
-                shape_type=np.array([SHAPE_KINDS[records[k][0].geometry] for k in ks], np.int32),
-                shape_world_from_object=np.array([records[k][1] for k in ks], np.float64).reshape(-1, 4, 4),
-                shape_material=np.array([face_ids[k] for k in ks], np.int32),
-                shape_object=np.array(ks, np.int32))

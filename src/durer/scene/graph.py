@@ -8,32 +8,28 @@ that drives the nodes' life cycle and the keyframe animations.
 Queries that need a choice follow what a renderer would draw by default: a Switch's active child
 and an LOD's finest level (the choice per camera is :func:`durer.scene.flatten.flatten`'s).
 
-Plain descriptions: every node converts to and from a dict with a ``"type"`` key
-(:func:`node_to_dict`, :func:`node_from_dict`), materials and lights to dicts of their fields
-(lights with a ``"type"`` too); meshes and images stay the objects they are.
+Plain descriptions: every node converts to a dict with a ``"type"`` key (``Node.to_dict``) and
+back (:func:`node_from_dict`); materials and lights become dicts of their fields
+(durer.scene.serialize); meshes and images stay the objects they are.
 """
 
 from __future__ import annotations
-
-import inspect
-from dataclasses import fields
 
 import numpy as np
 
 from durer.errors import SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.math.bounds import box_corners
-from durer.scene.light import AmbientLight, DirectionalLight, Light, PointLight, SpotLight
+from durer.scene.light import DirectionalLight
 from durer.scene.lod import LOD
-from durer.scene.material import Material
 from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Node, Shape, Switch,
                               TextureNode, Transform)
+from durer.scene.serialize import call_checked, light_from_dict, material_from_dict
 
-__all__ = ["Scene", "node_from_dict", "node_to_dict", "NODE_TYPES", "LIGHT_TYPES"]
+__all__ = ["Scene", "node_from_dict", "NODE_TYPES"]
 
 NODE_TYPES = {c.type_name: c for c in (Group, Transform, Switch, Shape, MaterialNode, TextureNode,
                                        LightNode, CameraNode, LOD)}
-LIGHT_TYPES = {c.kind: c for c in (AmbientLight, DirectionalLight, PointLight, SpotLight)}
 
 
 def _shown(node):
@@ -65,9 +61,11 @@ class Scene:
     | animations | iterable of Animation | () | applied at every :meth:`advance` |
     | name | str or None | None | |
     | headlight | DirectionalLight or None | None | a light that moves with the camera, its direction in view space (down -Z: along the view) |
+    | render_settings | dict or None | None | a scene file's ``render`` block (width, height, background, ssaa): the settings ``durer.render`` starts from; None: {} |
     """
 
-    def __init__(self, root=None, *, active_camera=None, animations=(), name=None, headlight=None):
+    def __init__(self, root=None, *, active_camera=None, animations=(), name=None, headlight=None,
+                 render_settings=None):
         self.root = Group(name="root") if root is None else root
         if not isinstance(self.root, Node):
             raise SceneError(f"a scene's root must be a node, got {type(self.root).__name__}")
@@ -78,6 +76,7 @@ class Scene:
         if headlight is not None and not isinstance(headlight, DirectionalLight):
             raise SceneError(f"a headlight is a DirectionalLight, got {type(headlight).__name__}")
         self.headlight = headlight
+        self.render_settings = dict(render_settings or {})
         self._active = None
         self.active_camera = active_camera
 
@@ -254,55 +253,6 @@ def _shape_box(shape, m):
 
 
 # --- plain descriptions -----------------------------------------------------------------------
-def _plain(v):
-    if isinstance(v, Material):
-        return {f.name: _plain(getattr(v, f.name)) for f in fields(v)}
-    if isinstance(v, Light):
-        return {"type": v.kind, **{f.name: _plain(getattr(v, f.name)) for f in fields(v)}}
-    if isinstance(v, np.ndarray) and v.size <= 16:
-        return v.tolist()
-    if isinstance(v, tuple):
-        return list(v)
-    return v
-
-
-def node_to_dict(node: Node) -> dict:
-    """``{"type": ..., parameters..., "children": [...]}`` for a node and its subtree."""
-    d = {"type": node.type_name, **{k: _plain(v) for k, v in node.params().items()}}
-    if isinstance(node, Group):
-        d["children"] = [node_to_dict(c) for c in node.children]
-    return d
-
-
-def _checked_call(cls, what, args):
-    sig = inspect.signature(cls.__init__ if isinstance(cls, type) else cls)
-    names = [p for p in sig.parameters if p != "self"]
-    unknown = sorted(set(args) - set(names))
-    if unknown:
-        raise SceneError(f"{what} has no parameter {', '.join(map(repr, unknown))}; "
-                         f"it takes {', '.join(names)}")
-    return cls(**args)
-
-
-def material_from_dict(d) -> Material:
-    """A Material from a dict of its fields (or a Material as it is)."""
-    if isinstance(d, Material):
-        return d
-    if not isinstance(d, dict):
-        raise SceneError(f"a material is a Material or a dict of its fields, got {type(d).__name__}")
-    return _checked_call(Material, "a material", dict(d))
-
-
-def light_from_dict(d) -> Light:
-    """A light from ``{"type": "point", ...fields}`` (or a Light as it is)."""
-    if isinstance(d, Light):
-        return d
-    if not isinstance(d, dict) or d.get("type") not in LIGHT_TYPES:
-        raise SceneError(f"a light dict needs a 'type' among {', '.join(LIGHT_TYPES)}, got {d!r}")
-    args = {k: v for k, v in d.items() if k != "type"}
-    return _checked_call(LIGHT_TYPES[d["type"]], f"a {d['type']} light", args)
-
-
 def node_from_dict(d) -> Node:
     """A node (and its subtree) from a dict with a ``"type"`` key among :data:`NODE_TYPES`."""
     if isinstance(d, Node):
@@ -322,4 +272,4 @@ def node_from_dict(d) -> Node:
         if not issubclass(cls, Group):
             raise SceneError(f"a {kind} node has no children")
         args["children"] = [node_from_dict(c) for c in args["children"]]
-    return _checked_call(cls, f"a {kind} node", args)
+    return call_checked(cls, f"a {kind} node", args)

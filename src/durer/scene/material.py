@@ -36,7 +36,7 @@ import numpy as np
 
 from durer.errors import SceneError
 
-__all__ = ["Material", "SHADINGS", "SPECULARS", "FILTERS", "WRAPS"]
+__all__ = ["DEFAULT_MATERIAL", "FILTERS", "SHADINGS", "SPECULARS", "WRAPS", "Material"]
 
 SHADINGS = ("flat", "gouraud", "phong", "unlit", "normals", "depth")
 SPECULARS = ("phong", "blinn")
@@ -106,14 +106,14 @@ class Material:
     def transparent(self) -> bool:
         return self.opacity < 1.0
 
-    def replace(self, **changes) -> "Material":
+    def replace(self, **changes) -> Material:
         """A copy with some parameters changed."""
         values = {f.name: getattr(self, f.name) for f in fields(self)}
         values.update(changes)
         return Material(**values)
 
     @classmethod
-    def from_mesh_material(cls, m) -> "Material":
+    def from_mesh_material(cls, m) -> Material:
         """The Phong material closest to a mesh file's (MTL-like) material.
 
         Kd becomes the base colour with kd = 1 and ka = 1 scaled to Ka / Kd where Kd is non-zero
@@ -131,3 +131,7 @@ class Material:
                    opacity=float(np.clip(m.opacity, 0, 1)),
                    specular_color=tuple(ks_col) if ks else (1.0, 1.0, 1.0),
                    texture=m.diffuse_image, name=m.name)
+
+
+#: The material of faces that have none: none given, none inherited, none in their mesh file.
+DEFAULT_MATERIAL = Material(name="default")

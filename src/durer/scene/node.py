@@ -24,13 +24,13 @@ import math
 
 import numpy as np
 
+from durer.config import SHAPE_KINDS
 from durer.errors import SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.scene.camera import Camera, fit_clip_planes
 from durer.scene.light import Light
 from durer.scene.material import Material
-from durer.scene.render_scene import SHAPE_KINDS
 from durer.scene.transform import Transform
 from durer.scene.tree import IDENTITY, Group, Node
 
@@ -79,7 +79,7 @@ class Shape(Node):
     | parameter | type | default | meaning |
     |---|---|---|---|
     | geometry | TriangleMesh, PointCloud, LineSet or "sphere", "plane", "box" | required | a mesh, points or segments in the node's frame, or a unit sphere, the plane y = 0, the box [-1, 1]^3 |
-    | material | Material or None | None | this shape's own material; None inherits one (or keeps the mesh's own). Points and lines are unlit: without colours of their own they take ``unlit_color`` of it (durer.scene.render_scene) |
+    | material | Material or None | None | this shape's own material; None inherits one (or keeps the mesh's own). Points and lines are unlit: without colours of their own they take ``unlit_color`` of it (durer.scene.assemble) |
     | extent | float > 0 | 100 | half-size of the square that stands for the infinite plane |
     | name | str or None | None | also the object's name in the RenderScene |
     """

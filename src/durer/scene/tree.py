@@ -9,6 +9,7 @@ import numpy as np
 
 from durer.errors import SceneError
 from durer.math.bounds import transform_box, union_boxes
+from durer.scene.serialize import plain
 
 __all__ = ["Node", "Group", "IDENTITY"]
 
@@ -141,10 +142,9 @@ class Node:
         return {"name": self._name}
 
     def to_dict(self) -> dict:
-        """A plain description: ``{"type": ..., parameters..., "children": [...]}``."""
-        from durer.scene.graph import node_to_dict
-
-        return node_to_dict(self)
+        """A plain description, ``{"type": ..., parameters...}``, that
+        ``durer.scene.graph.node_from_dict`` reads back (a Group adds ``"children"``)."""
+        return {"type": self.type_name, **{k: plain(v) for k, v in self.params().items()}}
 
     def _parameter_owner(self, attribute: str):
         """The object an animated parameter of this name lives on (the node or its payload)."""
@@ -207,6 +207,9 @@ class Group(Node):
         """Detach every child."""
         for c in list(self._children):
             self.remove(c)
+
+    def to_dict(self) -> dict:
+        return {**super().to_dict(), "children": [c.to_dict() for c in self._children]}
 
     def _own_summary(self):
         boxes, count, emits = [], 0, False

@@ -1,4 +1,4 @@
-"""Behaviours over time: camera paths, and driving a node with one.
+"""Camera paths, and driving a node with one.
 
 A camera path gives, for every time t, an eye position and a point to look at (with an up
 direction): :class:`OrbitPath` circles a target, :class:`KeyframePath` passes through keyed
@@ -15,8 +15,8 @@ import numpy as np
 
 from durer.errors import SceneError
 from durer.math.camera import look_at
-from durer.scene.animation import Keyframes
 from durer.scene.camera import Camera
+from durer.scene.keyframes import Keyframes
 
 __all__ = ["CameraPath", "OrbitPath", "KeyframePath"]
 
@@ -108,7 +108,7 @@ class KeyframePath(CameraPath):
     | times | (k,) increasing floats | required | key times, seconds |
     | eyes | (k, 3) floats | required | eye positions at the keys |
     | targets | (k, 3) or 3 floats | (0, 0, 0) | points looked at (one point: fixed) |
-    | interpolation | str | "catmull-rom" | as in durer.scene.animation.Keyframes |
+    | interpolation | str | "catmull-rom" | as in durer.scene.keyframes.Keyframes |
     | up | 3 floats | (0, 1, 0) | |
     | before, after | str | "clamp" | clamp, loop or pingpong outside the keys |
     """
