@@ -13,7 +13,7 @@ from durer.geometry.mesh import TriangleMesh
 from durer.geometry.primitives import icosphere, plane_grid
 from durer.kernels._jit import threads
 from durer.kernels.deferred import ipow_fixed
-from durer.kernels.shade import power
+from durer.kernels.scalar import power
 from durer.render import pipeline, shading
 from durer.render.raster import _shade_inputs, render_raster
 from durer.render.tables import scene_tables

@@ -18,7 +18,7 @@ from hypothesis import strategies as st
 
 from durer.errors import RenderError
 from durer.kernels import layout as L
-from durer.kernels.shade import power
+from durer.kernels.scalar import power
 from durer.render.shading import (
     face_tangents,
     light_vertices,

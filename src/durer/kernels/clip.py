@@ -18,9 +18,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from durer.kernels._jit import njit
-from durer.kernels.vertex import (OUT_FAR, OUT_GUARD_BOTTOM, OUT_GUARD_LEFT, OUT_GUARD_RIGHT,
-                                  OUT_GUARD_TOP, OUT_NEAR, OUT_W)
+from durer.kernels._jit import inline, njit
+from durer.kernels.vertex import (
+    OUT_FAR,
+    OUT_GUARD_BOTTOM,
+    OUT_GUARD_LEFT,
+    OUT_GUARD_RIGHT,
+    OUT_GUARD_TOP,
+    OUT_NEAR,
+    OUT_W,
+)
 
 __all__ = ["GUARD_PIXELS", "MAX_PIECES", "guard_band", "clip_kernel"]
 
@@ -41,7 +48,7 @@ def guard_band(width: int, height: int) -> tuple[float, float]:
     return 2.0 * GUARD_PIXELS / width, 2.0 * GUARD_PIXELS / height
 
 
-@njit(inline="always")
+@inline
 def _distance(plane, x, y, z, w, gx, gy):
     """Signed distance-like value of a clip-space point to a plane, >= 0 inside."""
     if plane == 0:
@@ -59,7 +66,7 @@ def _distance(plane, x, y, z, w, gx, gy):
     return w - _W_MIN
 
 
-@njit(inline="always")
+@inline
 def _clip_against(plane, src, n, dst, gx, gy):
     """One Sutherland-Hodgman step: polygon src (n rows of x, y, z, w, b0, b1, b2) into dst.
 
@@ -128,7 +135,7 @@ def clip_kernel(tri, codes, gx, gy, out_clip, out_bary, out_count):
         out_count[k] = pieces
 
 
-@njit(inline="always")
+@inline
 def _put(out_clip, out_bary, s, v, c, value):
     if c < 4:
         out_clip[s, v, c] = value

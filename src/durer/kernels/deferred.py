@@ -25,16 +25,16 @@ import math
 import numpy as np
 
 from durer.kernels import layout as L
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, njit, njit_contract, pjit_contract, prange
 from durer.kernels.resolve import setup
-from durer.kernels.shade import F_BLINN, FAST, SHIFT_SHININESS
+from durer.kernels.shade import F_BLINN, SHIFT_SHININESS
 
 __all__ = ["BATCH", "shade_visibility_phong_kernel", "ipow_fixed", "shade_batch_phong"]
 
 BATCH = 128  # fragments shaded together: their work arrays (about 35 KiB) stay in the L1 cache
 
 
-@njit(inline="always")
+@inline
 def ipow_fixed(x, n):
     """x ** n for a whole n in [0, 2047] by eleven fixed squaring steps (branch-free, so it
     vectorizes); the same products, in the same order, as repeated squaring.
@@ -56,7 +56,7 @@ def ipow_fixed(x, n):
     return r
 
 
-@njit(inline="always")
+@inline
 def _square_step(r, x, bit):
     """One step of repeated squaring: (r x where the exponent's bit is set, else r; x^2)."""
     return (r * x if bit else r), x * x
@@ -71,7 +71,7 @@ WORK_ROWS = 33
     r * BATCH for r in (0, 3, 6, 9, 12, 15, 18, 19, 22, 23, 24, 25, 26, 29, 32))  # 3 rows: x, y, z
 
 
-@njit(**FAST)
+@njit_contract
 def shade_batch_phong(n, bface, bw, bmat, bexp, positions, normals, colors, faces, face_material,
                       materials, mflags, lights, ambient, eye, work, out_index, out_rgba):
     """Phong / Blinn-Phong lighting of the batch's n fragments, vectorized (see the module notes).
@@ -157,7 +157,7 @@ def _geometric_normals(n, bface, positions, faces, eye_x, eye_y, eye_z, work):
         work[_NDV + k] = ndv
 
 
-@njit(inline="always")
+@inline
 def _view(ux, uy, uz, qx, qy, qz):
     """(unit view vector V of the vector q towards the eye, N.V) for unit N = u; V = N where
     the eye is on the surface."""
@@ -167,7 +167,7 @@ def _view(ux, uy, uz, qx, qy, qz):
     return qx, qy, qz, ux * qx + uy * qy + uz * qz
 
 
-@njit(inline="always")
+@inline
 def _inv_norm(s):
     """1 / sqrt(s) for a squared length s > 1e-300 (callers use it only there). Computed for
     every s, with no branch around it: LLVM does not speculate a square root and a division,
@@ -175,13 +175,13 @@ def _inv_norm(s):
     return 1.0 / math.sqrt(max(s, 1e-300))
 
 
-@njit(inline="always")
+@inline
 def _unit(x):
     """x clamped to [0, 1]."""
     return min(max(x, 0.0), 1.0)
 
 
-@njit(inline="always")
+@inline
 def _material_rows(n, bmat, bexp, materials, mflags, work):
     """The material parameters of each fragment of the batch into their rows (broadcast when the
     batch has one material, the common case)."""
@@ -196,7 +196,7 @@ def _material_rows(n, bmat, bexp, materials, mflags, work):
             _fill_material(k, k + 1, bmat[k], bexp, materials, mflags, work)
 
 
-@njit(inline="always")
+@inline
 def _fill_material(k0, k1, m, bexp, materials, mflags, work):
     flags = mflags[m]
     values = (materials[m, L.M_KA], materials[m, L.M_KD], materials[m, L.M_KS],
@@ -211,7 +211,7 @@ def _fill_material(k0, k1, m, bexp, materials, mflags, work):
     bexp[k0:k1] = (flags >> SHIFT_SHININESS) - 1
 
 
-@njit(inline="always")
+@inline
 def _add_light(n, lights, li, work, bexp, blinn_any):
     """Add light li's diffuse and specular terms to the batch's n fragments (rows of work as in
     shade_batch_phong); blinn_any: whether a fragment of the batch takes the half vector.
@@ -240,19 +240,19 @@ def _add_light(n, lights, li, work, bexp, blinn_any):
 
 # The two copies of the light loop are functions of their own: inlined into the batch, they
 # made it compile 40 % longer (LLVM's time grows faster than the size of a function).
-@njit(**FAST)
+@njit_contract
 def _lights_general(n, work, bexp, o, t, light, spot_e):
     """_light_loop for any light and material."""
     _light_loop(n, work, bexp, o, t, light, spot_e, True)
 
 
-@njit(**FAST)
+@njit_contract
 def _lights_directional_phong(n, work, bexp, o, t, light):
     """_light_loop for a directional light on Phong materials."""
     _light_loop(n, work, bexp, o, t, light, 0, False)
 
 
-@njit(inline="always")
+@inline
 def _light_loop(n, work, bexp, o, t, light, spot_e, general):
     """The loop of _add_light: o the light's position (or -direction), t its direction,
     light = (r, g, b, pf, kc, kl, kq, cos cutoff); general False for a directional light on
@@ -287,7 +287,7 @@ def _light_loop(n, work, bexp, o, t, light, spot_e, general):
         work[_S + 2 * BATCH + k] += spec * lb
 
 
-@njit(inline="always")
+@inline
 def _light_terms(nx, ny, nz, vx, vy, vz, ndv, lx, ly, lz, att, kd, ks, blinn, e, half):
     """(att kd (N.L), att ks max(R.V or N.H, 0)^e) for unit N, V (N.V = ndv) and L towards the
     light; both 0 where N.L <= 0 or att == 0. blinn != 0 takes the half vector H, which is
@@ -306,7 +306,7 @@ def _light_terms(nx, ny, nz, vx, vy, vz, ndv, lx, ly, lz, att, kd, ks, blinn, e,
     return (att * kd * ndl if lit else 0.0), (att * spec if lit else 0.0)
 
 
-@pjit(**FAST)
+@pjit_contract
 def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_win, sub_bary, sub_face,
                                   n_faces, face_map, nthreads, positions, normals, colors, faces,
                                   face_material, materials, mflags, lights, ambient, eye, out_pixel,
@@ -376,7 +376,7 @@ def shade_visibility_phong_kernel(ids, rows, row_start, win, faces_drawn, sub_wi
                               materials, mflags, lights, ambient, eye, work, bout, out_rgba)
 
 
-@njit(inline="always")
+@inline
 def _corners3(values, faces, f):
     """Rows of values (N, 3) at face f's three corners: (x0, y0, z0, x1, ..., z2)."""
     a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
@@ -384,7 +384,7 @@ def _corners3(values, faces, f):
             values[c, 0], values[c, 1], values[c, 2])
 
 
-@njit(inline="always")
+@inline
 def _planes(corner, t, n_faces, sub_bary):
     """The source face's perspective weights u_k = a_k x + b_k y + c_k of item t, affine in the
     window position, as (a0, b0, c0, a1, b1, c1, a2, b2, c2); corner: the item's ``setup``.

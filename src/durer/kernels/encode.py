@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, pjit, prange
 
 LUT_SIZE = 65536
 
@@ -22,7 +22,7 @@ def srgb_table() -> np.ndarray:
     return np.floor(y * 255.0 + 0.5).astype(np.uint8)
 
 
-@njit(inline="always")
+@inline
 def _encode(v, srgb, table):
     v = 0.0 if not v > 0.0 else (1.0 if v > 1.0 else v)  # clamp; NaN -> 0
     if srgb:

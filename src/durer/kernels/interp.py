@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-from durer.kernels._jit import pjit, prange
+from durer.kernels._jit import pjit, pjit_contract, prange
 
 __all__ = ["interpolate_kernel", "normals_kernel"]
 
@@ -33,7 +33,7 @@ def interpolate_kernel(face, bary, faces, attribute, out):
             out[i, j] = w0 * attribute[a, j] + w1 * attribute[b, j] + w2 * attribute[c, j]
 
 
-@pjit(fastmath={"contract"}, error_model="numpy")
+@pjit_contract
 def normals_kernel(face, bary, positions, normals, faces, out):
     """Interpolated vertex normals, renormalised; out : (F, 3) float32, filled.
 

@@ -20,12 +20,17 @@ The analytic shapes are durer.kernels.shapes (re-exported here).
 
 from __future__ import annotations
 
-import numba
 import numpy as np
-from numba.core import cgutils, types
-from numba.extending import intrinsic, overload
 
-from durer.kernels._jit import inline, njit, pjit, prange
+from durer.kernels._intrinsics import claim, true_without_filters
+from durer.kernels._jit import (
+    get_num_threads,
+    inline,
+    njit,
+    njit_contract,
+    pjit,
+    prange,
+)
 from durer.kernels.shapes import (  # re-exported: the shapes are part of the intersection API
     MISS,
     outside_sphere,
@@ -46,12 +51,10 @@ __all__ = [
     "LANES",
     "MISS",
     "NO_RING",
-    "borrow",
     "bvh_any",
     "bvh_any_packet",
     "bvh_first",
     "bvh_occluded",
-    "claim",
     "intersect_any_kernel",
     "intersect_first_kernel",
     "outside_sphere",
@@ -69,63 +72,6 @@ BARY_TOL = 1e-10  # barycentric slack that makes shared edges watertight
 _TINY = 1e-30  # a direction component below this is treated as this (no 0 * inf)
 _CHUNK = 256  # rays per parallel work item
 CULL_NONE, CULL_BACK, CULL_FRONT = 0, 1, 2  # the rasterizer's cull modes, as integer tags
-
-
-@intrinsic
-def _borrow(typingctx, arr):
-    """The same array without its reference count (a null meminfo)."""
-    if not isinstance(arr, types.Array):
-        return None
-
-    def codegen(context, builder, signature, args):
-        src = context.make_array(arr)(context, builder, value=args[0])
-        out = context.make_array(arr)(context, builder)
-        cgutils.copy_struct(out, src)
-        out.meminfo = cgutils.get_null_value(out.meminfo.type)
-        out.parent = cgutils.get_null_value(out.parent.type)
-        return out._getvalue()
-
-    return arr(arr), codegen
-
-
-# borrow(arr): a view of arr that numba does not reference-count, for use inside a kernel.
-# Every call that passes an array to a helper numba did not inline costs an atomic increment
-# and decrement of the array's reference count, and two threads doing so contend for one cache
-# line: in a per-ray loop that dominates. A borrowed view skips both (its meminfo is null). It
-# must not outlive the array it was taken from, so kernels borrow their own arguments on entry
-# and never return or store the views. Without the JIT it is the identity.
-if numba.config.DISABLE_JIT:
-    def borrow(arr):
-        return arr
-else:
-    borrow = _borrow
-
-
-@intrinsic
-def _claim(typingctx, counter):
-    """counter[0] += 1, atomically; returns the value before."""
-    if not (isinstance(counter, types.Array) and counter.dtype == types.int64):
-        return None
-
-    def codegen(context, builder, signature, args):
-        ary = context.make_array(counter)(context, builder, value=args[0])
-        one = context.get_constant(types.int64, 1)
-        return builder.atomic_rmw("add", ary.data, one, "monotonic")
-
-    return types.int64(counter), codegen
-
-
-# claim(counter): the next work item of a parallel loop, counter (1,) int64 shared by its
-# threads. The batched kernels run one loop iteration per thread and each thread claims chunks
-# of rays in image order until none is left: both threads stay busy to the end (a static split
-# gives one thread the middle of the screen, where rays cost ten times more) and work on
-# neighbouring rays, which touch the same nodes (a scattered order costs 20 % on one thread).
-if numba.config.DISABLE_JIT:
-    def claim(counter):
-        counter[0] += 1
-        return counter[0] - 1
-else:
-    claim = _claim
 
 
 @njit
@@ -191,7 +137,7 @@ def _planes(ix, iy, iz):
     return sx, 1 + sy, 2 + sz, 3 - sx, 4 - sy, 5 - sz
 
 
-@njit(fastmath={"contract"})
+@njit_contract
 def _slab(n0, n1, n2, f0, f1, f2, ox, oy, oz, ix, iy, iz, t_min, t_max):
     """Entry distance into a box given its near (n*) and far (f*) slab planes, or MISS.
     o* here are the origin times the inverse direction: t = plane * i - o i, one fused op."""
@@ -245,6 +191,7 @@ def _in_ring(corners, k, ring):
     return False
 
 
+@true_without_filters
 def _accepted(filters, tri, k, dx, dy, dz):
     """Whether the candidate hit of packed triangle k passes bvh_first's filters: () passes
     every triangle; (skip2, cull, cullable, ring, corners) drops packed triangle skip2, the
@@ -257,15 +204,6 @@ def _accepted(filters, tri, k, dx, dy, dz):
     return k != skip2 and not (cull != CULL_NONE and cullable[k] != 0
                                and _culled(tri, k, dx, dy, dz, cull)) and not (
         ring[0] >= 0 and _in_ring(corners, k, ring))
-
-
-@overload(_accepted, inline="always")
-def _accepted_jit(filters, tri, k, dx, dy, dz):
-    """_accepted compiled for its filters' type: no test at all without filters."""
-    if isinstance(filters, types.Omitted) or (isinstance(filters, types.BaseTuple)
-                                              and len(filters) == 0):
-        return lambda filters, tri, k, dx, dy, dz: True
-    return _accepted
 
 
 @inline
@@ -552,10 +490,10 @@ def _any_kernel(origins, directions, t_min, t_max, boxes, links, tri, sphere, de
 
 def intersect_first_kernel(*args):
     """:func:`_first_kernel` (see its docstring for the arguments); its threads share out the
-    rays themselves (:func:`claim`)."""
-    return _first_kernel(*args, numba.get_num_threads())
+    rays themselves (durer.kernels._intrinsics.claim)."""
+    return _first_kernel(*args, get_num_threads())
 
 
 def intersect_any_kernel(*args):
-    """:func:`_any_kernel`; its threads share out the rays themselves (:func:`claim`)."""
-    return _any_kernel(*args, numba.get_num_threads())
+    """:func:`_any_kernel`; its threads share out the rays themselves (claim)."""
+    return _any_kernel(*args, get_num_threads())

@@ -7,6 +7,8 @@ and read with ``int(row[FIELD])``. The packing lives in :mod:`durer.render.table
 
 from __future__ import annotations
 
+from durer.config import SHAPE_KINDS
+
 # --- shading: how a surface is lit and interpolated -------------------------------------------
 SHADE_FLAT = 0  # one face normal, lit once per face (at its centroid)
 SHADE_GOURAUD = 1  # lit per vertex in vertex processing, colours interpolated
@@ -81,6 +83,6 @@ TEX_HEIGHT = 2
 # --- analytic shapes (ray tracer) ----------------------------------------------------------------
 # In object space: a sphere of radius 1 at the origin; the plane y = 0 facing +Y (uv = (x, -z));
 # the box [-1, 1]^3. Each is placed by a (4, 4) world_from_object matrix.
-SHAPE_SPHERE = 0
-SHAPE_PLANE = 1
-SHAPE_BOX = 2
+SHAPE_SPHERE = SHAPE_KINDS["sphere"]
+SHAPE_PLANE = SHAPE_KINDS["plane"]
+SHAPE_BOX = SHAPE_KINDS["box"]

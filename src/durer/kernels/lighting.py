@@ -1,5 +1,6 @@
-"""Local lighting of a ray-traced hit: the rasterizer's equation (durer.kernels.shade) one
-light at a time, with a shadow ray per light (opaque, or through transparent occluders).
+"""Local lighting of a ray-traced hit: the rasterizer's equation, one light at a time (the
+same durer.kernels.scalar.light_term that durer.kernels.shade sums), with a shadow ray per
+light (opaque, or through transparent occluders).
 
     Ie + C (ka Ia + sum_L S_L D_L) + sum_L S_L Spec_L
 
@@ -19,27 +20,10 @@ neighbours only; saddles and the pits of a noisy scan left dark specks).
 
 from __future__ import annotations
 
-import math
-
 from durer.kernels._jit import inline, njit
-from durer.kernels.intersect import (
-    CULL_NONE,
-    MISS,
-    NO_RING,
-)
+from durer.kernels.intersect import CULL_NONE, NO_RING
 from durer.kernels.layout import (
-    L_COLOR,
-    L_COS_CUTOFF,
-    L_DIRECTION,
-    L_KC,
-    L_KL,
-    L_KQ,
-    L_POSITION,
     L_SHADOWS,
-    L_SPOT_EXPONENT,
-    L_TYPE,
-    LIGHT_DIRECTIONAL,
-    LIGHT_SPOT,
     M_EMISSIVE,
     M_KA,
     M_KD,
@@ -55,6 +39,7 @@ from durer.kernels.layout import (
     SHADE_UNLIT,
     SPEC_BLINN,
 )
+from durer.kernels.scalar import light_term, whole_exponent
 from durer.kernels.surface import (
     NO_FOOT,
     NO_SKIP,
@@ -79,7 +64,6 @@ __all__ = [
     "P_NEAR",
     "P_SHADOWS",
     "P_TRANSPARENT",
-    "light_term",
 ]
 
 
@@ -107,8 +91,8 @@ def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, cutoff, bst
     started past it, it would miss whatever lies just behind (a glass object standing on the
     floor would cast no shadow of its base). Past a shape, which it may cross again, it starts
     beyond the surface. A call of its own, not inlined: the kernel compiles faster, and the
-    arrays are borrowed (durer.kernels.intersect.borrow), so the call counts no references."""
-    materials = tab[0]
+    arrays are borrowed (durer.kernels._intrinsics.borrow), so the call counts no references."""
+    materials = tab.materials
     f = 1.0
     skips = (skip, NO_SKIP)
     while f >= cutoff:
@@ -119,12 +103,12 @@ def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, cutoff, bst
         skips = (key, skips[0])
         px, py, pz, mag = _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
         srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
-        m = srf[11]
-        alpha = _base_color(tab, m, srf[6], srf[7], (0.0, 0.0, 0.0, 0.0))[3]
+        m, g = srf.material, srf.g
+        alpha = _base_color(tab, m, srf.u, srf.v, (0.0, 0.0, 0.0, 0.0))[3]
         f *= (1.0 - alpha) + alpha * materials[m, M_KT]
-        side = 1.0 if srf[3] * dx + srf[4] * dy + srf[5] * dz > 0.0 else -1.0  # far side
+        side = 1.0 if g[0] * dx + g[1] * dy + g[2] * dz > 0.0 else -1.0  # far side
         side = -side if key >= 0 else side  # a triangle: the arrival side
-        ox, oy, oz = _lift((px, py, pz), (srf[3], srf[4], srf[5]), side, mag)
+        ox, oy, oz = _lift((px, py, pz), g, side, mag)
         dist -= t
     return f if f >= cutoff else 0.0
 
@@ -149,68 +133,6 @@ def _terminator(positions, normals, faces, f, bu, bv, p, sign):
     return qx, qy, qz
 
 
-@njit
-def _power(x, e):
-    """x ** e for x >= 0: by squaring for a whole e in [0, 1024] (0 ** 0 = 1), else float **."""
-    if e >= 0.0 and e <= 1024.0 and e == math.floor(e):
-        n, r = int(e), 1.0
-        while n:
-            if n & 1:
-                r *= x
-            x *= x
-            n >>= 1
-        return r
-    return x ** e
-
-
-@inline
-def light_term(materials, m, lights, li, p, n, vx, vy, vz):
-    """One light's share of the rasterizer's lighting equation (durer.kernels.shade):
-    (kd (N.L) att I, ks [N.L > 0] spec^n att I S, in r, g, b), then the unit direction to the
-    light and its distance (MISS for a directional light). A point light touching the surface
-    lights it head-on; a spot light is 0 outside its cone, (cos)^exponent inside."""
-    px, py, pz = p
-    nx, ny, nz = n
-    lx, ly, lz, dist, att = -lights[li, L_DIRECTION], -lights[li, L_DIRECTION + 1], \
-        -lights[li, L_DIRECTION + 2], MISS, 1.0
-    if int(lights[li, L_TYPE]) != LIGHT_DIRECTIONAL:
-        lx = lights[li, L_POSITION] - px
-        ly = lights[li, L_POSITION + 1] - py
-        lz = lights[li, L_POSITION + 2] - pz
-        dist = math.sqrt(lx * lx + ly * ly + lz * lz)
-        if dist > 0.0:
-            k = 1.0 / dist
-            lx, ly, lz = lx * k, ly * k, lz * k
-        else:
-            lx, ly, lz = nx, ny, nz
-        kc, kl, kq = lights[li, L_KC], lights[li, L_KL], lights[li, L_KQ]
-        if kl != 0.0 or kq != 0.0 or kc != 1.0:  # the default (1, 0, 0) needs no division
-            den = kc + kl * dist + kq * dist * dist
-            att = 1.0 / den if den > 1e-300 else 1e300
-        if int(lights[li, L_TYPE]) == LIGHT_SPOT:
-            cos_a = -(lx * lights[li, L_DIRECTION] + ly * lights[li, L_DIRECTION + 1]
-                      + lz * lights[li, L_DIRECTION + 2])
-            inside = cos_a >= lights[li, L_COS_CUTOFF]
-            att = att * _power(cos_a, lights[li, L_SPOT_EXPONENT]) if inside else 0.0
-    ndl = nx * lx + ny * ly + nz * lz
-    d = s = 0.0
-    if ndl > 0.0 and att != 0.0:
-        d = materials[m, M_KD] * ndl * att
-        ks = materials[m, M_KS]
-        if ks != 0.0:
-            if int(materials[m, M_SPECULAR_MODEL]) == SPEC_BLINN:
-                hx, hy, hz = lx + vx, ly + vy, lz + vz
-                hl = math.sqrt(hx * hx + hy * hy + hz * hz)
-                base = (nx * hx + ny * hy + nz * hz) / hl if hl > 1e-150 else 1.0
-            else:
-                base = 2.0 * ndl * (nx * vx + ny * vy + nz * vz) - (lx * vx + ly * vy + lz * vz)
-            s = ks * _power(max(base, 0.0), materials[m, M_SHININESS]) * att
-    ir, ig, ib = lights[li, L_COLOR], lights[li, L_COLOR + 1], lights[li, L_COLOR + 2]
-    sc = M_SPECULAR_COLOR
-    return (d * ir, d * ig, d * ib, s * ir * materials[m, sc], s * ig * materials[m, sc + 1],
-            s * ib * materials[m, sc + 2], lx, ly, lz, dist)
-
-
 @inline
 def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tstack, hit):
     """Ie + C (ka Ia + sum_L S_L D_L) + sum_L S_L Spec_L at point p (3-tuple) with shading
@@ -219,10 +141,12 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
     point (see _hit_point; sign +1 where the ray met the front; smooth: the shading normal is
     interpolated, so shadow rays start from the terminator-corrected point). Returns r, g, b
     and the number of shadow rays cast."""
-    materials, lights, ambient = tab[0], tab[1], tab[2]
+    materials, lights, ambient = tab.materials, tab.lights, tab.ambient
     kind, face, key, bu, bv, mag, sign, smooth = hit
     key = key + 0  # an int64, never the literal -1 of a shape hit: one compiled signature
-    ka = materials[m, M_KA]
+    ka, kd, ks, shin = materials[m, M_KA], materials[m, M_KD], materials[m, M_KS], \
+        materials[m, M_SHININESS]
+    blinn, ishin = int(materials[m, M_SPECULAR_MODEL]) == SPEC_BLINN, whole_exponent(shin)
     dr, dg, db = ka * ambient[0], ka * ambient[1], ka * ambient[2]
     sr, sg, sb = 0.0, 0.0, 0.0
     cutoff = params[P_CUTOFF]
@@ -230,10 +154,11 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
     q, raised = p, False  # the raised point, made when the first shadow ray needs it
     ring = NO_RING
     if kind == 0 and smooth:
-        faces = geo[4]
+        faces = geo.faces
         ring = (int(faces[face, 0]), int(faces[face, 1]), int(faces[face, 2]))
     for li in range(lights.shape[0]):
-        d = light_term(materials, m, lights, li, p, n, vx, vy, vz)
+        d = light_term(lights, li, p[0], p[1], p[2], n[0], n[1], n[2], vx, vy, vz, kd, ks, blinn,
+                       ishin, shin)
         if d[0] == d[1] == d[2] == d[3] == d[4] == d[5] == 0.0:
             continue  # this light does not reach the point: no shadow ray needed
         shadow = 1.0
@@ -247,7 +172,8 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
             o = p
             if ring[0] >= 0 and g_dot_l < RAISE_BAND:  # a smooth-shaded triangle, grazed
                 if not raised:
-                    q, raised = _terminator(geo[0], geo[1], geo[4], face, bu, bv, p, sign), True
+                    q, raised = _terminator(geo.positions, geo.normals, geo.faces, face, bu, bv, p,
+                                            sign), True
                 amount = min(1.0 - g_dot_l * (1.0 / RAISE_BAND), 1.0)
                 o = (p[0] + amount * (q[0] - p[0]), p[1] + amount * (q[1] - p[1]),
                      p[2] + amount * (q[2] - p[2]))
@@ -264,9 +190,10 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
                 shadow = 0.0
         dr, dg, db = dr + shadow * d[0], dg + shadow * d[1], db + shadow * d[2]
         sr, sg, sb = sr + shadow * d[3], sg + shadow * d[4], sb + shadow * d[5]
-    return (materials[m, M_EMISSIVE] + col[0] * dr + sr,
-            materials[m, M_EMISSIVE + 1] + col[1] * dg + sg,
-            materials[m, M_EMISSIVE + 2] + col[2] * db + sb, cast)
+    sc = M_SPECULAR_COLOR
+    return (materials[m, M_EMISSIVE] + col[0] * dr + sr * materials[m, sc],
+            materials[m, M_EMISSIVE + 1] + col[1] * dg + sg * materials[m, sc + 1],
+            materials[m, M_EMISSIVE + 2] + col[2] * db + sb * materials[m, sc + 2], cast)
 
 
 @inline
@@ -276,22 +203,22 @@ def _shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, key, bu, bv, p
     rays cast, front); n and g turned to face the incoming d,
     front whether d hit the outer side. key, mag: the hit's packed triangle (NO_SKIP for a
     shape) and magnitude (_hit_point); foot: its ray footprint (durer.kernels.surface)."""
-    materials = tab[0]
+    materials = tab.materials
     srf = _surface(geo, shp, tab, kind, ident, bu, bv, p[0], p[1], p[2], foot)
-    m = srf[11]
-    sign = -1.0 if d[0] * srf[3] + d[1] * srf[4] + d[2] * srf[5] > 0.0 else 1.0
-    g = (sign * srf[3], sign * srf[4], sign * srf[5])
-    n = (sign * srf[0], sign * srf[1], sign * srf[2])
+    m, sn, sg = srf.material, srf.n, srf.g
+    sign = -1.0 if d[0] * sg[0] + d[1] * sg[1] + d[2] * sg[2] > 0.0 else 1.0
+    g = (sign * sg[0], sign * sg[1], sign * sg[2])
+    n = (sign * sn[0], sign * sn[1], sign * sn[2])
     if n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0.0:
         n = g  # an interpolated normal turned away from the viewer: use the true one
-    c = _base_color(tab, m, srf[6], srf[7], (srf[13], srf[14], srf[15], srf[16]))
-    col = (c[0] * srf[8], c[1] * srf[9], c[2] * srf[10])
+    c = _base_color(tab, m, srf.u, srf.v, srf.duv)
+    col = (c[0] * srf.color[0], c[1] * srf.color[1], c[2] * srf.color[2])
     model = int(materials[m, M_SHADING])
     cast = 0
     if model == SHADE_UNLIT:
         r, gr, b = col
     elif model == SHADE_NORMALS:
-        r, gr, b = 0.5 * (srf[0] + 1.0), 0.5 * (srf[1] + 1.0), 0.5 * (srf[2] + 1.0)
+        r, gr, b = 0.5 * (sn[0] + 1.0), 0.5 * (sn[1] + 1.0), 0.5 * (sn[2] + 1.0)
     elif model == SHADE_DEPTH:
         z = -(view_row[0] * p[0] + view_row[1] * p[1] + view_row[2] * p[2] + view_row[3])
         r = gr = b = min(max((params[P_FAR] - z) / (params[P_FAR] - params[P_NEAR]), 0.0), 1.0)

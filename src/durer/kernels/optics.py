@@ -9,9 +9,7 @@ from __future__ import annotations
 
 import math
 
-
 from durer.kernels._jit import njit
-
 
 __all__ = [
     "reflect",

@@ -31,7 +31,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, njit, pjit, prange
 from durer.kernels.raster_bin import pixel_bounds, signed_area
 
 __all__ = ["COMPARES", "MODE_ZBUFFER", "MODE_COUNT", "MODE_EMIT", "passes", "raster_kernel"]
@@ -46,7 +46,7 @@ MODE_COUNT = 1  # count the fragments passing the test against a fixed depth buf
 MODE_EMIT = 2  # write those fragments out, in draw order
 
 
-@njit(inline="always")
+@inline
 def passes(lt, eq, gt, z, d):
     """Depth test of fragment depth z against stored d; (lt, eq, gt) = bits 0, 1, 2 of the compare id."""
     return (lt & (z < d)) | (eq & (z == d)) | (gt & (z > d))  # branch-free: it vectorizes
@@ -55,7 +55,7 @@ def passes(lt, eq, gt, z, d):
 _GRAIN = 2.0**-16  # the spacing of edge function values at pixel centres
 
 
-@njit(inline="always")
+@inline
 def _edge(xa, ya, xb, yb, sign, px, py):
     """Oriented edge a -> b: (value at (px, py) less the fill rule's grain, step per column, per row, grain)."""
     dx = sign * (xb - xa)
@@ -64,7 +64,7 @@ def _edge(xa, ya, xb, yb, sign, px, py):
     return dx * (py - ya) - dy * (px - xa) - grain, -dy, dx, grain
 
 
-@njit(inline="always")
+@inline
 def _corners(item, n_faces, win, faces, sub_win):
     """Window corners (x, y, z) of a drawn item: a face, or piece item - n_faces of a clipped face."""
     if item < n_faces:
@@ -114,7 +114,7 @@ def raster_kernel(win, faces, sub_win, n_faces, bins, bin_start, strip_h, compar
                     _row_extent(ids[r], rows, r)
 
 
-@njit(inline="always")
+@inline
 def _row_extent(row, rows, r):
     """rows[r] = (pixels of row (W,) int32 holding an item, first and last such column)."""
     width = row.shape[0]
@@ -127,7 +127,7 @@ def _row_extent(row, rows, r):
     rows[r, 0], rows[r, 1], rows[r, 2] = n, first, last
 
 
-@njit(inline="always")
+@inline
 def _draw(item, ya, yb, win, faces, sub_win, n_faces, compare, mode, depth, ids, out,
           frag_pixel, frag_item, frag_depth, width, height):
     """Rasterize one item within rows ya..yb; returns the fragment counter advanced."""
@@ -155,7 +155,7 @@ def _draw(item, ya, yb, win, faces, sub_win, n_faces, compare, mode, depth, ids,
                         lt, eq, gt, mode, depth, ids, out, frag_pixel, frag_item, frag_depth, width)
 
 
-@njit(inline="always")
+@inline
 def _draw_narrow(item, e0, e0x, e0y, e1, e1x, e1y, e2, e2x, e2y, z00, k1, k2, c0, c1, r0, r1,
                  lt, eq, gt, mode, depth, ids, out, frag_pixel, frag_item, frag_depth, width):
     """Pixel by pixel along each row of the bounding box: small triangles, and the fragment modes."""
@@ -218,7 +218,7 @@ def _draw_wide(item, e0, e0x, e0y, e1, e1x, e1y, e2, e2x, e2y, z00, k1, k2, c0, 
         zr += dzy
 
 
-@njit(inline="always")
+@inline
 def _span(f, fx, ifx, c0, lo, hi):
     """Narrow [lo, hi] to the columns c with f + (c - c0) fx >= 0 (f, fx exact; ifx = 1 / fx).
 

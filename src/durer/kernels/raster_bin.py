@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, njit, pjit, prange
 from durer.kernels.vertex import CLIP_MASK, REJECT_MASK
 
 __all__ = ["DROPPED", "CLIPPED", "CULL_NONE", "CULL_BACK", "CULL_FRONT", "signed_area", "pixel_bounds",
@@ -32,7 +32,7 @@ CULL_BACK = 1
 CULL_FRONT = 2
 
 
-@njit(inline="always")
+@inline
 def signed_area(x0, y0, x1, y1, x2, y2):
     """Doubled signed area of a window triangle: negative when counter-clockwise in NDC.
 
@@ -42,7 +42,7 @@ def signed_area(x0, y0, x1, y1, x2, y2):
     return (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0)
 
 
-@njit(inline="always")
+@inline
 def pixel_bounds(x0, y0, x1, y1, x2, y2, width, height):
     """Columns c0..c1 and rows r0..r1 of the pixels whose centres lie in the triangle's bounding
     box, clamped to the viewport (empty when c0 > c1 or r0 > r1): centre j + 1/2 >= xmin."""
@@ -53,7 +53,7 @@ def pixel_bounds(x0, y0, x1, y1, x2, y2, width, height):
     return c0, c1, r0, r1
 
 
-@njit(inline="always")
+@inline
 def _code(x0, y0, x1, y1, x2, y2, width, height, cull, strip_h):
     """Draw code of one unclipped window triangle (see the module docstring)."""
     area = signed_area(x0, y0, x1, y1, x2, y2)

@@ -14,12 +14,12 @@ and +y (row, downward): u_k is affine in the window position, so db_k = (du_k - 
 
 from __future__ import annotations
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, pjit, prange
 
 __all__ = ["resolve_kernel", "attributes_kernel", "setup", "barycentrics"]
 
 
-@njit(inline="always")
+@inline
 def setup(t, n_faces, win, faces, sub_win):
     """Corner data of item t: (x0, y0, x1, y1, x2, y2, u-scales s0, s1, s2) with s_k = (1/w_k) / area."""
     if t < n_faces:
@@ -38,7 +38,7 @@ def setup(t, n_faces, win, faces, sub_win):
     return x0, y0, x1, y1, x2, y2, w0 * inv_area, w1 * inv_area, w2 * inv_area
 
 
-@njit(inline="always")
+@inline
 def barycentrics(t, px, py, corner, n_faces, sub_bary, sub_face, derivatives):
     """Source face, barycentrics and their derivatives of item t at pixel centre (px, py).
 
@@ -75,7 +75,7 @@ def barycentrics(t, px, py, corner, n_faces, sub_bary, sub_face, derivatives):
             dy0 * B[0, 2] + dy1 * B[1, 2] + dy2 * B[2, 2])
 
 
-@njit(inline="always")
+@inline
 def _fragment(f, t, px, py, corner, n_faces, sub_bary, sub_face, derivatives, out_face, out_bary,
               out_dbdx, out_dbdy):
     """Write fragment f: the source face and barycentrics of item t at pixel centre (px, py)."""

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 from durer.kernels._jit import inline, njit
-
+from durer.kernels.scalar import clamp01
 
 __all__ = [
     "camera_ray",
@@ -52,13 +52,6 @@ def camera_ray(cam, x, y):
     return ox, oy, oz, dx * k, dy * k, dz * k, far
 
 
-
-@njit
-def _clamp01(x):
-    return min(max(x, 0.0), 1.0)
-
-
-
 @njit
 def edge_pixels(color, width, height, threshold):
     """Pixels whose clamped colour differs from the left or the upper neighbour's by more
@@ -74,7 +67,7 @@ def edge_pixels(color, width, height, threshold):
             if nb >= 0 and not flag[pix]:
                 d = 0.0
                 for c in range(3):
-                    d += abs(_clamp01(color[pix, c]) - _clamp01(color[nb, c]))
+                    d += abs(clamp01(color[pix, c]) - clamp01(color[nb, c]))
                 if d > threshold:
                     flag[pix] = True
                     count += 1

@@ -35,14 +35,13 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from durer.kernels import layout as L
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, njit, pjit_contract, prange
+from durer.kernels.scalar import checker_odd, clamp01, light_term, unit3, whole_exponent
 from durer.kernels.texture import material_normal, material_texture
 
 __all__ = [
-    "power", "lighting", "material_flags", "shade_one", "write_rgba", "shade_kernel",
+    "lighting", "material_flags", "shade_one", "write_rgba", "shade_kernel",
     "light_vertices_kernel",
 ]
 
@@ -50,11 +49,8 @@ __all__ = [
 # LLVM keeps them out of line and each passes a dozen arrays (measured 5x slower). Small
 # helpers are left to LLVM, which inlines them anyway; numba-level inlining of everything
 # costs three times the compile time for no speed. Texture lookups stay out-of-line calls,
-# paid only by textured fragments.
-inline = njit(inline="always")
-# Fused multiply-adds ("contract") and no zero-division checks (every division is guarded):
-# about 10 % faster; no flag that assumes away inf or NaN.
-FAST = {"fastmath": {"contract"}, "error_model": "numpy"}
+# paid only by textured fragments. The two kernels fuse multiply-adds (pjit_contract): about
+# 10 % faster.
 
 # Per-material flags, decoded once per call instead of per fragment (see material_flags).
 SHADING_BITS = 7  # the low bits hold the SHADE_* id
@@ -86,40 +82,8 @@ def material_flags(materials, out):
             f |= F_DERIVATIVES
         if int(materials[m, L.M_SPECULAR_MODEL]) == L.SPEC_BLINN:
             f |= F_BLINN
-        e = materials[m, L.M_SHININESS]
-        if e >= 0.0 and e <= 1024.0 and e == np.floor(e):
-            f |= (int(e) + 1) << SHIFT_SHININESS
+        f |= (whole_exponent(materials[m, L.M_SHININESS]) + 1) << SHIFT_SHININESS
         out[m] = f
-
-
-@njit
-def _ipow(x, n):
-    """x ** n for an integer n >= 0 by repeated squaring (x ** 0 = 1, also for x = 0)."""
-    r = 1.0
-    while n:
-        if n & 1:
-            r *= x
-        x *= x
-        n >>= 1
-    return r
-
-
-@njit
-def power(x, e):
-    """x ** e for x >= 0: by squaring when e is a whole number in [0, 1024], else float **."""
-    if e >= 0.0 and e <= 1024.0 and e == np.floor(e):
-        return _ipow(x, int(e))
-    return x ** e
-
-
-@njit
-def _unit3(x, y, z, fx, fy, fz):
-    """(x, y, z) normalised, or the fallback (fx, fy, fz) where it has no length."""
-    s = x * x + y * y + z * z
-    if not s > 1e-300:
-        return fx, fy, fz
-    k = 1.0 / math.sqrt(s)
-    return x * k, y * k, z * k
 
 
 @njit
@@ -138,40 +102,13 @@ def _face_normal(pos, i, j, k):
     bx = pos[k, 0] - pos[i, 0]
     by = pos[k, 1] - pos[i, 1]
     bz = pos[k, 2] - pos[i, 2]
-    return _unit3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, 0.0, 0.0, 1.0)
+    return unit3(ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx, 0.0, 0.0, 1.0)
 
 
 @njit
 def _faces_away(g, p, eye):
     """True where the geometric normal g points away from the eye seen from p."""
     return g[0] * (eye[0] - p[0]) + g[1] * (eye[1] - p[1]) + g[2] * (eye[2] - p[2]) < 0.0
-
-
-@inline
-def _light_dir(lights, li, px, py, pz, nx, ny, nz):
-    """Unit direction towards light li and its attenuation times spot factor (0: unlit)."""
-    if int(lights[li, L.L_TYPE]) == L.LIGHT_DIRECTIONAL:
-        return -lights[li, L.L_DIRECTION], -lights[li, L.L_DIRECTION + 1], \
-            -lights[li, L.L_DIRECTION + 2], 1.0
-    lx = lights[li, L.L_POSITION] - px
-    ly = lights[li, L.L_POSITION + 1] - py
-    lz = lights[li, L.L_POSITION + 2] - pz
-    d = math.sqrt(lx * lx + ly * ly + lz * lz)
-    if d > 0.0:
-        lx /= d
-        ly /= d
-        lz /= d
-    else:  # the light touches the surface: light it head-on
-        lx, ly, lz = nx, ny, nz
-    den = lights[li, L.L_KC] + lights[li, L.L_KL] * d + lights[li, L.L_KQ] * d * d
-    att = 1.0 / den if den > 1e-300 else 1e300  # kc = 0 with the light on the surface
-    if int(lights[li, L.L_TYPE]) == L.LIGHT_SPOT:
-        cos_a = -(lx * lights[li, L.L_DIRECTION] + ly * lights[li, L.L_DIRECTION + 1]
-                  + lz * lights[li, L.L_DIRECTION + 2])
-        if cos_a < lights[li, L.L_COS_CUTOFF]:
-            return lx, ly, lz, 0.0
-        att *= power(cos_a, lights[li, L.L_SPOT_EXPONENT])
-    return lx, ly, lz, att
 
 
 @inline
@@ -192,30 +129,10 @@ def lighting(px, py, pz, nx, ny, nz, vx, vy, vz, materials, m, flags, lights, am
     dg = ka * ambient[1]
     db = ka * ambient[2]
     sr, sg, sb = 0.0, 0.0, 0.0
-    ndv = nx * vx + ny * vy + nz * vz
     for li in range(lights.shape[0]):
-        lx, ly, lz, att = _light_dir(lights, li, px, py, pz, nx, ny, nz)
-        ndl = nx * lx + ny * ly + nz * lz
-        if ndl <= 0.0 or att == 0.0:  # [N.L > 0] gates the specular too
-            continue
-        ir = att * lights[li, L.L_COLOR]
-        ig = att * lights[li, L.L_COLOR + 1]
-        ib = att * lights[li, L.L_COLOR + 2]
-        dr += kd * ndl * ir
-        dg += kd * ndl * ig
-        db += kd * ndl * ib
-        if ks == 0.0:
-            continue
-        if blinn:
-            hx, hy, hz = _unit3(lx + vx, ly + vy, lz + vz, nx, ny, nz)
-            base = nx * hx + ny * hy + nz * hz
-        else:
-            base = 2.0 * ndl * ndv - (lx * vx + ly * vy + lz * vz)  # R.V, R = 2 (N.L) N - L
-        base = max(base, 0.0)  # no early out: max(R.V, 0)^0 is 1
-        k = ks * (_ipow(base, ishin) if ishin >= 0 else base ** shin)
-        sr += k * ir
-        sg += k * ig
-        sb += k * ib
+        d = light_term(lights, li, px, py, pz, nx, ny, nz, vx, vy, vz, kd, ks, blinn, ishin, shin)
+        dr, dg, db = dr + d[0], dg + d[1], db + d[2]
+        sr, sg, sb = sr + d[3], sg + d[4], sb + d[5]
     sc = L.M_SPECULAR_COLOR
     return (dr, dg, db, sr * materials[m, sc], sg * materials[m, sc + 1],
             sb * materials[m, sc + 2])
@@ -225,9 +142,7 @@ def lighting(px, py, pz, nx, ny, nz, vx, vy, vz, materials, m, flags, lights, am
 def _checker(materials, m, u, v):
     """M_COLOR on the even squares of the checkerboard, M_CHECKER_COLOR on the odd ones."""
     o = L.M_COLOR
-    s = materials[m, L.M_CHECKER_SCALE]
-    k = np.floor(u * s) + np.floor(v * s)  # floats: no int overflow; NaN counts as even
-    if k - 2.0 * np.floor(0.5 * k) == 1.0:
+    if checker_odd(u, v, materials[m, L.M_CHECKER_SCALE]):
         o = L.M_CHECKER_COLOR
     return materials[m, o], materials[m, o + 1], materials[m, o + 2]
 
@@ -245,7 +160,7 @@ def _uv_derivatives(d, uvs, a, b, c):
 @inline
 def _lit(p, n, col, cr, cg, cb, materials, m, flags, lights, ambient, eye):
     """Ie + C D + S at point p with unit normal n; C = (cr, cg, cb) x vertex colour col."""
-    vx, vy, vz = _unit3(eye[0] - p[0], eye[1] - p[1], eye[2] - p[2], n[0], n[1], n[2])
+    vx, vy, vz = unit3(eye[0] - p[0], eye[1] - p[1], eye[2] - p[2], n[0], n[1], n[2])
     dr, dg, db, sr, sg, sb = lighting(p[0], p[1], p[2], n[0], n[1], n[2], vx, vy, vz,
                                       materials, m, flags, lights, ambient)
     return (materials[m, L.M_EMISSIVE] + cr * col[0] * dr + sr,
@@ -363,21 +278,16 @@ def shade_one(f, w0, w1, w2, d, positions, normals, uvs, colors, faces, face_mat
     return r, g, bl, alpha
 
 
-@njit
-def _clamp01(x):
-    return min(max(x, 0.0), 1.0)
-
-
-@njit(inline="always")
+@inline
 def write_rgba(out, i, r, g, b, a):
     """out[i] = (r, g, b, a) clamped to [0, 1]."""
-    out[i, 0] = _clamp01(r)
-    out[i, 1] = _clamp01(g)
-    out[i, 2] = _clamp01(b)
-    out[i, 3] = _clamp01(a)
+    out[i, 0] = clamp01(r)
+    out[i, 1] = clamp01(g)
+    out[i, 2] = clamp01(b)
+    out[i, 3] = clamp01(a)
 
 
-@pjit(**FAST)
+@pjit_contract
 def shade_kernel(face, bary, dbdx, dbdy, positions, normals, uvs, colors, faces, face_material,
                  materials, mflags, lights, ambient, texels, levels, textures, tangents,
                  bitangents, eye, view_from_world, near, far, corner_colors, out):
@@ -405,7 +315,7 @@ def shade_kernel(face, bary, dbdx, dbdy, positions, normals, uvs, colors, faces,
         write_rgba(out, i, r, g, b, a)
 
 
-@pjit(**FAST)
+@pjit_contract
 def light_vertices_kernel(positions, normals, colors, faces, face_material, materials, mflags,
                           lights, ambient, eye, out):
     """Gouraud corner colours; out : (M, 3, 3) float64 clamped RGB per face corner, filled.
@@ -425,12 +335,12 @@ def light_vertices_kernel(positions, normals, colors, faces, face_material, mate
         for k in range(3):
             vi = faces[f, k]
             p = (positions[vi, 0], positions[vi, 1], positions[vi, 2])
-            n = _unit3(normals[vi, 0], normals[vi, 1], normals[vi, 2], g[0], g[1], g[2])
+            n = unit3(normals[vi, 0], normals[vi, 1], normals[vi, 2], g[0], g[1], g[2])
             if flags & F_DOUBLE_SIDED and _faces_away(g, p, eye):
                 n = (-n[0], -n[1], -n[2])
             col = (colors[vi, 0], colors[vi, 1], colors[vi, 2])
             r, gr, bl = _lit(p, n, col, cr, cg, cb, materials, m, flags, lights, ambient, eye)
-            out[f, k, 0] = _clamp01(r)
-            out[f, k, 1] = _clamp01(gr)
-            out[f, k, 2] = _clamp01(bl)
+            out[f, k, 0] = clamp01(r)
+            out[f, k, 1] = clamp01(gr)
+            out[f, k, 2] = clamp01(bl)
 

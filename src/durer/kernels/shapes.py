@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from durer.kernels._jit import njit
+from durer.kernels._jit import inline, njit
 from durer.kernels.layout import SHAPE_BOX, SHAPE_PLANE, SHAPE_SPHERE
 
 __all__ = [
@@ -64,7 +64,7 @@ def ray_sphere(ox, oy, oz, dx, dy, dz, t_min, t_max, r2=1.0):
     return _first_in(t0, t1, t_min, t_max)
 
 
-@njit(inline="always")
+@inline
 def _first_in(t0, t1, t_min, t_max):
     """The first of the roots t0 <= t1 inside (t_min, t_max), or MISS."""
     if t0 > t_min and t0 < t_max:

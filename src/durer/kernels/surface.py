@@ -46,6 +46,8 @@ from durer.kernels.layout import (
     M_OPACITY,
     SHAPE_SPHERE,
 )
+from durer.kernels.records import Surface
+from durer.kernels.scalar import checker_odd
 from durer.kernels.texture import footprint_duv, material_normal, material_texture
 
 __all__ = [
@@ -80,7 +82,7 @@ NO_FOOT = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)  # no footprint: the fin
 @inline
 def _shape_t(shp, s, ox, oy, oz, dx, dy, dz, t_min, t_max):
     """t of the ray's hit with shape s in (t_min, t_max), or MISS."""
-    fast, bound = shp[5], shp[4]
+    fast, bound = shp.fast, shp.bound
     mode = fast[s, 0]
     t = MISS
     if mode == FAST_SPHERE:
@@ -95,7 +97,7 @@ def _shape_t(shp, s, ox, oy, oz, dx, dy, dz, t_min, t_max):
                 t = tp
     elif not outside_sphere(bound[s, 0], bound[s, 1], bound[s, 2], bound[s, 3], ox, oy, oz, dx,
                             dy, dz, t_max):
-        t = ray_shape(shp[0][s], shp[1], s, ox, oy, oz, dx, dy, dz, t_min, t_max)
+        t = ray_shape(shp.kind[s], shp.inv, s, ox, oy, oz, dx, dy, dz, t_min, t_max)
     return t
 
 
@@ -113,7 +115,7 @@ def _on_square(fast, s, px, py, pz):
 def _shape_culled(shp, s, ox, oy, oz, dx, dy, dz, t, cull):
     """Whether the hit at t of shape s is culled (see durer.kernels.intersect): its outward
     normal there faces along the ray (a back face) or against it (a front face)."""
-    fast = shp[5]
+    fast = shp.fast
     if fast[s, FAST_CULLABLE] == 0.0:
         return False
     if fast[s, 0] == FAST_PLANE:
@@ -121,7 +123,7 @@ def _shape_culled(shp, s, ox, oy, oz, dx, dy, dz, t, cull):
     elif fast[s, 0] == FAST_SPHERE:  # the normal's direction: from the centre to the hit
         nx, ny, nz = ox + t * dx - fast[s, 1], oy + t * dy - fast[s, 2], oz + t * dz - fast[s, 3]
     else:
-        n = shape_normal_uv(shp[0][s], shp[1], s, ox + t * dx, oy + t * dy, oz + t * dz, False)
+        n = shape_normal_uv(shp.kind[s], shp.inv, s, ox + t * dx, oy + t * dy, oz + t * dz, False)
         nx, ny, nz = n[0], n[1], n[2]
     facing = nx * dx + ny * dy + nz * dz
     return facing >= 0.0 if cull == CULL_BACK else facing <= 0.0
@@ -134,7 +136,7 @@ def _unculled_shapes(shp, ox, oy, oz, dx, dy, dz, t_max, t, hit, cull):
     the shape's next hit): a call of its own for the rare camera ray whose nearest shape hit
     is culled, which keeps the common loop as short as without culling."""
     kind, ident, key = hit
-    for s in range(shp[0].shape[0]):
+    for s in range(shp.kind.shape[0]):
         ts = _shape_t(shp, s, ox, oy, oz, dx, dy, dz, 0.0, min(t, t_max))
         if ts < t and _shape_culled(shp, s, ox, oy, oz, dx, dy, dz, ts, cull):
             ts = _shape_t(shp, s, ox, oy, oz, dx, dy, dz, ts, min(t, t_max))  # its far side
@@ -164,18 +166,18 @@ def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cull
     crossed twice and is never skipped. cull: CULL_* of durer.kernels.intersect (camera rays);
     a culled shape hit gives way to the shape's next. ring: the corners of a face whose
     neighbours are ignored (see _blocked)."""
-    boxes, links, tri, sphere, prim, cullable, _, corners = acc
+    boxes, links, tri, sphere, prim = acc.boxes, acc.links, acc.tri, acc.sphere, acc.prim
     t, k, u, v = MISS, -1, 0.0, 0.0
     if tri.shape[0] > 0:  # a scene of analytic shapes only skips the call
         t, k, u, v = bvh_first(boxes, links, tri, sphere, bstack, tstack, ox, oy, oz, dx, dy,
-                               dz, 0.0, t_max, skip[0], (skip[1], cull, cullable, ring,
-                                                          corners))
+                               dz, 0.0, t_max, skip[0], (skip[1], cull, acc.cullable, ring,
+                                                          acc.corners))
         if k >= 0 and skip[0] >= 0 and _same_spot(acc, k, skip[0], t, ox, oy, oz):
             t, k, u, v = _past_the_spot(acc, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack,
                                         (k, skip[0]), cull, ring)
     kind, ident, key = (0, prim[k], k) if k >= 0 else (-1, -1, NO_SKIP)
     t_tri, hit_tri = t, (kind, ident, key)
-    for s in range(shp[0].shape[0]):
+    for s in range(shp.kind.shape[0]):
         ts = _shape_t(shp, s, ox, oy, oz, dx, dy, dz, 0.0, min(t, t_max))
         if ts < t:
             t, kind, ident, key = ts, 1, s, NO_SKIP
@@ -190,7 +192,7 @@ def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cull
 def _same_spot(acc, k, crossed, t, ox, oy, oz):
     """Whether packed triangle k, hit at t, belongs to the object of the triangle ``crossed``
     that the ray went on through, within SAME_SPOT x its origin's magnitude."""
-    prim, face_object = acc[4], acc[6]
+    prim, face_object = acc.prim, acc.face_object
     return (face_object[prim[k]] == face_object[prim[crossed]]
             and t < SAME_SPOT * max(abs(ox), abs(oy), abs(oz)))
 
@@ -200,12 +202,11 @@ def _past_the_spot(acc, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cul
     """The closest triangle hit past the neighbours of the crossed face met at the spot the
     ray crossed it (see _closest): a call of its own for a rare case (a ray through the edge
     or corner of faces it goes on through), which keeps the common path short."""
-    boxes, links, tri, sphere, cullable, corners = acc[0], acc[1], acc[2], acc[3], acc[5], acc[7]
     t, k, u, v = MISS, -1, 0.0, 0.0
     for _ in range(4):  # a ray through a corner may meet a few such neighbours
-        t, k, u, v = bvh_first(boxes, links, tri, sphere, bstack, tstack, ox, oy, oz, dx, dy,
-                               dz, 0.0, t_max, skip[0], (skip[1], cull, cullable, ring,
-                                                          corners))
+        t, k, u, v = bvh_first(acc.boxes, acc.links, acc.tri, acc.sphere, bstack, tstack, ox,
+                               oy, oz, dx, dy, dz, 0.0, t_max, skip[0],
+                               (skip[1], cull, acc.cullable, ring, acc.corners))
         if not (k >= 0 and _same_spot(acc, k, skip[0], t, ox, oy, oz)):
             break
         skip = (k, skip[0])
@@ -218,10 +219,10 @@ def _blocked(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, skip, ring):
     whose key is ``skip`` (the one the ray leaves) aside, and with ring (3 vertex ids, or
     NO_RING) the triangles that share a corner with that face: around a smooth-shaded face
     they stand for the same smooth surface, which its shading normal says is lit."""
-    boxes, links, tri, sphere, corners = acc[0], acc[1], acc[2], acc[3], acc[7]
-    hit = tri.shape[0] > 0 and bvh_occluded(boxes, links, tri, sphere, bstack, ox, oy, oz, dx,
-                                            dy, dz, 0.0, t_max, skip, ring, corners)
-    for s in range(shp[0].shape[0]):
+    hit = acc.tri.shape[0] > 0 and bvh_occluded(acc.boxes, acc.links, acc.tri, acc.sphere,
+                                                bstack, ox, oy, oz, dx, dy, dz, 0.0, t_max,
+                                                skip, ring, acc.corners)
+    for s in range(shp.kind.shape[0]):
         hit = hit or _shape_t(shp, s, ox, oy, oz, dx, dy, dz, 0.0, t_max) < MISS
     return hit
 
@@ -233,7 +234,7 @@ def _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t):
     packed row (magnitude max over x, y, z of |v0| + |e1| + |e2|); a shape's is o + t d
     (magnitude |o| + t, d unit)."""
     if kind == 0:
-        tri = acc[2]
+        tri = acc.tri
         px = tri[key, 0] + bu * tri[key, 3] + bv * tri[key, 6]
         py = tri[key, 1] + bu * tri[key, 4] + bv * tri[key, 7]
         pz = tri[key, 2] + bu * tri[key, 5] + bv * tri[key, 8]
@@ -255,19 +256,18 @@ def _lift(p, g, side, mag):
 
 @inline
 def _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, foot):
-    """Attributes at a hit: (n (3), ng (3), u, v, vertex colour (3), material, object,
-    duv (4)).
+    """The :class:`~durer.kernels.records.Surface` at a hit of kind (0 a triangle, 1 a
+    shape) and id ident, at barycentrics (bu, bv) or world point p.
 
-    n is the interpolated (or analytic) unit normal, bent by a normal map; ng the outward unit
-    geometric normal; duv (du/dx, dv/dx, du/dy, dv/dy) the uv derivatives of the footprint foot
-    (a (3), b (3), d (3): see durer.kernels.texture.footprint_duv; NO_FOOT for none, or where
-    the material does not filter trilinearly)."""
-    positions, normals, uvs, colors, faces, face_material, face_object, tangents, bitangents = geo
-    materials = tab[0]
+    n is the interpolated (or analytic) unit normal, bent by a normal map; g the outward unit
+    geometric normal; duv the uv derivatives of the footprint foot (a (3), b (3), d (3): see
+    durer.kernels.texture.footprint_duv; NO_FOOT for none, or where the material does not
+    filter trilinearly)."""
+    materials = tab.materials
     duv = (0.0, 0.0, 0.0, 0.0)
     if kind == 1:
-        m = shp[2][ident]
-        fast, inv = shp[5], shp[1]
+        m = shp.material[ident]
+        fast, inv = shp.fast, shp.inv
         mode, need_uv = fast[ident, 0], _needs_uv(materials, m)
         if mode == FAST_PLANE:  # uv = (x, -z) in object space: two rows of object_from_world
             nx, ny, nz, u, v = fast[ident, 1], fast[ident, 2], fast[ident, 3], 0.0, 0.0
@@ -286,13 +286,16 @@ def _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, foot):
             nz = (pz - fast[ident, 3]) * k
             u = v = 0.0
         else:
-            nx, ny, nz, u, v = shape_normal_uv(shp[0][ident], inv, ident, px, py, pz, need_uv)
+            nx, ny, nz, u, v = shape_normal_uv(shp.kind[ident], inv, ident, px, py, pz, need_uv)
             if need_uv and _filtered(materials, m, foot):
-                tu, tv = _shape_uv_gradients(shp[0][ident], inv, ident, px, py, pz)
+                tu, tv = _shape_uv_gradients(shp.kind[ident], inv, ident, px, py, pz)
                 duv = footprint_duv(foot, (nx, ny, nz), tu, tv)
-        return (nx, ny, nz, nx, ny, nz, u, v, 1.0, 1.0, 1.0, m, shp[3][ident], duv[0], duv[1],
-                duv[2], duv[3])
+        n = (nx, ny, nz)  # int64 ids: both paths return one Surface type, whatever the dtypes
+        return Surface(n, n, u, v, (1.0, 1.0, 1.0), np.int64(m), np.int64(shp.object[ident]),
+                       duv)
     f = ident
+    positions, normals, uvs, colors, faces = geo.positions, geo.normals, geo.uvs, geo.colors, \
+        geo.faces
     a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
     w0, w1, w2 = 1.0 - bu - bv, bu, bv
     ax, ay, az = positions[a, 0], positions[a, 1], positions[a, 2]
@@ -312,18 +315,18 @@ def _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, foot):
         nx, ny, nz = gx, gy, gz
     u = w0 * uvs[a, 0] + w1 * uvs[b, 0] + w2 * uvs[c, 0]
     v = w0 * uvs[a, 1] + w1 * uvs[b, 1] + w2 * uvs[c, 1]
-    m = face_material[f]
+    m = geo.face_material[f]
     if _filtered(materials, m, foot):
         tu, tv = _uv_gradients(positions, uvs, faces, f)
         duv = footprint_duv(foot, (gx, gy, gz), tu, tv)
-    if materials[m, M_NORMAL_TEX] >= 0.0 and tangents.shape[0] > 0:
-        nx, ny, nz = material_normal((nx, ny, nz), f, materials, m, u, v, duv, tab[3], tab[4],
-                                     tab[5], tangents, bitangents)
-    return (nx, ny, nz, gx, gy, gz, u, v,
-            w0 * colors[a, 0] + w1 * colors[b, 0] + w2 * colors[c, 0],
-            w0 * colors[a, 1] + w1 * colors[b, 1] + w2 * colors[c, 1],
-            w0 * colors[a, 2] + w1 * colors[b, 2] + w2 * colors[c, 2], m, face_object[f],
-            duv[0], duv[1], duv[2], duv[3])
+    if materials[m, M_NORMAL_TEX] >= 0.0 and geo.tangents.shape[0] > 0:
+        nx, ny, nz = material_normal((nx, ny, nz), f, materials, m, u, v, duv, tab.texels,
+                                     tab.levels, tab.textures, geo.tangents, geo.bitangents)
+    color = (w0 * colors[a, 0] + w1 * colors[b, 0] + w2 * colors[c, 0],
+             w0 * colors[a, 1] + w1 * colors[b, 1] + w2 * colors[c, 1],
+             w0 * colors[a, 2] + w1 * colors[b, 2] + w2 * colors[c, 2])
+    return Surface((nx, ny, nz), (gx, gy, gz), u, v, color, np.int64(m),
+                   np.int64(geo.face_object[f]), duv)
 
 
 @inline
@@ -401,20 +404,17 @@ def _base_color(tab, m, u, v, duv):
     (M_COLOR where floor(u s) + floor(v s) is even, as the rasterizer), times the diffuse
     texture at the level of detail of the uv derivatives duv (4) (zeros: the finest level),
     alpha = opacity x its alpha."""
-    materials = tab[0]
+    materials = tab.materials
     o = M_COLOR
     sc = materials[m, M_CHECKER_SCALE]
-    if sc > 0.0:
-        k = np.floor(u * sc) + np.floor(v * sc)  # floats: math.floor would round-trip via int
-        if k - 2.0 * np.floor(0.5 * k) == 1.0:
-            o = M_CHECKER_COLOR
+    if sc > 0.0 and checker_odd(u, v, sc):
+        o = M_CHECKER_COLOR
     r, g, b, a = materials[m, o], materials[m, o + 1], materials[m, o + 2], materials[m, M_OPACITY]
     if materials[m, M_DIFFUSE_TEX] >= 0.0:
-        tr, tg, tb, ta = material_texture(materials, m, u, v, duv, tab[3], tab[4], tab[5])
+        tr, tg, tb, ta = material_texture(materials, m, u, v, duv, tab.texels, tab.levels,
+                                          tab.textures)
         r, g, b, a = r * tr, g * tg, b * tb, a * ta
     return r, g, b, a
-
-
 
 
 @njit

@@ -38,6 +38,7 @@ from durer.kernels.layout import (
     TEX_WIDTH,
     WRAP_CLAMP,
 )
+from durer.kernels.scalar import unit3
 
 __all__ = [
     "footprint_duv",
@@ -213,17 +214,6 @@ def lod_kernel(duv_dx, duv_dy, w, h, out):
         out[i] = lod_lambda(duv_dx[i, 0], duv_dx[i, 1], duv_dy[i, 0], duv_dy[i, 1], w, h)
 
 
-
-@njit
-def _normalized(x, y, z, n):
-    """(x, y, z) normalised, or the 3-tuple n where it has no length."""
-    s = x * x + y * y + z * z
-    if not s > 1e-300:
-        return n
-    k = 1.0 / math.sqrt(s)
-    return x * k, y * k, z * k
-
-
 @njit
 def _perpendicular(a, n):
     """a minus its component along the unit vector n (3-tuples)."""
@@ -254,8 +244,8 @@ def normal_map(n, t, b, texels, levels, textures, tex, scale, u, v, lam, filt, w
     x = scale * (2.0 * r - 1.0)
     y = scale * (2.0 * g - 1.0)
     z = 2.0 * bl - 1.0
-    return _normalized(x * tx + y * cx + z * nx, x * ty + y * cy + z * ny,
-                       x * tz + y * cz + z * nz, n)
+    return unit3(x * tx + y * cx + z * nx, x * ty + y * cy + z * ny, x * tz + y * cz + z * nz,
+                 n[0], n[1], n[2])
 
 
 @njit
@@ -285,9 +275,9 @@ def height_map(n, t, b, texels, levels, textures, tex, scale, u, v, wrap):
     hu *= scale / det
     hv *= scale / det
     # cross(T + s hu N, B + s hv N) / det = N + s (hv (T x N) + hu (N x B)) / det
-    return _normalized(nx + hv * (ty * nz - tz * ny) + hu * (ny * bz - nz * by),
-                       ny + hv * (tz * nx - tx * nz) + hu * (nz * bx - nx * bz),
-                       nz + hv * (tx * ny - ty * nx) + hu * (nx * by - ny * bx), n)
+    return unit3(nx + hv * (ty * nz - tz * ny) + hu * (ny * bz - nz * by),
+                 ny + hv * (tz * nx - tx * nz) + hu * (nz * bx - nx * bz),
+                 nz + hv * (tx * ny - ty * nx) + hu * (nx * by - ny * bx), n[0], n[1], n[2])
 
 
 # --- a material row's textures (columns of kernels.layout) ------------------------------------

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from durer.kernels._jit import njit, pjit, prange
+from durer.kernels._jit import inline, pjit, prange
 
 __all__ = ["SUBPIXEL", "vertex_kernel", "window_of", "outcode_of"]
 
@@ -37,7 +37,7 @@ REJECT_MASK = OUT_GUARD_LEFT | OUT_GUARD_RIGHT | OUT_GUARD_BOTTOM | OUT_GUARD_TO
 CLIP_MASK = REJECT_MASK | OUT_W
 
 
-@njit(inline="always")
+@inline
 def outcode_of(x, y, z, w, gx, gy):
     """Bit set of the clip planes (x, y, z, w) lies outside; (gx, gy) the guard band in NDC units."""
     gxw = gx * w
@@ -63,7 +63,7 @@ def outcode_of(x, y, z, w, gx, gy):
     return c
 
 
-@njit(inline="always")
+@inline
 def window_of(x, y, z, w, width, height):
     """Perspective division and viewport transform of one clip-space point.
 

@@ -39,26 +39,15 @@ of those that reach nothing is the sample's transmittance (1 - coverage). Reflec
 refracted and shadow rays are never culled.
 """
 
-
 from __future__ import annotations
 
-import numba
 import numpy as np
 
-from durer.kernels._jit import inline, njit, pjit, prange
-from durer.kernels.intersect import (
-    CULL_NONE,
-    MISS,
-    borrow,
-    claim,
-)
-from durer.kernels.layout import (
-    M_IOR,
-    M_KR,
-    M_KT,
-    M_OPACITY,
-)
-from durer.kernels.lighting import (  # the settings table and light_term are re-exported
+from durer.kernels._intrinsics import borrow, claim
+from durer.kernels._jit import get_num_threads, inline, njit, pjit, prange
+from durer.kernels.intersect import CULL_NONE, MISS
+from durer.kernels.layout import M_IOR, M_KR, M_KT, M_OPACITY
+from durer.kernels.lighting import (  # the settings table, re-exported for render.raytrace
     P_BACKGROUND,
     P_CULL,
     P_CUTOFF,
@@ -72,10 +61,11 @@ from durer.kernels.lighting import (  # the settings table and light_term are re
     P_SHADOWS,
     P_TRANSPARENT,
     _shade_hit,
-    light_term,
 )
 from durer.kernels.optics import reflect, refract, schlick
-from durer.kernels.sampling import _clamp01, camera_ray, edge_pixels, hash_uniform
+from durer.kernels.records import Accel, Geometry, Shapes, Tables
+from durer.kernels.sampling import camera_ray, edge_pixels, hash_uniform
+from durer.kernels.scalar import clamp01
 from durer.kernels.surface import (
     FAST_AXES,
     FAST_COLUMNS,
@@ -117,14 +107,8 @@ __all__ = [
     "P_SHADOWS",
     "P_TRANSPARENT",
     "RAY_FIELDS",
-    "camera_ray",
     "edge_pixels",
-    "hash_uniform",
-    "light_term",
-    "reflect",
-    "refract",
     "render_kernel",
-    "schlick",
     "trace_sample",
 ]
 
@@ -221,7 +205,7 @@ def _footprint(cam, params, step, straight, path, t, t_max, d):
 
 @inline
 def _material_of(geo, shp, kind, ident):
-    return geo[5][ident] if kind == 0 else shp[2][ident]
+    return geo.face_material[ident] if kind == 0 else shp.material[ident]
 
 
 @inline
@@ -239,7 +223,7 @@ def trace_sample(geo, acc, shp, tab, params, view_row, cam, step, rays, bstack, 
     r = g = b = seen = 0.0
     t_max, w, depth, ior, path = t_far, 1.0, 1.0, 1.0, 0.0  # the camera ray ends at the far plane
     sp, first, more, skip, straight = 0, True, True, NO_SKIPS, True
-    cull, materials = int(params[P_CULL]), tab[0]
+    cull, materials = int(params[P_CULL]), tab.materials
     n_camera = n_other = n_shadow = 0
     while more:  # the ray in hand is traced; its children wait on the stack
         if first:
@@ -305,9 +289,9 @@ def _pixel(geo, acc, shp, tab, params, view_row, cam, rays, bstack, tstack, pix,
                  if one else camera_ray(cam, j + (c + sx) * step, i + (a + sy) * step))
             res = trace_sample(geo, acc, shp, tab, params, view_row, cam, step, rays, bstack,
                                tstack, o[0], o[1], o[2], o[3], o[4], o[5], o[6], counts)
-            r += _clamp01(res[0])
-            g += _clamp01(res[1])
-            b += _clamp01(res[2])
+            r += clamp01(res[0])
+            g += clamp01(res[1])
+            b += clamp01(res[2])
             cover += 1.0 - res[3]
     k = 1.0 / (n * n)
     return r * k, g * k, b * k, cover * k
@@ -332,12 +316,12 @@ def _centre_hit(acc, shp, geo, tab, params, cam, view_row, bstack, tstack, pix, 
             break
         px, py, pz, mag = _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
         srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
-        if tab[0][srf[11], M_OPACITY] >= 1.0:
+        if tab.materials[srf.material, M_OPACITY] >= 1.0:
             z = -(view_row[0] * px + view_row[1] * py + view_row[2] * pz + view_row[3])
-            return z, srf[0], srf[1], srf[2], srf[12]
-        sign = -1.0 if dx * srf[3] + dy * srf[4] + dz * srf[5] > 0.0 else 1.0
-        ox, oy, oz = _through((px, py, pz), (sign * srf[3], sign * srf[4], sign * srf[5]), key,
-                              mag)
+            return z, srf.n[0], srf.n[1], srf.n[2], srf.object
+        g = srf.g
+        sign = -1.0 if dx * g[0] + dy * g[1] + dz * g[2] > 0.0 else 1.0
+        ox, oy, oz = _through((px, py, pz), (sign * g[0], sign * g[1], sign * g[2]), key, mag)
         t_max, skip = t_max - t, (key, skip[0])
     return np.inf, 0.0, 0.0, 0.0, -1
 
@@ -357,14 +341,15 @@ def _trace_chunk(q0, q1, pixels, width, height, n, jitter, seed, mode, positions
     item, every per-ray step inlined into it. centres (CHUNK, 7) scratch: with one sample per
     pixel, the camera rays of the chunk are made first, in a loop of their own, where the
     square roots and divisions of successive rays overlap (WHITTED 1 spp 5-8 % faster)."""
-    geo = (borrow(positions), borrow(normals), borrow(uvs), borrow(colors), borrow(faces),
-           borrow(face_material), borrow(face_object), borrow(tangents), borrow(bitangents))
-    acc = (borrow(boxes), borrow(links), borrow(tri), borrow(sphere), borrow(prim),
-           borrow(cullable), borrow(face_object), borrow(corners))
-    shp = (borrow(shape_type), borrow(shape_inv), borrow(shape_material), borrow(shape_object),
-           borrow(shape_bound), borrow(shape_fast))
-    tab = (borrow(materials), borrow(lights), borrow(ambient), borrow(texels), borrow(levels),
-           borrow(textures))
+    geo = Geometry(borrow(positions), borrow(normals), borrow(uvs), borrow(colors),
+                   borrow(faces), borrow(face_material), borrow(face_object), borrow(tangents),
+                   borrow(bitangents))
+    acc = Accel(borrow(boxes), borrow(links), borrow(tri), borrow(sphere), borrow(prim),
+                borrow(cullable), borrow(face_object), borrow(corners))
+    shp = Shapes(borrow(shape_type), borrow(shape_inv), borrow(shape_material),
+                 borrow(shape_object), borrow(shape_bound), borrow(shape_fast))
+    tab = Tables(borrow(materials), borrow(lights), borrow(ambient), borrow(texels),
+                 borrow(levels), borrow(textures))
     m, vr, prm = borrow(cam_table), borrow(view_row), borrow(params)
     rs, bs, ts, cnt = borrow(rays), borrow(bstack), borrow(tstack), borrow(counts)
     listed = pixels.shape[0] > 0
@@ -444,4 +429,4 @@ def _render(pixels, width, height, n, jitter, seed, mode, positions, normals, uv
 def render_kernel(*args):
     """:func:`_render`: its threads claim ``CHUNK`` pixels at a time as they become free
     (pixels differ in cost: glass, mirrors, background; a static split leaves a thread idle)."""
-    return _render(*args, numba.get_num_threads())
+    return _render(*args, get_num_threads())
