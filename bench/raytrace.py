@@ -34,7 +34,8 @@ if __package__ in (None, ""):
 from bench import scenes
 from durer.kernels._jit import get_num_threads, set_num_threads
 from durer.render.bvh import build_bvh, intersect_any, intersect_first
-from durer.render.raytrace import RaytraceSettings, render_raytrace
+from durer.render.raytrace import render_raytrace
+from durer.render.settings import RaytraceSettings
 from durer.scene.camera import Camera
 from durer.scene.light import AmbientLight, DirectionalLight, PointLight
 from durer.scene.material import Material

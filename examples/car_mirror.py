@@ -117,7 +117,7 @@ def main(argv=None):
     p.add_argument("--fps", type=float, default=8.0)
     p.add_argument("--size", default="320x240")
     a = p.parse_args(argv)
-    from durer.animate import animate
+    from durer.render_animation import animate
 
     w, h = (int(v) for v in a.size.lower().split("x"))
     scene = build_scene()

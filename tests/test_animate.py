@@ -9,11 +9,11 @@ import pytest
 from PIL import Image
 from scipy.spatial.transform import Rotation
 
-from durer.animate import animate, load_animation
 from durer.errors import DurerError, RenderError, SceneError
 from durer.math.bounds import box_corners
-from durer.scene.animation import Animation, TranslationTrack
+from durer.render_animation import animate, load_animation
 from durer.scene.graph import Scene
+from durer.scene.keyframes import Animation, TranslationTrack
 from durer.scene.light import AmbientLight
 from durer.scene.node import CameraNode, LightNode, Shape, Transform
 
@@ -114,7 +114,7 @@ def test_an_mp4_video(tmp_path):
 
 
 def test_builders_cameras_and_errors(tmp_path):
-    from durer.scene.behaviour import OrbitPath
+    from durer.scene.camera_path import OrbitPath
 
     orbit = OrbitPath(radius=5.0, period=4.0)
     stub = Stub()

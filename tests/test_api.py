@@ -36,7 +36,7 @@ def _lazy_fb(made):
 
 def test_saving_the_colour_computes_no_other_buffer(tmp_path):
     made = []
-    fb, color, _ = _lazy_fb(made)
+    fb, _, _ = _lazy_fb(made)
     save_image(fb, tmp_path / "c.png")
     assert made == []  # depth and normals were never asked for
     png = np.asarray(Image.open(tmp_path / "c.png"))

@@ -61,7 +61,7 @@ def test_user_errors_are_one_line_and_non_zero(tmp_path, capsys):
 def test_the_installed_command_prints_no_traceback(tmp_path):
     bad = tmp_path / "empty.stl"
     bad.write_bytes(b"")
-    r = subprocess.run([sys.executable, "-m", "durer", "info", str(bad)], capture_output=True, text=True)
+    r = subprocess.run([sys.executable, "-m", "durer", "info", str(bad)], capture_output=True, text=True, check=False)
     assert r.returncode == 1
     assert "Traceback" not in r.stderr and r.stderr.startswith("durer: error: ")
 

@@ -277,8 +277,7 @@ def test_the_ray_tracer_takes_the_camera_and_lights_of_the_command_line(capsys, 
     ("raytrace", ["--wireframe", "over"]), ("raytrace", ["--transparent"]), ("raytrace", ["--line-color", "1,0,0"]),
 ])
 def test_a_flag_the_renderer_lacks_is_refused_in_one_line(capsys, tmp_path, cube, renderer, flag):
-    from durer.render.raytrace import RaytraceSettings
-    from durer.render.settings import RasterSettings
+    from durer.render.settings import RasterSettings, RaytraceSettings
 
     field = {"--hidden-surface": "hidden_surface", "--filter": "ssaa_filter", "--adaptive": "adaptive",
              "--max-depth": "max_depth", "--shading": "shading", "--cull": "cull", "--wireframe": "wireframe",

@@ -1,9 +1,14 @@
-"""The short way in: load a mesh, render it, save the pictures.
+"""The short way in: load a mesh or a scene, render it, save the pictures.
 
     import durer
     fb = durer.render("bunny.obj", width=640, height=480)   # framed automatically
     durer.save_image(fb, "bunny.png")                        # sRGB 8-bit PNG
     durer.save_image(fb, "bunny_depth.npy", "depth")         # metric depth, float32
+
+Scenes are built as scene graphs (:class:`durer.scene.graph.Scene` and its nodes), in code or
+from files (:func:`load_scene`, :func:`save_scene`). The renderers read a flat
+:class:`durer.scene.render_scene.RenderScene`: :func:`prepare` makes one (flattened for a
+camera and lit), :func:`render` makes one and renders it, as ``durer render`` does.
 """
 
 from __future__ import annotations
@@ -21,9 +26,12 @@ from durer.geometry.mesh import TriangleMesh
 from durer.geometry.pointcloud import LineSet, PointCloud
 from durer.io import load, save, write_image, write_npy
 from durer.io.image import IMAGE_SUFFIXES, write_exr
+from durer.io.registry import SCENE_SUFFIXES
 from durer.math.camera import look_at
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
+from durer.render.raytrace import render_raytrace
+from durer.render.settings import RasterSettings, RaytraceSettings
 from durer.render.shading import stretch_depth_grey
 from durer.scene.camera import Camera, frame_bounds
 from durer.scene.flatten import flatten
@@ -32,7 +40,8 @@ from durer.scene.light import AmbientLight, DirectionalLight, Light
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 
-__all__ = ["SCENE_SUFFIXES", "default_lights", "load", "load_scene", "prepare", "render", "save", "save_image"]
+__all__ = ["RENDERERS", "check_image_path", "default_lights", "load", "load_scene", "prepare", "render",
+           "save", "save_image", "save_scene", "scene_options"]
 
 _CHANNELS = ("color", "depth", "normal", "alpha", "object_id")
 
@@ -53,15 +62,26 @@ def default_lights(camera: Camera | None = None):
     return [AmbientLight(intensity=1.0), DirectionalLight(direction=tuple(direction), intensity=1.0)]
 
 
-#: File extensions read as whole scenes (nodes, lights, cameras) rather than as one mesh.
-SCENE_SUFFIXES = (".yaml", ".yml", ".gltf", ".glb", ".wrl")
-
-
-def load_scene(path):
-    """A scene graph (``durer.scene.graph.Scene``) from a YAML, glTF or VRML file."""
+def load_scene(path) -> Scene:
+    """A scene graph (``durer.scene.graph.Scene``) from a YAML (.yaml, .yml), glTF (.gltf,
+    .glb) or VRML (.wrl) file; the files it names are read relative to it. The file's
+    ``render`` block (width, height, background, ssaa) is the scene's ``render_settings``."""
     from durer.scene.build import load_scene as _load
 
     return _load(path)
+
+
+def save_scene(scene: Scene, path, **options) -> Path:
+    """Write a scene graph as YAML (.yaml, .yml; meshes and textures as files beside it) or
+    glTF (.gltf, .glb), atomically; returns the path. ``options`` go to the writer
+    (``embed`` for .gltf, ``assets`` for YAML). VRML is read, not written."""
+    from durer.scene.build import save_scene as _save
+
+    if not isinstance(scene, Scene):
+        raise SceneError(f"{os.fspath(path)}: save_scene writes a Scene (a scene graph), got "
+                         f"{type(scene).__name__}")
+    _save(scene, path, **options)
+    return Path(path)
 
 
 def _as_scene(what, material):
@@ -164,21 +184,31 @@ def _bounds(get, what):
         raise RenderError(f"{where}nothing to render: the scene has no faces, lines or points") from None
 
 
+#: The renderers ``render`` drives: name -> (render function, its settings class).
+RENDERERS = {"raster": (render_raster, RasterSettings), "raytrace": (render_raytrace, RaytraceSettings)}
+
+
 def render(what=None, *, camera: Camera | None = None, material: Material | None = None,
            lights=None, renderer: str = "raster", settings=None, **options) -> Framebuffer:
     """Render a mesh, a file, a list of meshes, a scene graph or a RenderScene.
 
     None renders the showcase scene. camera and lights as :func:`prepare` takes them: without
     a camera the scene's own is used, else one framing its bounding box; lights given replace
-    a scene file's. A scene file's ``render`` settings (size, background, ssaa) apply unless
-    ``settings`` or an option says otherwise. renderer : "raster" (options are RasterSettings
-    fields: width, height, shading, cull, wireframe, ssaa, ...) or "raytrace" (RaytraceSettings
-    fields). Depth shading (``shading="depth"``) spans the visible depths: the nearest covered
-    point is white, the farthest black. Warns (DurerWarning) when every covered pixel comes out
-    black, and when a wireframe's edges are so short on screen that they hide the surface.
+    a scene file's. renderer : "raster" (``settings`` a RasterSettings, options its fields:
+    width, height, shading, cull, wireframe, ssaa, ...) or "raytrace" (a RaytraceSettings and
+    its fields: samples, max_depth, adaptive, ...); an option the renderer lacks is refused
+    (RenderError naming it). A scene graph's ``render_settings`` (a scene file's ``render``
+    block: width, height, background, ssaa, which is ``samples`` to the ray tracer) apply
+    unless ``settings`` is given or an option says otherwise, as in ``durer render FILE``.
+    Depth shading (``shading="depth"``) spans the visible depths: the nearest covered point is
+    white, the farthest black. Warns (DurerWarning) when every covered pixel comes out black,
+    and when a wireframe's edges are so short on screen that they hide the surface.
     """
-    if renderer not in ("raster", "raytrace"):
+    if renderer not in RENDERERS:
         raise DurerError(f"renderer must be 'raster' or 'raytrace', got {renderer!r}")
+    draw, kind = RENDERERS[renderer]
+    if settings is not None and not isinstance(settings, kind):
+        raise DurerError(f"the {renderer!r} renderer takes {kind.__name__}, got {type(settings).__name__}")
     if isinstance(what, (str, os.PathLike)) and Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what)
     elif what is None:  # the showcase, with its render settings
@@ -186,27 +216,29 @@ def render(what=None, *, camera: Camera | None = None, material: Material | None
 
         what = showcase_scene()
     if settings is None and isinstance(what, Scene):  # the file's render block, under the options
-        for key, value in (getattr(what, "render_settings", None) or {}).items():
-            key = "samples" if key == "ssaa" and renderer == "raytrace" else key
-            options.setdefault(key, tuple(value) if isinstance(value, list) else value)
-    size = {"width": options.get("width", getattr(settings, "width", 800)),
-            "height": options.get("height", getattr(settings, "height", 600))}
-    scene, camera = prepare(what, camera=camera, material=material, lights=lights, **size)
-    wireframe = options.get("wireframe", getattr(settings, "wireframe", "none"))
-    if wireframe not in (None, "none"):
-        _warn_dense_wireframe(scene, camera, size["width"], size["height"])
-    if renderer == "raytrace":
-        from durer.render.raytrace import render_raytrace
-
-        fb = render_raytrace(scene, camera, settings, **options)
-    else:
-        fb = render_raster(scene, camera, settings, **options)
-    background = options.get("background", getattr(settings, "background", (0.0, 0.0, 0.0)))
-    if options.get("shading", getattr(settings, "shading", None)) == "depth" and fb.has("depth"):
-        fb.color = stretch_depth_grey(fb.color, fb.alpha, fb.depth, camera.near, camera.far, background)
-    if wireframe not in ("only", "hidden-line"):  # black lines on a light background are meant
-        _warn_black(fb, background)
+        options = {**scene_options(what, renderer), **options}
+    st = settings or kind()
+    st = st.replace(**options) if options else st
+    scene, camera = prepare(what, camera=camera, material=material, lights=lights, width=st.width,
+                            height=st.height)
+    if st.wireframe != "none":
+        _warn_dense_wireframe(scene, camera, st.width, st.height)
+    fb = draw(scene, camera, st)
+    if st.shading == "depth" and fb.has("depth"):
+        fb.color = stretch_depth_grey(fb.color, fb.alpha, fb.depth, camera.near, camera.far, st.background)
+    if st.wireframe not in ("only", "hidden-line"):  # black lines on a light background are meant
+        _warn_black(fb, st.background)
     return fb
+
+
+def scene_options(scene: Scene, renderer: str = "raster") -> dict:
+    """A scene graph's ``render_settings`` as options of ``renderer``'s settings: lists as
+    tuples, ``ssaa`` as the ray tracer's ``samples``."""
+    out = {}
+    for key, value in scene.render_settings.items():
+        key = "samples" if key == "ssaa" and renderer == "raytrace" else key
+        out[key] = tuple(value) if isinstance(value, list) else value
+    return out
 
 
 # an sRGB-encoded 8-bit pixel is 0 below this linear value (half a step, over the 12.92 slope)
@@ -313,7 +345,7 @@ def check_image_path(path, channel: str = "color") -> None:
         raise DurerError(f"{path}: object ids need 16 bits or more: write .png, .npy or .exr")
     if ext == ".exr":
         try:
-            import OpenEXR
+            import OpenEXR  # noqa: F401 (only whether it is there)
         except ImportError:
             raise DurerError(f"{path}: writing .exr needs OpenEXR: pip install 'durer[exr]'") from None
 

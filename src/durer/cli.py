@@ -277,28 +277,24 @@ class _CompileNotice:
 
 
 def _cmd_render(a):
-    from durer.api import SCENE_SUFFIXES, load_scene, render, save_image
+    from durer.api import load_scene, render, save_image
+    from durer.io.registry import SCENE_SUFFIXES
     from durer.scene.showcase import showcase_scene
 
     out = Path(a.output)
     outputs = [(out, "color")] + [(Path(p), c) for p, c in ((a.depth, "depth"), (a.normals, "normal")) if p]
     _check_outputs(outputs, a.mkdir)
     what = a.input
-    file_settings = {}
     if what is None or Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what) if what is not None else showcase_scene()
-        file_settings = dict(getattr(what, "render_settings", None) or {})
-    # a flag given wins over the scene file's setting, which wins over the default
-    width, height = a.size or (int(file_settings.get("width", 800)), int(file_settings.get("height", 600)))
-    ssaa = a.ssaa if a.ssaa is not None else int(file_settings.get("ssaa", 1))
-    background = a.background if a.background is not None else tuple(file_settings.get("background", (0, 0, 0)))
-    options = _renderer_options(a, ssaa, background)
+    # a flag given wins over the scene file's render settings (durer.render applies those),
+    # which win over the defaults
+    options = _renderer_options(a)
     camera = _render_camera(a, what)
     material, what = _texture(a, what)
     lights = _render_lights(a, what)
     t0 = time.perf_counter()
-    fb = render(what, camera=camera, material=material, lights=lights, renderer=a.renderer,
-                width=width, height=height, **options)
+    fb = render(what, camera=camera, material=material, lights=lights, renderer=a.renderer, **options)
     _write_all(outputs, a.mkdir, lambda path, channel: save_image(
         fb, path, channel, bits=16 if channel == "depth" and path.suffix.lower() == ".png" else 8))
     print(f"wrote {out} ({fb.width}x{fb.height}, {time.perf_counter() - t0:.2f} s)")
@@ -353,18 +349,22 @@ _RENDER_FLAGS = (("--shading", "shading", "shading overrides"), ("--cull", "cull
 _RENDERER_NAMES = {"raster": "the rasterizer (--renderer raster)", "raytrace": "the ray tracer (--renderer raytrace)"}
 
 
-def _renderer_options(a, ssaa, background) -> dict:
-    """The render options of the command line for a.renderer's settings; a flag whose setting
-    that renderer lacks is refused, naming it."""
+def _renderer_options(a) -> dict:
+    """The render options the command line gives, as fields of a.renderer's settings (--ssaa
+    is the ray tracer's samples); a flag whose setting that renderer lacks is refused, naming
+    it. Options not given are left to the scene file's render settings and the defaults."""
     from dataclasses import fields
 
-    if a.renderer == "raytrace":
-        from durer.render.raytrace import RaytraceSettings as settings
-    else:
-        from durer.render.settings import RasterSettings as settings
-    have = {f.name for f in fields(settings)}
-    options = {"threads": a.threads, "background": background}
-    options["samples" if a.renderer == "raytrace" else "ssaa"] = ssaa
+    from durer.api import RENDERERS
+
+    have = {f.name for f in fields(RENDERERS[a.renderer][1])}
+    options = {"threads": a.threads}
+    if a.size is not None:
+        options["width"], options["height"] = a.size
+    if a.ssaa is not None:
+        options["samples" if a.renderer == "raytrace" else "ssaa"] = a.ssaa
+    if a.background is not None:
+        options["background"] = a.background
     for flag, name, what in _RENDER_FLAGS:
         value = getattr(a, flag[2:].replace("-", "_"))
         if value is None or value is False or (flag == "--wireframe" and value == "none"):
@@ -489,7 +489,8 @@ def _output_path(path, mkdir=False):
 def _cmd_stereo(a):
     import numpy as np
 
-    from durer.api import SCENE_SUFFIXES, load_scene, save_image
+    from durer.api import load_scene, save_image
+    from durer.io.registry import SCENE_SUFFIXES
     from durer.render.distortion import preview_lens
     from durer.render.framebuffer import Framebuffer
     from durer.scene.showcase import showcase_scene
@@ -506,15 +507,14 @@ def _cmd_stereo(a):
     if a.ssaa is not None and a.ssaa < 1:
         raise _UserError(f"--ssaa must be a positive integer, got {a.ssaa}")
     what = a.input
-    file_settings = {}
     if what is None or Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what) if what is not None else showcase_scene()
-        file_settings = dict(what.render_settings or {})
     hmd = _hmd(a, what)
-    background = a.background if a.background is not None else tuple(file_settings.get("background", (0, 0, 0)))
-    ssaa = a.ssaa if a.ssaa is not None else int(file_settings.get("ssaa", 1))
-    options = dict(threads=a.threads, background=background)
-    options["samples" if a.renderer == "raytrace" else "ssaa"] = ssaa
+    options = {"threads": a.threads}  # flags given; the scene file's render settings otherwise
+    if a.background is not None:
+        options["background"] = a.background
+    if a.ssaa is not None:
+        options["samples" if a.renderer == "raytrace" else "ssaa"] = a.ssaa
     t0 = time.perf_counter()
     mode = "toe-in" if a.toe_in else ("screen" if flat else "off-axis")
     distortion = not (a.no_distortion or flat)
@@ -608,9 +608,9 @@ def _print_rows(rows):
 
 
 def _cmd_info(a):
-    from durer.api import SCENE_SUFFIXES
     from durer.geometry.orient import orient_outward
     from durer.io import load
+    from durer.io.registry import SCENE_SUFFIXES
 
     suffix = Path(a.mesh).suffix.lower()
     if suffix in SCENE_SUFFIXES or a.mesh.lower().endswith(".wrl.gz"):
@@ -645,8 +645,8 @@ def _cmd_info(a):
 
 
 def _cmd_animate(a):
-    from durer.animate import animate, check_output, load_animation
     from durer.render.settings import RasterSettings
+    from durer.render_animation import animate, check_output, load_animation
 
     check_output(a.output, mkdir=a.mkdir)  # before the scene is read: a bad -o fails at once
     if a.ssaa is not None and a.ssaa < 1:
@@ -662,7 +662,7 @@ def _cmd_animate(a):
     elif a.hmd or a.no_distortion:
         raise _UserError("--hmd and --no-distortion need --stereo")
     width, height = stereo["hmd"].resolution if stereo else (a.size or (320, 240))
-    file_settings = dict(scene.render_settings or {})  # a flag given wins over the file's setting
+    file_settings = scene.render_settings  # a flag given wins over the file's setting
     ssaa = a.ssaa if a.ssaa is not None else int(file_settings.get("ssaa", 1))
     background = a.background if a.background is not None else tuple(file_settings.get("background", (0, 0, 0)))
     result = animate(scene, a.frames, a.fps, a.output, width, height, progress=not a.no_progress,
@@ -672,14 +672,12 @@ def _cmd_animate(a):
     print(f"wrote {result.output} ({a.frames} frames, {result.rendered} rendered, {result.reused} reused)")
 
 
-_SCENE_FORMATS = (".yaml", ".yml", ".gltf", ".glb")
-
-
 def _cmd_convert(a):
     from durer.io import load, save
+    from durer.io.registry import SCENE_SUFFIXES, SCENE_WRITE_SUFFIXES
 
-    source_is_scene = Path(a.input).suffix.lower() in _SCENE_FORMATS + (".wrl",)
-    if Path(a.input).suffix.lower() in _SCENE_FORMATS or Path(a.output).suffix.lower() in _SCENE_FORMATS:
+    source_is_scene = Path(a.input).suffix.lower() in SCENE_SUFFIXES
+    if Path(a.input).suffix.lower() in SCENE_WRITE_SUFFIXES or Path(a.output).suffix.lower() in SCENE_WRITE_SUFFIXES:
         from durer.scene.build import load_scene, save_scene
 
         if source_is_scene:

@@ -27,7 +27,7 @@ __all__ = ["Frames", "frame_done", "gltf_files", "named_files", "plain", "sha256
 
 def named_files(desc: dict) -> set:
     """Mesh and texture files a plain description names (and an OBJ's mtllib files)."""
-    from durer.io.scene_geometry import resolve_path, source_folder
+    from durer.io.scene_file.geometry import resolve_path, source_folder
 
     folder, out, stack = source_folder(desc), set(), [desc]
     while stack:
@@ -79,7 +79,7 @@ def gltf_files(path: str) -> set:
     """The external buffer and image files of a .gltf or .glb file."""
     import urllib.parse
 
-    from durer.io.gltf_data import GltfFile
+    from durer.io.gltf.data import GltfFile
 
     with open(path, "rb") as f:
         doc = GltfFile(f.read(), path)

@@ -40,10 +40,27 @@ from durer.render.stereo import (
 from durer.scene.camera import Camera
 from durer.scene.hmd import HMD, HMD_PRESETS, dispersion_scales
 
-__all__ = ["HMD", "HMD_PRESETS", "load_hmd", "as_hmd", "render_stereo", "StereoFrame", "stereo_cameras",
-           "vertical_parallax", "project_pixels", "anaglyph", "free_viewing", "distort", "undistort",
-           "predistort", "predistort_mesh", "distortion_mesh", "preview_lens", "eye_buffer_region",
-           "dispersion_scales"]
+__all__ = [
+    "HMD",
+    "HMD_PRESETS",
+    "StereoFrame",
+    "anaglyph",
+    "as_hmd",
+    "dispersion_scales",
+    "distort",
+    "distortion_mesh",
+    "eye_buffer_region",
+    "free_viewing",
+    "load_hmd",
+    "predistort",
+    "predistort_mesh",
+    "preview_lens",
+    "project_pixels",
+    "render_stereo",
+    "stereo_cameras",
+    "undistort",
+    "vertical_parallax",
+]
 
 
 def load_hmd(path) -> HMD:
@@ -93,15 +110,30 @@ def render_stereo(what=None, hmd=None, renderer: str = "raster", head=None, *, m
         else "viewmaster". head : where the head is (a Camera or a (4, 4) head_from_world);
         None: the scene's camera, or one framing its bounds. Other keywords go to
         :func:`durer.render.stereo.render_stereo` (mode, distortion, chromatic, method,
-        eye_buffer_scale, near, far, border, settings, and the renderer's own settings).
+        eye_buffer_scale, near, far, border, settings, and the renderer's own settings). A
+        scene graph's ``render_settings`` apply as in :func:`durer.render` (its size excepted:
+        a stereo frame has the HMD's), unless ``settings`` or an option says otherwise.
     """
-    from durer.api import SCENE_SUFFIXES, default_lights, load_scene, prepare
+    from durer.api import (
+        default_lights,
+        load_scene,
+        prepare,
+        scene_options,
+    )
+    from durer.io.registry import SCENE_SUFFIXES
     from durer.render.stereo import render_stereo as _render
     from durer.scene.camera import frame_bounds
     from durer.scene.graph import Scene
 
     if isinstance(what, (str, os.PathLike)) and Path(what).suffix.lower() in SCENE_SUFFIXES:
         what = load_scene(what)
+    elif what is None:  # the showcase, with its render settings
+        from durer.scene.showcase import showcase_scene
+
+        what = showcase_scene()
+    if isinstance(what, Scene) and options.get("settings") is None:
+        size = ("width", "height")
+        options = {**{k: v for k, v in scene_options(what, renderer).items() if k not in size}, **options}
     if isinstance(what, Scene):
         scene = what
         if head is None:

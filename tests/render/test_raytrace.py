@@ -11,7 +11,8 @@ from durer.errors import RenderError, SceneError
 from durer.geometry.mesh import TriangleMesh
 from durer.geometry.primitives import icosphere
 from durer.render.rays import primary_rays
-from durer.render.raytrace import RaytraceSettings, render_raytrace
+from durer.render.raytrace import render_raytrace
+from durer.render.settings import RaytraceSettings
 from durer.scene.camera import Camera, frame_bounds
 from durer.scene.light import AmbientLight, DirectionalLight, PointLight
 from durer.scene.material import Material

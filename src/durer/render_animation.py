@@ -1,4 +1,6 @@
-"""The frame loop: a scene over time, rendered frame after frame to PNGs, a GIF or a video.
+"""Rendering an animation (``durer animate``): the frame loop that renders a scene over time,
+frame after frame, to PNGs, a GIF or a video. What moves is the scene's: its keyframe tracks
+and behaviours live in :mod:`durer.scene`; this module only advances the clock and renders.
 
 Every frame is first written as a PNG (atomically), so an interrupted run keeps what it
 finished and a second run with ``resume=True`` renders only the frames still missing. A GIF or
@@ -31,7 +33,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from durer.api import prepare
+from durer.api import prepare, render
 from durer.errors import DurerError, RenderError, SceneError
 from durer.io.atomic import atomic_write
 from durer.resume import Frames, gltf_files, named_files, plain, sha256, vrml_files
@@ -107,8 +109,8 @@ def load_animation(path):
     path = os.fspath(path)
     files = {os.path.abspath(path)}
     if path.lower().endswith(".wrl"):
-        from durer.io.vrml_parse import load_vrml
-        from durer.io.vrml_scene import describe
+        from durer.io.vrml.parse import load_vrml
+        from durer.io.vrml.scene import describe
 
         doc = load_vrml(path)
         desc = describe(doc, path)
@@ -172,7 +174,7 @@ def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", 
         field), ``name.png`` (then ``name_0000.png``, ...) or a folder (``folder/0000.png``,
         ...), in a folder that exists unless ``mkdir``.
     renderer : f(render_scene, camera, settings) -> Framebuffer (or an (h, w, 3|4) uint8 image);
-        default durer.render.raster.render_raster. settings : RasterSettings whose size is
+        default :func:`durer.render` (the rasterizer). settings : RasterSettings whose size is
         replaced by width x height.
     camera : a Camera, a function t -> Camera (e.g. a camera path's ``camera``) or a camera
         node's name (made the scene's active camera); default the scene's active camera, else
@@ -204,7 +206,7 @@ def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", 
     if stereo is not None:
         renderer = _stereo_renderer(dict(stereo), width, height, renderer)
     if renderer is None:
-        from durer.render.raster import render_raster as renderer
+        renderer = _render
     times = [float(start) + i / fps for i in range(frames)]
     where = f"{inputs[0]}: " if inputs else ""
     framed = functools.cache(lambda: _framing(scene_or_builder, times, fov_y_deg, width / height, where))
@@ -300,6 +302,11 @@ def _frame_scene(source, camera, framed, settings, flat, where, t):
         return scene, cam
     flat_scene, _ = prepare(scene, camera=cam, width=settings.width, height=settings.height)
     return flat_scene, cam  # flattened and lit as durer render does (default lights for none)
+
+
+def _render(scene, camera, settings):
+    """A frame as ``durer render`` renders one: :func:`durer.render` of the posed, lit scene."""
+    return render(scene, camera=camera, settings=settings)
 
 
 def _settings(settings, width, height):
