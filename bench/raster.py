@@ -109,10 +109,11 @@ def _save_png(image: np.ndarray, path) -> None:
 
 
 def _durer_env(cache_dir=None) -> dict:
-    """The environment of a durer subprocess: the checkout's src first, maybe a numba cache."""
+    """The environment of a durer subprocess: the checkout's src first, maybe a kernel cache
+    (durer's kernels and numba's own, so that a new folder compiles everything)."""
     env = dict(os.environ)
     if cache_dir is not None:
-        env["NUMBA_CACHE_DIR"] = str(cache_dir)
+        env["NUMBA_CACHE_DIR"] = env["DURER_KERNEL_CACHE"] = str(cache_dir)
     env["PYTHONPATH"] = os.pathsep.join([str(SRC)] + [p for p in [env.get("PYTHONPATH")] if p])
     return env
 

@@ -111,7 +111,7 @@ def process_times(warm_runs: int = 3) -> dict:
     model = scenes.find_model("stanford-bunny.obj")
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, NUMBA_CACHE_DIR=f"{tmp}/cache",
+        env = dict(os.environ, NUMBA_CACHE_DIR=f"{tmp}/cache", DURER_KERNEL_CACHE=f"{tmp}/cache",
                    PYTHONPATH=os.pathsep.join([str(SRC)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
         runs = [("render_cold_s", "render"), ("stereo_after_render_s", "stereo")] + \
                [(f"stereo_warm_{i}", "stereo") for i in range(warm_runs)]

@@ -3,3 +3,7 @@
 Kernels import nothing from durer but :mod:`durer.config` and each other. Their public
 wrappers, which validate input and allocate outputs, live in :mod:`durer.render` and friends.
 """
+
+from durer.kernels._cache import install as _install_cache
+
+_install_cache()  # durer's kernels are cached beside them (see durer.kernels._cache)
