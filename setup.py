@@ -27,8 +27,11 @@ class build_py_precompiled(build_py):
         print("durer: compiling the kernels of the common commands (a few minutes, once)", flush=True)
         done = subprocess.run([sys.executable, "-m", "durer.precompile"], check=False, env=env)
         if done.returncode != 0:
-            print("durer: warning: precompiling the kernels failed; they will compile on first use",
-                  file=sys.stderr, flush=True)
+            print(
+                "durer: warning: precompiling the kernels failed; they will compile on first use",
+                file=sys.stderr,
+                flush=True,
+            )
 
 
 setup(cmdclass={"build_py": build_py_precompiled})

@@ -48,11 +48,12 @@ CASES = {
     "normals": (["render", str(BUNNY), "--shading", "normals", "-o", "{out}/a.png"], "--shading normals"),
     "wireframe": (["render", str(BUNNY), "--wireframe", "over", "-o", "{out}/a.png"], "--wireframe over"),
     "ssaa": (["render", str(BUNNY), "--ssaa", "2", "-o", "{out}/a.png"], "--ssaa 2"),
-    "aovs": (["render", str(BUNNY), "-o", "{out}/a.png", "--depth", "{out}/d.png", "--normals",
-              "{out}/n.png"], "with depth and normal outputs"),
+    "aovs": (
+        ["render", str(BUNNY), "-o", "{out}/a.png", "--depth", "{out}/d.png", "--normals", "{out}/n.png"],
+        "with depth and normal outputs",
+    ),
     "raytrace": (["render", "--renderer", "raytrace", "-o", "{out}/a.png"], "the ray-traced showcase"),
-    "raytrace-mesh": (["render", str(BUNNY), "--renderer", "raytrace", "-o", "{out}/a.png"],
-                      "a ray-traced bare mesh"),
+    "raytrace-mesh": (["render", str(BUNNY), "--renderer", "raytrace", "-o", "{out}/a.png"], "a ray-traced bare mesh"),
 }
 DEFAULT_CASES = ("showcase", "mesh", "scene", "flat", "normals", "wireframe", "ssaa", "raytrace")
 
@@ -61,16 +62,18 @@ def run(case: str, cache: str, out: str, log: str, python: str, installed: bool)
     """Wall seconds of one `durer` process for case, with cache as its NUMBA_CACHE_DIR (and,
     unless installed, as durer's kernel cache)."""
     args = [a.format(out=out) for a in CASES[case][0]]
-    env = dict(os.environ, NUMBA_CACHE_DIR=cache, DURER_COMPILE_LOG=log,
-               PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT / "bench" / "_startup"),
-                                                        os.environ.get("PYTHONPATH")])))
+    env = dict(
+        os.environ,
+        NUMBA_CACHE_DIR=cache,
+        DURER_COMPILE_LOG=log,
+        PYTHONPATH=os.pathsep.join(filter(None, [str(ROOT / "bench" / "_startup"), os.environ.get("PYTHONPATH")])),
+    )
     if installed:
         env.pop("DURER_KERNEL_CACHE", None)
     else:
         env["DURER_KERNEL_CACHE"] = cache
     t0 = time.perf_counter()
-    done = subprocess.run([python, "-m", "durer", *args], check=False, env=env, capture_output=True,
-                          text=True)
+    done = subprocess.run([python, "-m", "durer", *args], check=False, env=env, capture_output=True, text=True)
     wall = time.perf_counter() - t0
     if done.returncode != 0:
         raise SystemExit(f"{case}: durer {' '.join(args)} failed:\n{done.stderr}")
@@ -91,14 +94,14 @@ def read_log(log: str) -> list[tuple[str, float]]:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--cases", default=",".join(DEFAULT_CASES),
-                   help=f"comma-separated, of: {', '.join(CASES)}")
+    p.add_argument("--cases", default=",".join(DEFAULT_CASES), help=f"comma-separated, of: {', '.join(CASES)}")
     p.add_argument("--kernels", type=int, default=12, help="slowest kernels to list per case")
     p.add_argument("--warm", type=int, default=3, help="warm runs per case")
     p.add_argument("--json", help="write the figures here as JSON")
     p.add_argument("--python", default=sys.executable, help="the Python whose durer runs")
-    p.add_argument("--installed", action="store_true",
-                   help="durer's kernels as the install left them (default: all compiled anew)")
+    p.add_argument(
+        "--installed", action="store_true", help="durer's kernels as the install left them (default: all compiled anew)"
+    )
     a = p.parse_args(argv)
     cases = [c for c in a.cases.split(",") if c]
     unknown = [c for c in cases if c not in CASES]
@@ -119,11 +122,17 @@ def main(argv=None) -> int:
             recompiled = read_log(log)
         compile_s = sum(s for _, s in kernels)
         warm_s = statistics.median(warm) if warm else float("nan")
-        results[case] = {"cold_s": cold, "compile_s": compile_s, "warm_s": warm_s,
-                         "kernels": dict(kernels), "warm_compiles": dict(recompiled)}
-        print(f"{case:15s} {cold:8.2f} {compile_s:10.2f} {len(kernels):8d} {warm_s:8.2f}   "
-              f"{CASES[case][1]}", flush=True)
-        for name, s in kernels[:a.kernels]:
+        results[case] = {
+            "cold_s": cold,
+            "compile_s": compile_s,
+            "warm_s": warm_s,
+            "kernels": dict(kernels),
+            "warm_compiles": dict(recompiled),
+        }
+        print(
+            f"{case:15s} {cold:8.2f} {compile_s:10.2f} {len(kernels):8d} {warm_s:8.2f}   {CASES[case][1]}", flush=True
+        )
+        for name, s in kernels[: a.kernels]:
             print(f"    {s:7.2f} s  {name}")
         if recompiled:
             print(f"    warm runs still compiled: {', '.join(n for n, _ in recompiled)}")

@@ -55,8 +55,13 @@ def main(argv=None):
     p.add_argument("--verbose", action="store_true")
     a = p.parse_args(argv)
     w, h = (int(x) for x in a.size.split("x"))
-    files = sorted(os.path.join(root, f) for folder in a.folders for root, _, names in os.walk(folder)
-                   for f in names if f.lower().endswith(SUFFIXES) or f.lower().endswith(".wrl.gz"))
+    files = sorted(
+        os.path.join(root, f)
+        for folder in a.folders
+        for root, _, names in os.walk(folder)
+        for f in names
+        if f.lower().endswith(SUFFIXES) or f.lower().endswith(".wrl.gz")
+    )
     counts, warned = collections.Counter(), 0
     start = time.perf_counter()
     for path in files:
@@ -73,9 +78,11 @@ def main(argv=None):
                 for c in caught:
                     print(f"         warning: {str(c.message).splitlines()[0][:200]}")
     total = sum(counts.values())
-    print(f"\n{total} files in {time.perf_counter() - start:.1f} s ({a.renderer}, {w}x{h}): "
-          + ", ".join(f"{k} {counts[k]}" for k in ("lit", "black", "empty", "refused", "crashed"))
-          + f"; {warned} with warnings")
+    print(
+        f"\n{total} files in {time.perf_counter() - start:.1f} s ({a.renderer}, {w}x{h}): "
+        + ", ".join(f"{k} {counts[k]}" for k in ("lit", "black", "empty", "refused", "crashed"))
+        + f"; {warned} with warnings"
+    )
     return 0 if counts["crashed"] == 0 else 1
 
 

@@ -57,19 +57,22 @@ def main(argv=None):
     t0 = time.perf_counter()
     scene = grid_scene(a.n)
     print(f"built {a.n * a.n} shapes in {time.perf_counter() - t0:.3f} s")
-    whole = Camera.look_at((0.0, 1.2 * a.n, 0.9 * a.n), (0.0, 0.0, 0.0), fov_y_deg=60.0, near=1.0,
-                           far=4.0 * a.n)
-    part = Camera.look_at((-a.n / 4, 0.15 * a.n, -a.n / 4 + 0.3 * a.n), (-a.n / 4, 0.0, -a.n / 4),
-                          fov_y_deg=60.0, near=0.5, far=4.0 * a.n)
-    rows = [("flatten, all in view", lambda: flatten(scene, whole, WIDTH, HEIGHT)),
-            ("flatten, culled view", lambda: flatten(scene, part, WIDTH, HEIGHT)),
-            ("flatten, no culling", lambda: flatten(scene, whole, WIDTH, HEIGHT, cull=False))]
+    whole = Camera.look_at((0.0, 1.2 * a.n, 0.9 * a.n), (0.0, 0.0, 0.0), fov_y_deg=60.0, near=1.0, far=4.0 * a.n)
+    part = Camera.look_at(
+        (-a.n / 4, 0.15 * a.n, -a.n / 4 + 0.3 * a.n), (-a.n / 4, 0.0, -a.n / 4), fov_y_deg=60.0, near=0.5, far=4.0 * a.n
+    )
+    rows = [
+        ("flatten, all in view", lambda: flatten(scene, whole, WIDTH, HEIGHT)),
+        ("flatten, culled view", lambda: flatten(scene, part, WIDTH, HEIGHT)),
+        ("flatten, no culling", lambda: flatten(scene, whole, WIDTH, HEIGHT, cull=False)),
+    ]
     for label, fn in rows:
         rs = fn()
-        print(f"{label:24s} median {median_time(fn, a.repeat) * 1e3:8.1f} ms  "
-              f"({len(rs.object_names)} shapes, {rs.n_faces} faces)")
-    instances = [Instance(s.geometry, None, s.world_matrix()) for s in scene.traverse()
-                 if isinstance(s, Shape)]
+        print(
+            f"{label:24s} median {median_time(fn, a.repeat) * 1e3:8.1f} ms  "
+            f"({len(rs.object_names)} shapes, {rs.n_faces} faces)"
+        )
+    instances = [Instance(s.geometry, None, s.world_matrix()) for s in scene.traverse() if isinstance(s, Shape)]
     ms = median_time(lambda: RenderScene.from_instances(instances), max(1, a.repeat // 3)) * 1e3
     print(f"{'from_instances':24s} median {ms:8.1f} ms  (one instance at a time)")
 

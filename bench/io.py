@@ -44,8 +44,7 @@ def bench(path: Path, repeat: int) -> dict:
 
     from durer.io import load
 
-    loaders = {"durer": lambda: load(path),
-               "trimesh": lambda: trimesh.load(str(path), process=False)}
+    loaders = {"durer": lambda: load(path), "trimesh": lambda: trimesh.load(str(path), process=False)}
     times = {k: [] for k in loaders}
     result = {k: fn() for k, fn in loaders.items()}  # warm-up (and the meshes, for counts)
     for _ in range(repeat):
@@ -88,8 +87,7 @@ def _paths(tmp: Path):
 def _row(name, r):
     (td, md), (tt, mt) = r["durer"], r["trimesh"]
     note = "" if getattr(mt, "faces", None) is not None else "  (trimesh: no faces)"
-    print(f"{name:20} {td * 1e3:8.1f}ms {tt * 1e3:8.1f}ms {tt / td:6.2f}x   "
-          f"{counts(md)} | {counts(mt)}{note}")
+    print(f"{name:20} {td * 1e3:8.1f}ms {tt * 1e3:8.1f}ms {tt / td:6.2f}x   {counts(md)} | {counts(mt)}{note}")
 
 
 if __name__ == "__main__":

@@ -27,9 +27,19 @@ if __package__ in (None, ""):
 from bench import scenes  # noqa: E402
 from bench.povray import render_povray, time_povray, whitted_pov  # noqa: E402,F401
 
-__all__ = ["PeerUnavailable", "LlvmpipeRenderer", "render_llvmpipe", "time_frames",
-           "EmbreeResult", "embree_cast", "embree_bench", "whitted_pov", "render_povray",
-           "time_povray", "run_peer_process"]
+__all__ = [
+    "PeerUnavailable",
+    "LlvmpipeRenderer",
+    "render_llvmpipe",
+    "time_frames",
+    "EmbreeResult",
+    "embree_cast",
+    "embree_bench",
+    "whitted_pov",
+    "render_povray",
+    "time_povray",
+    "run_peer_process",
+]
 
 
 class PeerUnavailable(RuntimeError):
@@ -92,8 +102,17 @@ class LlvmpipeRenderer:
     llvmpipe reads when the first context of the process is created: choose it per process.
     """
 
-    def __init__(self, vertices, faces, normals, camera: scenes.BenchCamera, *, cull=True,
-                 threads=None, material: scenes.PhongMaterial = scenes.MATERIAL):
+    def __init__(
+        self,
+        vertices,
+        faces,
+        normals,
+        camera: scenes.BenchCamera,
+        *,
+        cull=True,
+        threads=None,
+        material: scenes.PhongMaterial = scenes.MATERIAL,
+    ):
         if threads is not None:
             os.environ["LP_NUM_THREADS"] = str(int(threads))  # before the context exists
         try:
@@ -119,10 +138,12 @@ class LlvmpipeRenderer:
         attrs = np.hstack([np.asarray(vertices, "f4"), np.asarray(normals, "f4")])
         self.vbo = ctx.buffer(np.ascontiguousarray(attrs).tobytes())
         self.ibo = ctx.buffer(np.ascontiguousarray(faces, dtype="u4").tobytes())
-        self.vao = ctx.vertex_array(self.program, [(self.vbo, "3f 3f", "in_position", "in_normal")],
-                                    index_buffer=self.ibo, index_element_size=4)
-        self.fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer(self.size, 4)],
-                                   depth_attachment=ctx.depth_renderbuffer(self.size))
+        self.vao = ctx.vertex_array(
+            self.program, [(self.vbo, "3f 3f", "in_position", "in_normal")], index_buffer=self.ibo, index_element_size=4
+        )
+        self.fbo = ctx.framebuffer(
+            color_attachments=[ctx.renderbuffer(self.size, 4)], depth_attachment=ctx.depth_renderbuffer(self.size)
+        )
         ctx.enable(moderngl.DEPTH_TEST)
         ctx.depth_func = "<"
         if cull:
@@ -145,15 +166,17 @@ class LlvmpipeRenderer:
             obj.release()
 
 
-def render_llvmpipe(vertices, faces, normals, eye, target, up, fov_y_deg, width, height, near,
-                    far, cull=True, frames=0, threads=None):
+def render_llvmpipe(
+    vertices, faces, normals, eye, target, up, fov_y_deg, width, height, near, far, cull=True, frames=0, threads=None
+):
     """Render a mesh with llvmpipe; returns (image (h, w, 3) uint8 row 0 top, seconds per frame).
 
     vertices : (n, 3) float64; faces : (m, 3) int; normals : (n, 3) float64 vertex normals.
     ``frames`` timed frames follow one warm-up frame (readback included); raises PeerUnavailable.
     """
-    camera = scenes.BenchCamera(np.asarray(eye, float), np.asarray(target, float),
-                                np.asarray(up, float), fov_y_deg, width, height, near, far)
+    camera = scenes.BenchCamera(
+        np.asarray(eye, float), np.asarray(target, float), np.asarray(up, float), fov_y_deg, width, height, near, far
+    )
     renderer = LlvmpipeRenderer(vertices, faces, normals, camera, cull=cull, threads=threads)
     try:
         image, times = time_frames(renderer.frame, frames)
@@ -163,6 +186,7 @@ def render_llvmpipe(vertices, faces, normals, eye, target, up, fov_y_deg, width,
 
 
 # --- Embree 4 through embreex ------------------------------------------------------------------
+
 
 @dataclass
 class EmbreeResult:
@@ -225,8 +249,9 @@ def _embree_run(scene, origins, directions, query, pool, chunk=65536):
     return np.concatenate(results) if results else np.empty(0)
 
 
-def embree_cast(vertices, faces, origins, directions, *, to_light=None, repeats=0, threads=1,
-                builds=3, offset=None) -> EmbreeResult:
+def embree_cast(
+    vertices, faces, origins, directions, *, to_light=None, repeats=0, threads=1, builds=3, offset=None
+) -> EmbreeResult:
     """Closest hits of rays with a triangle mesh in Embree; optionally shadow rays and timings.
 
     vertices : (n, 3) float; faces : (m, 3) int; origins, directions : (r, 3) float, directions
@@ -237,6 +262,7 @@ def embree_cast(vertices, faces, origins, directions, *, to_light=None, repeats=
     chunks from that many Python threads. Raises PeerUnavailable without embreex.
     """
     from concurrent.futures import ThreadPoolExecutor
+
     upload_times, build_times = [], []
     for _ in range(max(1, builds)):
         scene, upload, build = _embree_build(vertices, faces)
@@ -264,22 +290,24 @@ def embree_cast(vertices, faces, origins, directions, *, to_light=None, repeats=
     finally:
         if pool is not None:
             pool.shutdown()
-    return EmbreeResult(t, occluded, float(np.median(build_times)), float(np.median(upload_times)),
-                        primary, shadow, threads)
+    return EmbreeResult(
+        t, occluded, float(np.median(build_times)), float(np.median(upload_times)), primary, shadow, threads
+    )
 
 
 def embree_bench(repeats=10, threads=2) -> EmbreeResult:
     """BUNNY-RT in Embree: primary rays of every pixel, then a shadow ray per hit."""
     mesh, _, origins, directions = scenes.bunny_rt()
-    return embree_cast(mesh.vertices, mesh.faces, origins, directions, to_light=scenes.TO_LIGHT,
-                       repeats=repeats, threads=threads)
+    return embree_cast(
+        mesh.vertices, mesh.faces, origins, directions, to_light=scenes.TO_LIGHT, repeats=repeats, threads=threads
+    )
 
 
 # --- one peer per process: thread counts are fixed when a library starts ---------------------
 
+
 def _summary(times) -> dict:
-    return {"median_ms": 1e3 * float(np.median(times)), "min_ms": 1e3 * float(np.min(times)),
-            "frames": len(times)}
+    return {"median_ms": 1e3 * float(np.median(times)), "min_ms": 1e3 * float(np.min(times)), "frames": len(times)}
 
 
 def _child_llvmpipe(args) -> dict:
@@ -287,8 +315,7 @@ def _child_llvmpipe(args) -> dict:
     out = {"peer": "llvmpipe", "scene": args.scene, "threads": args.threads}
     images = {}
     for cull in (True, False):
-        r = LlvmpipeRenderer(mesh.vertices, mesh.faces, mesh.normals, camera, cull=cull,
-                             threads=args.threads)
+        r = LlvmpipeRenderer(mesh.vertices, mesh.faces, mesh.normals, camera, cull=cull, threads=args.threads)
         image, times = time_frames(r.frame, args.frames)
         images[cull] = np.ascontiguousarray(image)
         out["renderer"] = r.renderer
@@ -297,6 +324,7 @@ def _child_llvmpipe(args) -> dict:
     out["cull_changes_pixels"] = int(np.any(images[True] != images[False], axis=-1).sum())
     if args.save_dir:
         from PIL import Image
+
         path = Path(args.save_dir) / f"{args.scene}_llvmpipe.png"
         Image.fromarray(images[True]).save(path)
         out["image"] = str(path)
@@ -305,18 +333,38 @@ def _child_llvmpipe(args) -> dict:
 
 def _child_embree(args) -> dict:
     r = embree_bench(repeats=args.frames, threads=args.threads)
-    return {"peer": "embree", "threads": args.threads, "build_ms": 1e3 * r.build_s,
-            "upload_ms": 1e3 * r.upload_s, "primary": _summary(r.primary_s),
-            "shadow": _summary(r.shadow_s), "n_primary": r.n_primary, "n_shadow": r.n_shadow,
-            "mrays_primary": r.mrays_primary, "mrays_primary_shadow": r.mrays_primary_shadow,
-            "hit_fraction": float(np.isfinite(r.t).mean())}
+    return {
+        "peer": "embree",
+        "threads": args.threads,
+        "build_ms": 1e3 * r.build_s,
+        "upload_ms": 1e3 * r.upload_s,
+        "primary": _summary(r.primary_s),
+        "shadow": _summary(r.shadow_s),
+        "n_primary": r.n_primary,
+        "n_shadow": r.n_shadow,
+        "mrays_primary": r.mrays_primary,
+        "mrays_primary_shadow": r.mrays_primary_shadow,
+        "hit_fraction": float(np.isfinite(r.t).mean()),
+    }
 
 
-def run_peer_process(peer: str, *, threads: int, frames: int, scene="bunny", save_dir=None,
-                     sphere="durer", timeout=900) -> dict:
+def run_peer_process(
+    peer: str, *, threads: int, frames: int, scene="bunny", save_dir=None, sphere="durer", timeout=900
+) -> dict:
     """Time one peer in a fresh Python process; its JSON, or {"error": reason}."""
-    cmd = [sys.executable, str(Path(__file__).resolve()), peer, "--threads", str(threads),
-           "--frames", str(frames), "--scene", scene, "--sphere", sphere]
+    cmd = [
+        sys.executable,
+        str(Path(__file__).resolve()),
+        peer,
+        "--threads",
+        str(threads),
+        "--frames",
+        str(frames),
+        "--scene",
+        scene,
+        "--sphere",
+        sphere,
+    ]
     if save_dir:
         cmd += ["--save-dir", str(save_dir)]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout)
@@ -328,11 +376,13 @@ def run_peer_process(peer: str, *, threads: int, frames: int, scene="bunny", sav
 
 def main(argv=None) -> int:
     import argparse
+
     parser = argparse.ArgumentParser(description="Time one peer renderer; prints JSON.")
     parser.add_argument("peer", choices=["llvmpipe", "embree"])
     parser.add_argument("--scene", default="bunny", help="bunny or sphere1m (llvmpipe)")
-    parser.add_argument("--sphere", choices=["durer", "bench"], default="durer",
-                        help="who builds SPHERE1M's mesh (scenes.sphere1m)")
+    parser.add_argument(
+        "--sphere", choices=["durer", "bench"], default="durer", help="who builds SPHERE1M's mesh (scenes.sphere1m)"
+    )
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--frames", type=int, default=10, help="timed frames / casts / runs")
     parser.add_argument("--save-dir", default=None)

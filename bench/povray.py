@@ -44,15 +44,17 @@ def _pov_sphere(s: scenes.Sphere, opaque_shadows: bool) -> str:
     m = s.material
     rgb = ", ".join(f"{c:.9g}" for c in m.color)
     if m.kt == 0:
-        return (f"sphere {{ {_pov_vec(s.center)}, {s.radius:.9g} pigment {{ rgb <{rgb}> }} "
-                f"{_pov_finish(m)} }}\n")
-    text = (f"sphere {{ {_pov_vec(s.center)}, {s.radius:.9g} pigment {{ rgbt <{rgb}, {m.kt:.9g}> }} "
-            f"{_pov_finish(m)} interior {{ ior {m.ior:.9g} }}{' no_shadow' if opaque_shadows else ''} }}\n")
+        return f"sphere {{ {_pov_vec(s.center)}, {s.radius:.9g} pigment {{ rgb <{rgb}> }} {_pov_finish(m)} }}\n"
+    text = (
+        f"sphere {{ {_pov_vec(s.center)}, {s.radius:.9g} pigment {{ rgbt <{rgb}, {m.kt:.9g}> }} "
+        f"{_pov_finish(m)} interior {{ ior {m.ior:.9g} }}{' no_shadow' if opaque_shadows else ''} }}\n"
+    )
     if opaque_shadows:
         # A Whitted shadow ray stops at any surface; POV-Ray would let light through the glass
         # (filtered). An invisible opaque twin, slightly smaller, casts the hard shadow instead.
-        text += (f"sphere {{ {_pov_vec(s.center)}, {s.radius * 0.999:.9g} pigment {{ rgb 0 }} "
-                 "no_image no_reflection }\n")
+        text += (
+            f"sphere {{ {_pov_vec(s.center)}, {s.radius * 0.999:.9g} pigment {{ rgb 0 }} no_image no_reflection }}\n"
+        )
     return text
 
 
@@ -63,8 +65,7 @@ def whitted_pov(scene: scenes.WhittedScene = scenes.WHITTED, opaque_shadows=True
     angle = np.degrees(2.0 * np.arctan(t * cam.aspect))  # POV-Ray's angle is horizontal
     # POV-Ray's checker takes its first colour where floor(x) + floor(y) + floor(z) is even; with
     # z negated, floor(-z) = -floor(z) - 1 off the lines, so the parity swaps: odd colour first.
-    odd, even = (", ".join(f"{c:.9g}" for c in col)
-                 for col in (scene.checker_odd, scene.checker_even))
+    odd, even = (", ".join(f"{c:.9g}" for c in col) for col in (scene.checker_odd, scene.checker_even))
     pm = scene.plane_material
     lines = [
         "#version 3.7;",
@@ -74,10 +75,8 @@ def whitted_pov(scene: scenes.WhittedScene = scenes.WHITTED, opaque_shadows=True
         f"camera {{ perspective location {_pov_vec(cam.eye)} right x*{cam.aspect:.9g} up y "
         f"angle {angle:.9g} look_at {_pov_vec(cam.target)} }}",
     ]
-    lines += [f"light_source {{ {_pov_vec(li.position)} color rgb {li.intensity:.9g} }}"
-              for li in scene.lights]
-    lines.append(f"plane {{ y, 0 pigment {{ checker rgb <{odd}> rgb <{even}> }} "
-                 f"{_pov_finish(pm)} }}")
+    lines += [f"light_source {{ {_pov_vec(li.position)} color rgb {li.intensity:.9g} }}" for li in scene.lights]
+    lines.append(f"plane {{ y, 0 pigment {{ checker rgb <{odd}> rgb <{even}> }} {_pov_finish(pm)} }}")
     text = "\n".join(lines) + "\n"
     return text + "".join(_pov_sphere(s, opaque_shadows) for s in scene.spheres)
 
@@ -85,14 +84,16 @@ def whitted_pov(scene: scenes.WhittedScene = scenes.WHITTED, opaque_shadows=True
 _TRACE_TIME = re.compile(r"Trace Time:.*\(([\d.]+) seconds\)")
 
 
-def render_povray(out_png, *, aa=False, threads=2, opaque_shadows=True,
-                  scene: scenes.WhittedScene = scenes.WHITTED) -> dict:
+def render_povray(
+    out_png, *, aa=False, threads=2, opaque_shadows=True, scene: scenes.WhittedScene = scenes.WHITTED
+) -> dict:
     """Render WHITTED with POV-Ray into ``out_png``; returns the trace and whole-process seconds.
 
     ``aa`` selects adaptive anti-aliasing (method 1, threshold and depth from the scene), else
     one sample per pixel. Raises PeerUnavailable when the ``povray`` binary is missing.
     """
     from bench.peers import PeerUnavailable
+
     binary = shutil.which("povray")
     if binary is None:
         raise PeerUnavailable("not installed: povray (Debian package povray)")
@@ -100,8 +101,17 @@ def render_povray(out_png, *, aa=False, threads=2, opaque_shadows=True,
     with tempfile.TemporaryDirectory() as tmp:
         pov = Path(tmp) / "whitted.pov"
         pov.write_text(whitted_pov(scene, opaque_shadows))
-        cmd = [binary, f"+I{pov}", f"+O{Path(out_png).resolve()}", "+FN", f"+W{cam.width}",
-               f"+H{cam.height}", "-D", f"+WT{threads}", "File_Gamma=1.0"]
+        cmd = [
+            binary,
+            f"+I{pov}",
+            f"+O{Path(out_png).resolve()}",
+            "+FN",
+            f"+W{cam.width}",
+            f"+H{cam.height}",
+            "-D",
+            f"+WT{threads}",
+            "File_Gamma=1.0",
+        ]
         if aa:
             cmd += [f"+A{scene.aa_threshold:g}", "+AM1", f"+R{scene.aa_depth}"]
         t0 = time.perf_counter()
@@ -110,22 +120,25 @@ def render_povray(out_png, *, aa=False, threads=2, opaque_shadows=True,
     match = _TRACE_TIME.search(proc.stderr + proc.stdout)
     if proc.returncode != 0 or match is None:
         raise RuntimeError(f"povray failed ({proc.returncode}): {proc.stderr[-2000:]}")
-    return {"trace_s": float(match.group(1)), "total_s": total, "path": str(out_png),
-            "threads": threads, "aa": aa}
+    return {"trace_s": float(match.group(1)), "total_s": total, "path": str(out_png), "threads": threads, "aa": aa}
 
 
 def time_povray(threads=2, runs=5, out_dir=None) -> dict:
     """Medians over ``runs`` POV-Ray processes of WHITTED, 1 spp and adaptive AA; images kept."""
     from bench.peers import PeerUnavailable
+
     folder = Path(out_dir or tempfile.mkdtemp())
     out = {"peer": "povray", "threads": threads}
     try:
         for aa, key in ((False, "1spp"), (True, "aa")):
             path = folder / f"whitted_povray_{key}.png"
             rows = [render_povray(path, aa=aa, threads=threads) for _ in range(max(1, runs))]
-            out[key] = {"trace_s": float(np.median([r["trace_s"] for r in rows])),
-                        "total_s": float(np.median([r["total_s"] for r in rows])),
-                        "runs": len(rows), "image": str(path)}
+            out[key] = {
+                "trace_s": float(np.median([r["trace_s"] for r in rows])),
+                "total_s": float(np.median([r["total_s"] for r in rows])),
+                "runs": len(rows),
+                "image": str(path),
+            }
     except PeerUnavailable as err:
         out["error"] = str(err)
     return out

@@ -36,10 +36,14 @@ if SRC.is_dir() and str(SRC) not in sys.path:
     sys.path.insert(0, str(SRC))  # durer runs from the checkout when it is not installed
 REF_DIR = scenes.REPO_ROOT.parent / "shared" / "bench" / "ref"
 _API_NAMES = {  # public name -> the module that defines it, for a durer that does not export it
-    "TriangleMesh": "durer.geometry.mesh", "Material": "durer.scene.material",
-    "RenderScene": "durer.scene.render_scene", "Instance": "durer.scene.render_scene",
-    "AmbientLight": "durer.scene.light", "DirectionalLight": "durer.scene.light",
-    "Camera": "durer.scene.camera", "RasterSettings": "durer.render.settings",
+    "TriangleMesh": "durer.geometry.mesh",
+    "Material": "durer.scene.material",
+    "RenderScene": "durer.scene.render_scene",
+    "Instance": "durer.scene.render_scene",
+    "AmbientLight": "durer.scene.light",
+    "DirectionalLight": "durer.scene.light",
+    "Camera": "durer.scene.camera",
+    "RasterSettings": "durer.render.settings",
     "render_raster": "durer.render.raster",
 }
 
@@ -51,6 +55,7 @@ class DurerUnavailable(RuntimeError):
 def durer_api() -> SimpleNamespace:
     """The names the benchmark needs, from ``durer`` or else from the modules defining them."""
     import importlib
+
     try:
         import durer
     except Exception as err:
@@ -67,15 +72,16 @@ def durer_api() -> SimpleNamespace:
 def durer_scene(api, mesh: scenes.BenchMesh, cam: scenes.BenchCamera, cull="back"):
     """(RenderScene, Camera, RasterSettings) of a benchmark scene, as SCENES.md defines it."""
     m = scenes.MATERIAL
-    material = api.Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess,
-                            shading="phong")
+    material = api.Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess, shading="phong")
     tri = api.TriangleMesh(mesh.vertices, mesh.faces, normals=mesh.normals, name=mesh.name)
-    lights = [api.AmbientLight(intensity=scenes.AMBIENT_INTENSITY),
-              api.DirectionalLight(direction=tuple(scenes.LIGHT_TRAVEL),
-                                   intensity=scenes.LIGHT_INTENSITY)]
+    lights = [
+        api.AmbientLight(intensity=scenes.AMBIENT_INTENSITY),
+        api.DirectionalLight(direction=tuple(scenes.LIGHT_TRAVEL), intensity=scenes.LIGHT_INTENSITY),
+    ]
     scene = api.RenderScene.from_instances([api.Instance(tri, material)], lights=lights)
-    camera = api.Camera.look_at(cam.eye, cam.target, up=tuple(cam.up), fov_y_deg=cam.fov_y_deg,
-                                near=cam.near, far=cam.far)
+    camera = api.Camera.look_at(
+        cam.eye, cam.target, up=tuple(cam.up), fov_y_deg=cam.fov_y_deg, near=cam.near, far=cam.far
+    )
     settings = api.RasterSettings(width=cam.width, height=cam.height, cull=cull)
     return scene, camera, settings
 
@@ -83,6 +89,7 @@ def durer_scene(api, mesh: scenes.BenchMesh, cam: scenes.BenchCamera, cull="back
 def time_durer(api, scene, camera, settings, threads: int, frames: int):
     """(image (h, w, 3) uint8, seconds per frame) with numba limited to ``threads``."""
     import numba
+
     numba.set_num_threads(threads)
     frame = lambda: api.render_raster(scene, camera, settings).to_uint8(srgb=False)  # noqa: E731
     return peers.time_frames(frame, frames)
@@ -94,17 +101,22 @@ def compare_images(a: np.ndarray, b: np.ndarray) -> dict:
         return {"error": f"shapes differ: {a.shape} vs {b.shape}"}
     d = np.abs(a.astype(np.int16) - b.astype(np.int16))
     mse = float(np.mean(d.astype(np.float64) ** 2))
-    return {"differing": int(np.any(d > 0, axis=-1).sum()), "max_diff": int(d.max()),
-            "psnr_db": float("inf") if mse == 0 else 10.0 * np.log10(255.0**2 / mse)}
+    return {
+        "differing": int(np.any(d > 0, axis=-1).sum()),
+        "max_diff": int(d.max()),
+        "psnr_db": float("inf") if mse == 0 else 10.0 * np.log10(255.0**2 / mse),
+    }
 
 
 def _read_png(path) -> np.ndarray | None:
     from PIL import Image
+
     return np.asarray(Image.open(path).convert("RGB")) if Path(path).is_file() else None
 
 
 def _save_png(image: np.ndarray, path) -> None:
     from PIL import Image
+
     Image.fromarray(np.ascontiguousarray(image)).save(path)
 
 
@@ -150,6 +162,7 @@ def _memory_child(name: str, sphere: str) -> None:
     ``render_peak_mib`` is the peak while rendering, apart from building the mesh.
     """
     import gc
+
     api = durer_api()
     mesh, cam = scenes.load_scene(name, sphere)
     scene, camera, settings = durer_scene(api, mesh, cam)
@@ -163,14 +176,21 @@ def _memory_child(name: str, sphere: str) -> None:
         pass  # then VmHWM still holds the build's peak
     api.render_raster(scene, camera, settings).to_uint8(srgb=False)
     render_peak = _rss_mib("VmHWM")
-    print(json.dumps({"build_peak_mib": build_peak, "rss_before_render_mib": before,
-                      "render_peak_mib": render_peak, "process_peak_mib": max(build_peak, render_peak)}))
+    print(
+        json.dumps(
+            {
+                "build_peak_mib": build_peak,
+                "rss_before_render_mib": before,
+                "render_peak_mib": render_peak,
+                "process_peak_mib": max(build_peak, render_peak),
+            }
+        )
+    )
 
 
 def peak_memory(name: str, sphere: str = "durer") -> dict:
     """Peak RSS of a fresh process that builds scene ``name`` and renders it once."""
-    cmd = [sys.executable, str(Path(__file__).resolve()), "--memory-child", name,
-           "--sphere", sphere]
+    cmd = [sys.executable, str(Path(__file__).resolve()), "--memory-child", name, "--sphere", sphere]
     proc = subprocess.run(cmd, capture_output=True, text=True, env=_durer_env())
     lines = proc.stdout.strip().splitlines()
     if proc.returncode != 0 or not lines:
@@ -181,6 +201,7 @@ def peak_memory(name: str, sphere: str = "durer") -> dict:
 def _durer_figures(api, mesh, cam, args, out_dir: Path) -> tuple[np.ndarray | None, dict]:
     """durer's image (None if it failed) and {threads: summary} or {"error": why}."""
     import numba
+
     image, figures = None, {}
     try:
         scene, camera, settings = durer_scene(api, mesh, cam)
@@ -200,24 +221,27 @@ def _durer_figures(api, mesh, cam, args, out_dir: Path) -> tuple[np.ndarray | No
 def bench_scene(name, args, api, out_dir: Path) -> dict:
     """Every figure of one scene: durer per thread count, llvmpipe per thread count, pixels."""
     mesh, cam = scenes.load_scene(name, args.sphere)
-    result = {"scene": name, "vertices": len(mesh.vertices), "triangles": len(mesh.faces),
-              "durer": {}, "llvmpipe": {}}
-    image, figures = (None, {"error": api}) if isinstance(api, str) else _durer_figures(
-        api, mesh, cam, args, out_dir)
+    result = {"scene": name, "vertices": len(mesh.vertices), "triangles": len(mesh.faces), "durer": {}, "llvmpipe": {}}
+    image, figures = (None, {"error": api}) if isinstance(api, str) else _durer_figures(api, mesh, cam, args, out_dir)
     if "error" in figures:
         result["durer_error"] = figures.pop("error")
     result["durer"] = figures
     if not args.no_peers:
         for t in args.threads:
             result["llvmpipe"][t] = peers.run_peer_process(
-                "llvmpipe", threads=t, frames=args.frames, scene=name, save_dir=out_dir,
-                sphere=args.sphere)
+                "llvmpipe", threads=t, frames=args.frames, scene=name, save_dir=out_dir, sphere=args.sphere
+            )
     runs = [r for r in result["llvmpipe"].values() if "image" in r]
-    images = {"durer": image, "llvmpipe": _read_png(runs[-1]["image"]) if runs else None,
-              "ref": _read_png(REF_DIR / f"{name}_llvmpipe.png")}
-    result["pixels"] = {f"{a} vs {b}": compare_images(images[a], images[b])
-                        for a, b in (("durer", "llvmpipe"), ("durer", "ref"), ("llvmpipe", "ref"))
-                        if images[a] is not None and images[b] is not None}
+    images = {
+        "durer": image,
+        "llvmpipe": _read_png(runs[-1]["image"]) if runs else None,
+        "ref": _read_png(REF_DIR / f"{name}_llvmpipe.png"),
+    }
+    result["pixels"] = {
+        f"{a} vs {b}": compare_images(images[a], images[b])
+        for a, b in (("durer", "llvmpipe"), ("durer", "ref"), ("llvmpipe", "ref"))
+        if images[a] is not None and images[b] is not None
+    }
     if image is not None and images["llvmpipe"] is not None:
         _save_png(difference_image(image, images["llvmpipe"]), out_dir / f"{name}_diff.png")
     return result
@@ -259,8 +283,7 @@ def print_report(report: dict) -> None:
             if "error" in c:
                 print(f"{r['scene']:9} {label:18} {c['error']}")
             else:
-                print(f"{r['scene']:9} {label:18} {c['differing']:12d} {c['max_diff']:8d} "
-                      f"{c['psnr_db']:8.2f}")
+                print(f"{r['scene']:9} {label:18} {c['differing']:12d} {c['max_diff']:8d} {c['psnr_db']:8.2f}")
     for key, value in report.get("process", {}).items():
         print(f"{key}: {value}")
 
@@ -271,8 +294,12 @@ def main(argv=None) -> int:
     p.add_argument("--scenes", default="bunny,sphere1m")
     p.add_argument("--threads", default="1,2", help="comma-separated thread counts")
     p.add_argument("--no-peers", action="store_true", help="skip llvmpipe")
-    p.add_argument("--sphere", choices=["durer", "bench"], default="durer",
-                   help="SPHERE1M's mesh: durer's uv_sphere, or bench/scenes.py's (ref's layout)")
+    p.add_argument(
+        "--sphere",
+        choices=["durer", "bench"],
+        default="durer",
+        help="SPHERE1M's mesh: durer's uv_sphere, or bench/scenes.py's (ref's layout)",
+    )
     p.add_argument("--no-process", action="store_true", help="skip the CLI and memory processes")
     p.add_argument("--out", default=str(scenes.REPO_ROOT / "bench" / "out"))
     p.add_argument("--memory-child", help=argparse.SUPPRESS)
@@ -291,8 +318,7 @@ def main(argv=None) -> int:
     for name in args.scenes.split(","):
         report["scenes"].append(bench_scene(name, args, api, out_dir))
     if not args.no_process and not isinstance(api, str):
-        report["process"]["durer render bunny.obj (s)"] = cli_process_times(scenes.find_model(
-            "stanford-bunny.obj"))
+        report["process"]["durer render bunny.obj (s)"] = cli_process_times(scenes.find_model("stanford-bunny.obj"))
         for name in args.scenes.split(","):
             report["process"][f"peak memory {name} (MiB)"] = peak_memory(name, args.sphere)
     print_report(report)

@@ -61,8 +61,7 @@ def medians(fn, repeats, *args, **kwargs):
 
 
 def durer_camera(cam: scenes.BenchCamera) -> Camera:
-    return Camera.look_at(cam.eye, cam.target, cam.up, fov_y_deg=cam.fov_y_deg, near=cam.near,
-                          far=cam.far)
+    return Camera.look_at(cam.eye, cam.target, cam.up, fov_y_deg=cam.fov_y_deg, near=cam.near, far=cam.far)
 
 
 def bunny_rt(threads, repeats) -> list[dict]:
@@ -84,13 +83,22 @@ def bunny_rt(threads, repeats) -> list[dict]:
         occluded, shadow = medians(intersect_any, repeats, bvh, p, light)
         _, shadow_reused = medians(intersect_any, repeats, bvh, p, light, out=occluded)
         n, k = len(origins), len(p)
-        rows.append({"threads": t, "build_ms": 1e3 * build, "primary_ms": 1e3 * prim,
-                     "shadow_ms": 1e3 * shadow, "mrays_primary": n / prim / 1e6,
-                     "mrays_primary_shadow": (n + k) / (prim + shadow) / 1e6,
-                     "mrays_primary_reused": n / prim_reused / 1e6,
-                     "mrays_primary_shadow_reused": (n + k) / (prim_reused + shadow_reused) / 1e6,
-                     "hit_fraction": float(hit.mean()), "occluded_fraction": float(occluded.mean()),
-                     "nodes": 2 * len(bvh.boxes), "depth": bvh.depth})
+        rows.append(
+            {
+                "threads": t,
+                "build_ms": 1e3 * build,
+                "primary_ms": 1e3 * prim,
+                "shadow_ms": 1e3 * shadow,
+                "mrays_primary": n / prim / 1e6,
+                "mrays_primary_shadow": (n + k) / (prim + shadow) / 1e6,
+                "mrays_primary_reused": n / prim_reused / 1e6,
+                "mrays_primary_shadow_reused": (n + k) / (prim_reused + shadow_reused) / 1e6,
+                "hit_fraction": float(hit.mean()),
+                "occluded_fraction": float(occluded.mean()),
+                "nodes": 2 * len(bvh.boxes),
+                "depth": bvh.depth,
+            }
+        )
     return rows
 
 
@@ -103,14 +111,18 @@ def bunny_frame(threads, repeats) -> list[dict]:
     tm = TriangleMesh(mesh.vertices, mesh.faces, normals=mesh.normals)
     scene = RenderScene.from_instances(
         [Instance(tm, Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess))],
-        [DirectionalLight(direction=scenes.LIGHT_TRAVEL, intensity=scenes.LIGHT_INTENSITY),
-         AmbientLight(intensity=scenes.AMBIENT_INTENSITY)])
+        [
+            DirectionalLight(direction=scenes.LIGHT_TRAVEL, intensity=scenes.LIGHT_INTENSITY),
+            AmbientLight(intensity=scenes.AMBIENT_INTENSITY),
+        ],
+    )
     st = RaytraceSettings(cam.width, cam.height, max_depth=1)
     rows = []
     for t in threads:
         fb, sec = medians(render_raytrace, repeats, scene, durer_camera(cam), st, threads=t)
-        rows.append({"threads": t, "frame_ms": 1e3 * sec, "rays": fb.stats["rays"],
-                     "mrays": fb.stats["rays"] / sec / 1e6})
+        rows.append(
+            {"threads": t, "frame_ms": 1e3 * sec, "rays": fb.stats["rays"], "mrays": fb.stats["rays"] / sec / 1e6}
+        )
     return rows
 
 
@@ -119,16 +131,27 @@ def whitted_scene(w: scenes.WhittedScene = scenes.WHITTED):
     floor(z) is even (SCENES.md's light squares), floor(u) + floor(v) is odd (off the lines),
     so the material's colour is the odd squares' and its checker colour the even ones'."""
     pm = w.plane_material
-    plane = Material(color=w.checker_odd, checker_color=w.checker_even, checker_scale=1.0,
-                     ka=pm.ka, kd=pm.kd, ks=pm.ks, shininess=pm.shininess)
+    plane = Material(
+        color=w.checker_odd,
+        checker_color=w.checker_even,
+        checker_scale=1.0,
+        ka=pm.ka,
+        kd=pm.kd,
+        ks=pm.ks,
+        shininess=pm.shininess,
+    )
     inst = [ShapeInstance("plane", plane)]
     for s in w.spheres:
         m = s.material
         xf = np.diag([s.radius, s.radius, s.radius, 1.0])
         xf[:3, 3] = s.center
-        inst.append(ShapeInstance("sphere", Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks,
-                                                     shininess=m.shininess, kr=m.kr, kt=m.kt,
-                                                     ior=m.ior), xf))
+        inst.append(
+            ShapeInstance(
+                "sphere",
+                Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess, kr=m.kr, kt=m.kt, ior=m.ior),
+                xf,
+            )
+        )
     lights = [PointLight(position=li.position, intensity=li.intensity) for li in w.lights]
     scene = RenderScene.from_instances(inst, lights + [AmbientLight(intensity=w.ambient)])
     return scene, durer_camera(w.camera)
@@ -138,8 +161,10 @@ def whitted(threads, repeats, out_dir) -> list[dict]:
     w = scenes.WHITTED
     scene, cam = whitted_scene(w)
     base = RaytraceSettings(w.camera.width, w.camera.height, max_depth=w.max_depth, cutoff=w.cutoff)
-    variants = {"1spp": base, "aa": base.replace(adaptive=True, adaptive_threshold=w.aa_threshold,
-                                                 adaptive_n=w.aa_depth)}
+    variants = {
+        "1spp": base,
+        "aa": base.replace(adaptive=True, adaptive_threshold=w.aa_threshold, adaptive_n=w.aa_depth),
+    }
     rows = []
     for t in threads:
         row = {"threads": t}
@@ -162,7 +187,7 @@ def psnr_against(path_a, path_b):
     if a.shape != b.shape:
         return None
     mse = np.mean((a - b) ** 2)
-    return float("inf") if mse == 0 else 10 * math.log10(255.0 ** 2 / mse)
+    return float("inf") if mse == 0 else 10 * math.log10(255.0**2 / mse)
 
 
 def run_peers(threads, repeats, out_dir) -> dict:
@@ -174,8 +199,7 @@ def run_peers(threads, repeats, out_dir) -> dict:
     except Exception as err:  # noqa: BLE001
         report["embree"] = [{"error": str(err)}]
     try:
-        report["povray"] = [peers.time_povray(threads=t, runs=max(1, repeats // 3), out_dir=out_dir)
-                            for t in threads]
+        report["povray"] = [peers.time_povray(threads=t, runs=max(1, repeats // 3), out_dir=out_dir) for t in threads]
     except Exception as err:  # noqa: BLE001
         report["povray"] = [{"error": str(err)}]
     return report
@@ -185,23 +209,36 @@ def print_report(rt, frame, wh, peer) -> None:
     emb = {r.get("threads"): r for r in peer.get("embree", []) if "error" not in r}
     pov = {r.get("threads"): r for r in peer.get("povray", []) if "error" not in r}
     print(f"BUNNY-RT {scenes.RASTER_SIZE[0]}x{scenes.RASTER_SIZE[1]} (medians)")
-    print(f"{'thr':>3} {'BVH build':>10} {'primary':>10} {'Mrays/s':>8} {'shadow':>9} "
-          f"{'prim+shadow Mrays/s':>20} {'(outputs reused)':>17}   vs Embree (primary, prim+shadow)")
+    print(
+        f"{'thr':>3} {'BVH build':>10} {'primary':>10} {'Mrays/s':>8} {'shadow':>9} "
+        f"{'prim+shadow Mrays/s':>20} {'(outputs reused)':>17}   vs Embree (primary, prim+shadow)"
+    )
     for r in rt:
         e = emb.get(r["threads"])
-        ratio = (f"{r['mrays_primary'] / e['mrays_primary']:.2f}x, "
-                 f"{r['mrays_primary_shadow'] / e['mrays_primary_shadow']:.2f}x") if e else "n/a"
-        print(f"{r['threads']:>3} {r['build_ms']:7.1f} ms {r['primary_ms']:7.1f} ms "
-              f"{r['mrays_primary']:8.1f} {r['shadow_ms']:6.1f} ms {r['mrays_primary_shadow']:20.1f}"
-              f" {r['mrays_primary_reused']:7.1f} / {r['mrays_primary_shadow_reused']:5.1f}   {ratio}")
+        ratio = (
+            (
+                f"{r['mrays_primary'] / e['mrays_primary']:.2f}x, "
+                f"{r['mrays_primary_shadow'] / e['mrays_primary_shadow']:.2f}x"
+            )
+            if e
+            else "n/a"
+        )
+        print(
+            f"{r['threads']:>3} {r['build_ms']:7.1f} ms {r['primary_ms']:7.1f} ms "
+            f"{r['mrays_primary']:8.1f} {r['shadow_ms']:6.1f} ms {r['mrays_primary_shadow']:20.1f}"
+            f" {r['mrays_primary_reused']:7.1f} / {r['mrays_primary_shadow_reused']:5.1f}   {ratio}"
+        )
         if e:
-            print(f"    Embree {r['threads']} thr: build {e['build_ms']:.1f} ms, primary "
-                  f"{e['mrays_primary']:.1f} Mrays/s, prim+shadow {e['mrays_primary_shadow']:.1f}")
-    print(f"    hits {100 * rt[0]['hit_fraction']:.1f} % of the rays, {rt[0]['nodes']} nodes, "
-          f"depth {rt[0]['depth']}")
+            print(
+                f"    Embree {r['threads']} thr: build {e['build_ms']:.1f} ms, primary "
+                f"{e['mrays_primary']:.1f} Mrays/s, prim+shadow {e['mrays_primary_shadow']:.1f}"
+            )
+    print(f"    hits {100 * rt[0]['hit_fraction']:.1f} % of the rays, {rt[0]['nodes']} nodes, depth {rt[0]['depth']}")
     for r in frame:
-        print(f"    whole frame ray traced (Phong + shadow ray), {r['threads']} thr: "
-              f"{r['frame_ms']:.1f} ms, {r['mrays']:.1f} Mrays/s")
+        print(
+            f"    whole frame ray traced (Phong + shadow ray), {r['threads']} thr: "
+            f"{r['frame_ms']:.1f} ms, {r['mrays']:.1f} Mrays/s"
+        )
     for r in peer.get("embree", []):
         if "error" in r:
             print(f"    Embree: {r['error']}")
@@ -212,7 +249,11 @@ def print_report(rt, frame, wh, peer) -> None:
         for name in ("1spp", "aa"):
             v = r[name]
             extra = f", {v['supersampled_pixels']} pixels supersampled" if name == "aa" else ""
-            ratio = f"   POV-Ray {p[name]['trace_s'] * 1e3:.0f} ms: {p[name]['trace_s'] * 1e3 / v['frame_ms']:.1f}x faster" if p else ""
+            ratio = (
+                f"   POV-Ray {p[name]['trace_s'] * 1e3:.0f} ms: {p[name]['trace_s'] * 1e3 / v['frame_ms']:.1f}x faster"
+                if p
+                else ""
+            )
             print(f"{r['threads']:>3} {name:>5} {v['frame_ms']:8.1f} ms  {v['rays']} rays{extra}{ratio}")
     for r in peer.get("povray", []):
         if "error" in r:
@@ -241,8 +282,9 @@ def main(argv=None) -> int:
     pov_png = out_dir / "whitted_povray_1spp.png"
     if pov_png.exists():
         print(f"    PSNR durer vs POV-Ray at 1 spp: {psnr_against(out_dir / 'whitted_durer_1spp.png', pov_png):.1f} dB")
-    (out_dir / "raytrace.json").write_text(json.dumps(
-        {"bunny_rt": rt, "bunny_frame": frame, "whitted": wh, "peers": peer}, indent=2))
+    (out_dir / "raytrace.json").write_text(
+        json.dumps({"bunny_rt": rt, "bunny_frame": frame, "whitted": wh, "peers": peer}, indent=2)
+    )
     return 0
 
 

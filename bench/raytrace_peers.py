@@ -32,19 +32,25 @@ def povray_rows(threads, runs, out_dir) -> list[dict]:
 
 def print_embree(rows) -> None:
     print(f"\nEmbree (embreex), BUNNY-RT {scenes.RASTER_SIZE[0]}x{scenes.RASTER_SIZE[1]}")
-    print(f"{'thr':>3} {'BVH build':>10} {'upload':>9} {'primary':>10} {'Mrays/s':>8} "
-          f"{'shadow':>9} {'prim+shadow Mrays/s':>20}")
+    print(
+        f"{'thr':>3} {'BVH build':>10} {'upload':>9} {'primary':>10} {'Mrays/s':>8} "
+        f"{'shadow':>9} {'prim+shadow Mrays/s':>20}"
+    )
     for r in rows:
         if "error" in r:
             print(f"    {r['error']}")
             continue
-        print(f"{r['threads']:>3} {r['build_ms']:7.1f} ms {r['upload_ms']:6.1f} ms "
-              f"{r['primary']['median_ms']:7.1f} ms {r['mrays_primary']:8.1f} "
-              f"{r['shadow']['median_ms']:6.1f} ms {r['mrays_primary_shadow']:20.1f}")
+        print(
+            f"{r['threads']:>3} {r['build_ms']:7.1f} ms {r['upload_ms']:6.1f} ms "
+            f"{r['primary']['median_ms']:7.1f} ms {r['mrays_primary']:8.1f} "
+            f"{r['shadow']['median_ms']:6.1f} ms {r['mrays_primary_shadow']:20.1f}"
+        )
     ok = [r for r in rows if "error" not in r]
     if ok:
-        print(f"    {ok[0]['n_primary']} primary rays, {ok[0]['n_shadow']} shadow rays (one per hit,"
-              f" {100 * ok[0]['hit_fraction']:.1f} % of pixels); prim+shadow = all rays / both casts")
+        print(
+            f"    {ok[0]['n_primary']} primary rays, {ok[0]['n_shadow']} shadow rays (one per hit,"
+            f" {100 * ok[0]['hit_fraction']:.1f} % of pixels); prim+shadow = all rays / both casts"
+        )
 
 
 def print_povray(rows) -> None:
@@ -56,8 +62,10 @@ def print_povray(rows) -> None:
             print(f"    {r['error']}")
             continue
         a, b = r["1spp"], r["aa"]
-        print(f"{r['threads']:>3} {a['trace_s']:10.3f} s {a['total_s']:12.3f} s "
-              f"{b['trace_s']:8.3f} s {b['total_s']:9.3f} s")
+        print(
+            f"{r['threads']:>3} {a['trace_s']:10.3f} s {a['total_s']:12.3f} s "
+            f"{b['trace_s']:8.3f} s {b['total_s']:9.3f} s"
+        )
 
 
 def main(argv=None) -> int:

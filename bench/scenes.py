@@ -19,11 +19,33 @@ from pathlib import Path
 import numpy as np
 
 __all__ = [
-    "BenchMesh", "BenchCamera", "PhongMaterial", "Sphere", "PointLight", "WhittedScene",
-    "MATERIAL", "LIGHT_TRAVEL", "TO_LIGHT", "LIGHT_INTENSITY", "AMBIENT_INTENSITY", "WHITTED",
-    "RASTER_SIZE", "REPO_ROOT", "find_model", "read_obj", "bunny", "sphere1m", "uv_sphere_arrays",
-    "vertex_normals", "frame", "look_at", "perspective", "primary_rays", "checker_color",
-    "load_scene", "bunny_rt",
+    "BenchMesh",
+    "BenchCamera",
+    "PhongMaterial",
+    "Sphere",
+    "PointLight",
+    "WhittedScene",
+    "MATERIAL",
+    "LIGHT_TRAVEL",
+    "TO_LIGHT",
+    "LIGHT_INTENSITY",
+    "AMBIENT_INTENSITY",
+    "WHITTED",
+    "RASTER_SIZE",
+    "REPO_ROOT",
+    "find_model",
+    "read_obj",
+    "bunny",
+    "sphere1m",
+    "uv_sphere_arrays",
+    "vertex_normals",
+    "frame",
+    "look_at",
+    "perspective",
+    "primary_rays",
+    "checker_color",
+    "load_scene",
+    "bunny_rt",
 ]
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -148,6 +170,7 @@ def _load_positions(path: Path) -> tuple[np.ndarray, np.ndarray]:
     """Positions and faces through durer's loader when it can be imported, else ``read_obj``."""
     try:
         import durer
+
         load = getattr(durer, "load", None)
         if load is None:
             from durer.io import load
@@ -178,8 +201,9 @@ def uv_sphere_arrays(radius: float = 1.0, segments: int = 1000, rings: int = 500
     theta = np.pi * np.arange(1, rings) / rings
     phi = 2.0 * np.pi * np.arange(segments) / segments
     st, ct = np.sin(theta)[:, None], np.cos(theta)[:, None]
-    ring = np.stack([st * np.cos(phi), np.broadcast_to(ct, (rings - 1, segments)),
-                     st * np.sin(phi)], axis=-1).reshape(-1, 3)
+    ring = np.stack([st * np.cos(phi), np.broadcast_to(ct, (rings - 1, segments)), st * np.sin(phi)], axis=-1).reshape(
+        -1, 3
+    )
     vertices = radius * np.vstack([[0.0, 1.0, 0.0], ring, [0.0, -1.0, 0.0]])
     south = len(vertices) - 1
     j = np.arange(segments)
@@ -189,8 +213,7 @@ def uv_sphere_arrays(radius: float = 1.0, segments: int = 1000, rings: int = 500
     north_fan = np.stack([np.zeros(segments, np.int64), 1 + jn, 1 + j], axis=1)
     a, b = row[:-1] + j, row[:-1] + jn  # circle k: a at j, b at j + 1
     c, d = row[1:] + j, row[1:] + jn  # circle k + 1 (further south)
-    quads = np.concatenate([np.stack([a, d, c], -1).reshape(-1, 3),
-                            np.stack([a, b, d], -1).reshape(-1, 3)])
+    quads = np.concatenate([np.stack([a, d, c], -1).reshape(-1, 3), np.stack([a, b, d], -1).reshape(-1, 3)])
     last = row[-1, 0]
     south_fan = np.stack([last + j, last + jn, np.full(segments, south)], axis=1)
     faces = np.concatenate([north_fan, quads, south_fan]).astype(np.int32)
@@ -211,13 +234,13 @@ def sphere1m(source: str = "durer") -> BenchMesh:
         if source != "durer":
             raise ImportError
         from durer.geometry.primitives import uv_sphere
+
         mesh = uv_sphere(radius=1.0, segments=1000, rings=500)
         v, f = np.asarray(mesh.vertices, np.float64), np.asarray(mesh.faces, np.int32)
     except ImportError:
         v, f = uv_sphere_arrays(1.0, 1000, 500)
     if (len(v), len(f)) != (499002, 998000):
-        raise ValueError(f"SPHERE1M has {len(v)} vertices, {len(f)} triangles; "
-                         "expected 499002, 998000")
+        raise ValueError(f"SPHERE1M has {len(v)} vertices, {len(f)} triangles; expected 499002, 998000")
     return BenchMesh("sphere1m", v, f, vertex_normals(v, f))
 
 
@@ -228,8 +251,16 @@ def frame(vertices: np.ndarray, width: int = RASTER_SIZE[0], height: int = RASTE
     """
     lo, hi = np.min(vertices, axis=0), np.max(vertices, axis=0)
     c, d = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
-    return BenchCamera(eye=c + d * np.array([0.0, 0.2, 1.5]), target=c, up=np.array([0.0, 1, 0]),
-                       fov_y_deg=40.0, width=width, height=height, near=0.01 * d, far=10.0 * d)
+    return BenchCamera(
+        eye=c + d * np.array([0.0, 0.2, 1.5]),
+        target=c,
+        up=np.array([0.0, 1, 0]),
+        fov_y_deg=40.0,
+        width=width,
+        height=height,
+        near=0.01 * d,
+        far=10.0 * d,
+    )
 
 
 def look_at(eye, target, up) -> np.ndarray:
@@ -314,19 +345,29 @@ class WhittedScene:
 
 WHITTED = WhittedScene(
     plane_material=PhongMaterial(color=(1.0, 1.0, 1.0), ka=0.1, kd=0.8, ks=0.0),
-    checker_even=(0.9, 0.9, 0.9), checker_odd=(0.2, 0.2, 0.2),
+    checker_even=(0.9, 0.9, 0.9),
+    checker_odd=(0.2, 0.2, 0.2),
     spheres=(
         Sphere((-1.2, 1.0, 0.0), 1.0, PhongMaterial((1.0, 1.0, 1.0), 0.1, 0.1, 0.5, 64.0, kr=0.8)),
-        Sphere((1.2, 1.0, 0.5), 1.0,
-               PhongMaterial((1.0, 1.0, 1.0), 0.1, 0.05, 0.5, 128.0, kt=0.9, ior=1.5)),
+        Sphere((1.2, 1.0, 0.5), 1.0, PhongMaterial((1.0, 1.0, 1.0), 0.1, 0.05, 0.5, 128.0, kt=0.9, ior=1.5)),
         Sphere((0.0, 0.5, -2.0), 0.5, PhongMaterial((0.9, 0.1, 0.1), 0.1, 0.8, 0.3, 16.0)),
     ),
     lights=(PointLight((5.0, 8.0, 5.0), 0.7), PointLight((-5.0, 6.0, 3.0), 0.7)),
     ambient=1.0,
-    camera=BenchCamera(eye=np.array([0.0, 2.5, 7.0]), target=np.array([0.0, 1.0, 0.0]),
-                       up=np.array([0.0, 1.0, 0.0]), fov_y_deg=45.0, width=1280, height=720,
-                       near=0.01, far=1000.0),  # near, far: only for rasterizing it
-    max_depth=5, cutoff=1.0 / 255.0, aa_threshold=0.3, aa_depth=3,
+    camera=BenchCamera(
+        eye=np.array([0.0, 2.5, 7.0]),
+        target=np.array([0.0, 1.0, 0.0]),
+        up=np.array([0.0, 1.0, 0.0]),
+        fov_y_deg=45.0,
+        width=1280,
+        height=720,
+        near=0.01,
+        far=1000.0,
+    ),  # near, far: only for rasterizing it
+    max_depth=5,
+    cutoff=1.0 / 255.0,
+    aa_threshold=0.3,
+    aa_depth=3,
 )
 
 

@@ -61,14 +61,17 @@ def stereo_scene():
     c, d = 0.5 * (lo + hi), float(np.linalg.norm(hi - lo))
     m = scenes.MATERIAL
     material = durer.Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess)
-    lights = [durer.AmbientLight(intensity=scenes.AMBIENT_INTENSITY),
-              durer.DirectionalLight(direction=tuple(scenes.LIGHT_TRAVEL), intensity=scenes.LIGHT_INTENSITY)]
+    lights = [
+        durer.AmbientLight(intensity=scenes.AMBIENT_INTENSITY),
+        durer.DirectionalLight(direction=tuple(scenes.LIGHT_TRAVEL), intensity=scenes.LIGHT_INTENSITY),
+    ]
 
     def build(vertices):
         tri = durer.TriangleMesh(vertices, mesh.faces, normals=mesh.normals)
         cam = scenes.frame(vertices)
-        camera = durer.Camera.look_at(cam.eye, cam.target, up=tuple(cam.up), fov_y_deg=cam.fov_y_deg,
-                                      near=cam.near, far=cam.far)
+        camera = durer.Camera.look_at(
+            cam.eye, cam.target, up=tuple(cam.up), fov_y_deg=cam.fov_y_deg, near=cam.near, far=cam.far
+        )
         return durer.RenderScene.from_instances([durer.Instance(tri, material)], lights=lights), camera
 
     stereo = build(c + (mesh.vertices - c) * (DIAGONAL_M / d))
@@ -99,8 +102,9 @@ def smooth_eyes(frame):
     for eye in ("left", "right"):
         x0, y0, x1, y1 = frame.regions[eye]
         y, x = np.mgrid[y0:y1, x0:x1] + 0.5
-        rgb = np.stack([0.5 + 0.4 * np.sin(x / 37.0), 0.5 + 0.4 * np.cos(y / 29.0),
-                        0.5 + 0.4 * np.sin((x + y) / 53.0)], axis=-1).astype(np.float32)
+        rgb = np.stack(
+            [0.5 + 0.4 * np.sin(x / 37.0), 0.5 + 0.4 * np.cos(y / 29.0), 0.5 + 0.4 * np.sin((x + y) / 53.0)], axis=-1
+        ).astype(np.float32)
         out[eye] = (rgb, np.ones(rgb.shape[:2], np.float32), frame.regions[eye])
     return out
 
@@ -111,14 +115,24 @@ def process_times(warm_runs: int = 3) -> dict:
     model = scenes.find_model("stanford-bunny.obj")
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, NUMBA_CACHE_DIR=f"{tmp}/cache", DURER_KERNEL_CACHE=f"{tmp}/cache",
-                   PYTHONPATH=os.pathsep.join([str(SRC)] + [p for p in [os.environ.get("PYTHONPATH")] if p]))
-        runs = [("render_cold_s", "render"), ("stereo_after_render_s", "stereo")] + \
-               [(f"stereo_warm_{i}", "stereo") for i in range(warm_runs)]
+        env = dict(
+            os.environ,
+            NUMBA_CACHE_DIR=f"{tmp}/cache",
+            DURER_KERNEL_CACHE=f"{tmp}/cache",
+            PYTHONPATH=os.pathsep.join([str(SRC)] + [p for p in [os.environ.get("PYTHONPATH")] if p]),
+        )
+        runs = [("render_cold_s", "render"), ("stereo_after_render_s", "stereo")] + [
+            (f"stereo_warm_{i}", "stereo") for i in range(warm_runs)
+        ]
         for key, command in runs:
             t0 = time.perf_counter()
-            proc = subprocess.run([sys.executable, "-m", "durer", command, str(model), "-o", f"{tmp}/x.png"],
-                                  capture_output=True, text=True, env=env, cwd=tmp)
+            proc = subprocess.run(
+                [sys.executable, "-m", "durer", command, str(model), "-o", f"{tmp}/x.png"],
+                capture_output=True,
+                text=True,
+                env=env,
+                cwd=tmp,
+            )
             out[key] = time.perf_counter() - t0
             if proc.returncode != 0:
                 return {"error": (proc.stderr.strip().splitlines() or ["failed"])[-1]}
@@ -146,8 +160,10 @@ def main(argv=None) -> int:
     (scene, head), (mono_scene, mono_cam) = stereo_scene()
     hmd = HMD.preset("viewmaster")
     W, H = hmd.resolution
-    print(f"STEREO: {hmd!r}, chromatic scales {tuple(round(s, 5) for s in hmd.chromatic)}, "
-          f"{args.threads} threads, medians of {args.frames} frames")
+    print(
+        f"STEREO: {hmd!r}, chromatic scales {tuple(round(s, 5) for s in hmd.chromatic)}, "
+        f"{args.threads} threads, medians of {args.frames} frames"
+    )
     fig = {}
 
     def timed(name, fn):
@@ -175,16 +191,24 @@ def main(argv=None) -> int:
     frames = {}
     for name, kw in variants.items():
         frames[name] = timed(f"stereo_{name}_ms", lambda kw=kw: render_stereo(scene, hmd, head=head, **kw))
-        timed(f"stereo_{name}_readback_ms",
-              lambda kw=kw: render_stereo(scene, hmd, head=head, **kw).to_uint8(srgb=False))
+        timed(
+            f"stereo_{name}_readback_ms", lambda kw=kw: render_stereo(scene, hmd, head=head, **kw).to_uint8(srgb=False)
+        )
     f = frames["fragment"]
     eyes = {e: (f.eye(e).color, f.eye(e).alpha, f.regions[e]) for e in ("left", "right")}
     buffers = (np.empty((H, W, 3), np.float32), np.empty((H, W), np.float32))
     # the pass as render_stereo runs it: which squares of the eye images are plain background
     # (from the rasterizer's covered pixels), then the warp of the colour
-    timed("pass_fragment_ms", lambda: distortion.predistort(
-        eyes, hmd, out=(buffers[0], None), alpha=False,
-        content={e: distortion.content_blocks(f.eye(e)) for e in ("left", "right")}))
+    timed(
+        "pass_fragment_ms",
+        lambda: distortion.predistort(
+            eyes,
+            hmd,
+            out=(buffers[0], None),
+            alpha=False,
+            content={e: distortion.content_blocks(f.eye(e)) for e in ("left", "right")},
+        ),
+    )
     timed("pass_fragment_full_ms", lambda: distortion.predistort(eyes, hmd, out=(buffers[0], None), alpha=False))
     timed("pass_vertex_ms", lambda: distortion.predistort_mesh(eyes, hmd))
 
@@ -204,33 +228,43 @@ def main(argv=None) -> int:
     fig["eye_buffer"] = {e: list(f.regions[e]) for e in ("left", "right")}
 
     print(f"{'what':44s} {'median':>9s}")
-    rows = [("mono BUNNY 1920x1080 (+ readback)", "mono_ms"),
-            ("stereo, no distortion (+ readback)", "stereo_plain_readback_ms"),
-            ("stereo, per-fragment distortion + CA (+ readback)", "stereo_fragment_readback_ms"),
-            ("stereo, per-vertex distortion + CA (+ readback)", "stereo_vertex_readback_ms"),
-            ("per-fragment distortion pass alone", "pass_fragment_ms"),
-            ("  the same, every lens pixel sampled", "pass_fragment_full_ms"),
-            ("per-vertex distortion pass alone (3 draws)", "pass_vertex_ms")]
+    rows = [
+        ("mono BUNNY 1920x1080 (+ readback)", "mono_ms"),
+        ("stereo, no distortion (+ readback)", "stereo_plain_readback_ms"),
+        ("stereo, per-fragment distortion + CA (+ readback)", "stereo_fragment_readback_ms"),
+        ("stereo, per-vertex distortion + CA (+ readback)", "stereo_vertex_readback_ms"),
+        ("per-fragment distortion pass alone", "pass_fragment_ms"),
+        ("  the same, every lens pixel sampled", "pass_fragment_full_ms"),
+        ("per-vertex distortion pass alone (3 draws)", "pass_vertex_ms"),
+    ]
     for label, key in rows:
         print(f"{label:44s} {fig[key]:7.1f} ms")
     r0, r1 = f.regions["left"], f.regions["right"]
-    print(f"eye buffers {r0[2] - r0[0]}x{r0[3] - r0[1]} (left), {r1[2] - r1[0]}x{r1[3] - r1[1]} (right) "
-          f"for 960x1080 half-screens")
-    print(f"corrected stereo frame / mono frame (median of {args.frames} pairs taken in turn: "
-          f"{fig['stereo_fragment_paired_ms']:.1f} / {fig['mono_ms']:.1f} ms): "
-          f"{fig['ratio_fragment_to_mono']:.2f}x (goal < 2); "
-          f"per-fragment pass {fig['pass_fragment_ms']:.1f} ms (goal < 8)")
-    print(f"per-fragment vs per-vertex, inside the lenses (2 px margin): bunny max "
-          f"{fig['bunny_max_diff_levels']} levels ({fig['bunny_pixels_over_1_level']} pixels over 1), "
-          f"smooth image max {fig['smooth_max_diff_levels']} levels; bunny with a 160 x 160 mesh max "
-          f"{fig['bunny_mesh160_max_diff_levels']} levels ({fig['bunny_mesh160_pixels_over_1_level']} pixels over 1)")
+    print(
+        f"eye buffers {r0[2] - r0[0]}x{r0[3] - r0[1]} (left), {r1[2] - r1[0]}x{r1[3] - r1[1]} (right) "
+        f"for 960x1080 half-screens"
+    )
+    print(
+        f"corrected stereo frame / mono frame (median of {args.frames} pairs taken in turn: "
+        f"{fig['stereo_fragment_paired_ms']:.1f} / {fig['mono_ms']:.1f} ms): "
+        f"{fig['ratio_fragment_to_mono']:.2f}x (goal < 2); "
+        f"per-fragment pass {fig['pass_fragment_ms']:.1f} ms (goal < 8)"
+    )
+    print(
+        f"per-fragment vs per-vertex, inside the lenses (2 px margin): bunny max "
+        f"{fig['bunny_max_diff_levels']} levels ({fig['bunny_pixels_over_1_level']} pixels over 1), "
+        f"smooth image max {fig['smooth_max_diff_levels']} levels; bunny with a 160 x 160 mesh max "
+        f"{fig['bunny_mesh160_max_diff_levels']} levels ({fig['bunny_mesh160_pixels_over_1_level']} pixels over 1)"
+    )
     if args.process:
         fig["process"] = pt = process_times()
         if "error" in pt:
             print(f"durer processes: {pt['error']}")
         else:
-            print(f"durer render bunny.obj, cold cache: {pt['render_cold_s']:.1f} s; then durer stereo bunny.obj: "
-                  f"{pt['stereo_after_render_s']:.1f} s (its own kernels compiled); warm: {pt['stereo_warm_s']:.2f} s")
+            print(
+                f"durer render bunny.obj, cold cache: {pt['render_cold_s']:.1f} s; then durer stereo bunny.obj: "
+                f"{pt['stereo_after_render_s']:.1f} s (its own kernels compiled); warm: {pt['stereo_warm_s']:.2f} s"
+            )
     (out / "stereo.json").write_text(json.dumps(fig, indent=2))
     return 0
 

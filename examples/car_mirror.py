@@ -67,8 +67,11 @@ def _car() -> Transform:
     wheel = cylinder(0.4, 0.3, 24)  # one mesh, four placements: instancing
     for x in (-1.3, 1.3):
         for z in (-1.0, 1.0):
-            car.add(Transform(translation=(x, 0.4, z), euler=(90.0, 0.0, 0.0), degrees=True,
-                              children=[Shape(wheel, rubber)]))
+            car.add(
+                Transform(
+                    translation=(x, 0.4, z), euler=(90.0, 0.0, 0.0), degrees=True, children=[Shape(wheel, rubber)]
+                )
+            )
     mirror = car.add(Transform(name="mirror", translation=MIRROR_LOCAL))
     mirror.add(Shape(box((0.12, 0.3, 0.4)), glass, name="mirror glass"))
     return car
@@ -77,8 +80,7 @@ def _car() -> Transform:
 def build_scene() -> Scene:
     """The scene at rest: ground, car (driven by its on_update), marker, trail, camera, lights."""
     scene = Scene(name="car and mirror")
-    ground = Material(color=(0.6, 0.65, 0.55), checker_scale=0.5, checker_color=(0.45, 0.5, 0.4),
-                      ks=0.0, name="ground")
+    ground = Material(color=(0.6, 0.65, 0.55), checker_scale=0.5, checker_color=(0.45, 0.5, 0.4), ks=0.0, name="ground")
     scene.add(Shape("plane", ground, extent=20.0, name="ground"))
     car = scene.add(_car())
 
@@ -123,8 +125,10 @@ def main(argv=None):
     scene = build_scene()
     result = animate(scene, a.frames, a.fps, a.output, w, h)
     t, pos = scene.find("marker").trail[-1]
-    print(f"wrote {result.output}: {result.rendered} frames rendered; mirror at t = {t:.2f} s: "
-          f"{np.round(pos, 3).tolist()}")
+    print(
+        f"wrote {result.output}: {result.rendered} frames rendered; mirror at t = {t:.2f} s: "
+        f"{np.round(pos, 3).tolist()}"
+    )
 
 
 if __name__ == "__main__":

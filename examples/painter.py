@@ -23,8 +23,11 @@ def main():
     painter = durer.render_raster(scene, camera, hidden_surface="painter", **common)
     zbuffer = durer.render_raster(scene, camera, **common)
     wrong = np.any(np.abs(painter.color - zbuffer.color) > 1e-3, axis=2).mean() * 100
-    both = durer.Framebuffer(np.concatenate([painter.color, zbuffer.color], axis=1),
-                             np.concatenate([painter.alpha, zbuffer.alpha], axis=1), None)
+    both = durer.Framebuffer(
+        np.concatenate([painter.color, zbuffer.color], axis=1),
+        np.concatenate([painter.alpha, zbuffer.alpha], axis=1),
+        None,
+    )
     durer.save_image(both, a.output)
     print(f"wrote {a.output}: the painter's algorithm differs from the z-buffer on {wrong:.1f} % of pixels")
 

@@ -36,8 +36,9 @@ def main():
 
         what = torus(1.0, 0.4, 96, 48).transformed(durer.rotate_x(0.9))
     material = durer.Material(color=(0.95, 0.55, 0.2))
-    fb = durer.render(what, material=material, width=640, height=480, fragment_shader=toon, ssaa=2,
-                      background=(0.9, 0.9, 0.85))
+    fb = durer.render(
+        what, material=material, width=640, height=480, fragment_shader=toon, ssaa=2, background=(0.9, 0.9, 0.85)
+    )
     durer.save_image(fb, a.output)
     print(f"wrote {a.output}")
 

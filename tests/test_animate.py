@@ -33,8 +33,15 @@ class Stub:
         k = len(self.calls)
         if k == self.fail_at:
             raise self.error("stub failure") if self.error is not KeyboardInterrupt else KeyboardInterrupt
-        self.calls.append((render_scene.n_faces, camera.eye.copy(), settings.width, settings.height,
-                           float(render_scene.positions[:, 0].mean()) if render_scene.n_faces else None))
+        self.calls.append(
+            (
+                render_scene.n_faces,
+                camera.eye.copy(),
+                settings.width,
+                settings.height,
+                float(render_scene.positions[:, 0].mean()) if render_scene.n_faces else None,
+            )
+        )
         self.cameras.append(camera)
         return np.full((settings.height, settings.width, 3), self.base + 40 * k, np.uint8)
 
@@ -50,8 +57,9 @@ def _scene():
 
 def test_png_frames(tmp_path):
     stub = Stub()
-    result = animate(_scene(), 3, 10.0, tmp_path / "shots" / "f_%03d.png", W, H, renderer=stub,
-                     progress=False, mkdir=True)
+    result = animate(
+        _scene(), 3, 10.0, tmp_path / "shots" / "f_%03d.png", W, H, renderer=stub, progress=False, mkdir=True
+    )
     files = sorted((tmp_path / "shots").glob("*.png"))
     assert [f.name for f in files] == ["f_000.png", "f_001.png", "f_002.png"]
     for k, f in enumerate(files):
@@ -118,8 +126,7 @@ def test_builders_cameras_and_errors(tmp_path):
 
     orbit = OrbitPath(radius=5.0, period=4.0)
     stub = Stub()
-    animate(lambda t: _scene(), 2, 1.0, tmp_path / "b", W, H, renderer=stub, progress=False,
-            camera=orbit.camera)
+    animate(lambda t: _scene(), 2, 1.0, tmp_path / "b", W, H, renderer=stub, progress=False, camera=orbit.camera)
     np.testing.assert_allclose(stub.calls[1][1], orbit.eye(1.0), atol=1e-12)
     with pytest.raises(DurerError):
         animate(_scene(), 0, 5.0, tmp_path / "x.gif", W, H, renderer=Stub())
@@ -128,8 +135,9 @@ def test_builders_cameras_and_errors(tmp_path):
     with pytest.raises(DurerError):
         animate(lambda t: "nothing", 1, 5.0, tmp_path / "y", W, H, renderer=Stub(), progress=False)
     with pytest.raises(RenderError):
-        animate(_scene(), 1, 5.0, tmp_path / "z", W, H, renderer=lambda *a: np.zeros((2, 2, 3), np.uint8),
-                progress=False)
+        animate(
+            _scene(), 1, 5.0, tmp_path / "z", W, H, renderer=lambda *a: np.zeros((2, 2, 3), np.uint8), progress=False
+        )
 
 
 def _example():
@@ -243,11 +251,21 @@ def test_an_interrupted_rerender_never_mixes_in_stale_frames(tmp_path):
 
 def test_a_failed_run_removes_what_it_made_and_keeps_earlier_frames(tmp_path):
     with pytest.raises(RenderError):
-        animate(_scene(), 3, 5.0, tmp_path / "new" / "deep" / "f_%d.png", W, H, mkdir=True,
-                renderer=Stub(fail_at=1, error=RenderError), progress=False)
+        animate(
+            _scene(),
+            3,
+            5.0,
+            tmp_path / "new" / "deep" / "f_%d.png",
+            W,
+            H,
+            mkdir=True,
+            renderer=Stub(fail_at=1, error=RenderError),
+            progress=False,
+        )
     with pytest.raises(RenderError):
-        animate(_scene(), 3, 5.0, tmp_path / "clip.gif", W, H, renderer=Stub(fail_at=2, error=RenderError),
-                progress=False)
+        animate(
+            _scene(), 3, 5.0, tmp_path / "clip.gif", W, H, renderer=Stub(fail_at=2, error=RenderError), progress=False
+        )
     with pytest.raises(KeyboardInterrupt):  # ^C before the first frame: nothing worth keeping
         animate(_scene(), 3, 5.0, tmp_path / "stopped.gif", W, H, renderer=Stub(fail_at=0), progress=False)
     assert sorted(p.name for p in tmp_path.iterdir()) == []
@@ -319,8 +337,7 @@ def test_a_frame_pattern_holds_one_integer_field(tmp_path, name):
 
 
 def test_literal_percent_signs_in_names_and_folders(tmp_path):
-    animate(_scene(), 2, 5.0, tmp_path / "100%" / "f_%%_%03d.png", W, H, renderer=Stub(), progress=False,
-            mkdir=True)
+    animate(_scene(), 2, 5.0, tmp_path / "100%" / "f_%%_%03d.png", W, H, renderer=Stub(), progress=False, mkdir=True)
     assert sorted(p.name for p in (tmp_path / "100%").glob("*.png")) == ["f_%_000.png", "f_%_001.png"]
 
 
@@ -335,8 +352,9 @@ def test_a_missing_folder_is_refused_unless_mkdir(tmp_path):
 
 # --- the files a scene file's frames are made from ----------------------------------------------
 def test_load_animation_lists_the_scene_files_assets(tmp_path):
-    (tmp_path / "cube.obj").write_text("mtllib cube.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\n"
-                                       "vt 0 1\nusemtl red\nf 1/1 2/2 3/3\n")
+    (tmp_path / "cube.obj").write_text(
+        "mtllib cube.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl red\nf 1/1 2/2 3/3\n"
+    )
     (tmp_path / "cube.mtl").write_text("newmtl red\nKd 1 0 0\nmap_Kd skin.png\n")
     Image.fromarray(np.zeros((2, 2, 3), np.uint8)).save(tmp_path / "skin.png")
     Image.fromarray(np.zeros((2, 2, 3), np.uint8)).save(tmp_path / "wood.png")
@@ -344,7 +362,8 @@ def test_load_animation_lists_the_scene_files_assets(tmp_path):
         "nodes:\n"
         "  - {type: shape, file: cube.obj}\n"
         "  - {type: shape, geometry: box, material: {color: [1, 1, 1], texture: wood.png}}\n"
-        "  - {type: shape, geometry: box, material: {texture: gone.png}}\n")
+        "  - {type: shape, geometry: box, material: {texture: gone.png}}\n"
+    )
     with pytest.warns(Warning):  # gone.png is missing: warned, and listed (adding it is a change)
         scene, files = load_animation(tmp_path / "s.yaml")
     names = sorted(Path(f).name for f in files)
@@ -356,8 +375,7 @@ def test_load_animation_follows_vrml_inlines_and_gltf_buffers(tmp_path):
     from durer.scene.build import save_scene
 
     (tmp_path / "part.wrl").write_text("#VRML V2.0 utf8\nShape { geometry Box { size 1 1 1 } }\n")
-    (tmp_path / "world.wrl").write_text("#VRML V2.0 utf8\nInline { url \"part.wrl\" }\n"
-                                        "Shape { geometry Sphere { } }\n")
+    (tmp_path / "world.wrl").write_text('#VRML V2.0 utf8\nInline { url "part.wrl" }\nShape { geometry Sphere { } }\n')
     _, files = load_animation(tmp_path / "world.wrl")
     assert sorted(Path(f).name for f in files) == ["part.wrl", "world.wrl"]
     scene, _ = load_animation(tmp_path / "world.wrl")

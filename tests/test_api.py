@@ -30,8 +30,16 @@ def _lazy_fb(made):
     depth = rng.uniform(1, 2, (h, w)).astype(np.float32)
     normal = np.zeros((h, w, 3), np.float32)
     normal[..., 2] = 1.0
-    return Framebuffer(color, np.ones((h, w), np.float32), size=(h, w),
-                       lazy={"depth": maker("depth", depth), "normal": maker("normal", normal)}), color, depth
+    return (
+        Framebuffer(
+            color,
+            np.ones((h, w), np.float32),
+            size=(h, w),
+            lazy={"depth": maker("depth", depth), "normal": maker("normal", normal)},
+        ),
+        color,
+        depth,
+    )
 
 
 def test_saving_the_colour_computes_no_other_buffer(tmp_path):
@@ -76,8 +84,9 @@ def test_lights_given_replace_a_scene_files_lights(tmp_path):
     path = tmp_path / "blue.yaml"
     path.write_text(BLUE_LIT)
     blue = _quiet(durer.render, path, width=48, height=36)
-    red = _quiet(durer.render, path, width=48, height=36,
-                 lights=[DirectionalLight(color=(1, 0, 0), direction=(0, 0, -1))])
+    red = _quiet(
+        durer.render, path, width=48, height=36, lights=[DirectionalLight(color=(1, 0, 0), direction=(0, 0, -1))]
+    )
     cov = blue.alpha > 0
     assert blue.color[cov][:, 2].max() > 0.5 and blue.color[cov][:, :2].max() == 0
     assert red.color[cov][:, 0].max() > 0.5 and red.color[cov][:, 1:].max() == 0
@@ -106,15 +115,13 @@ def test_default_lights_ride_with_the_camera():
     back = frame_bounds(b, 40, 1, *view_direction("back"))
     key_back = default_lights(back)[1].direction
     # the same direction in each camera's own frame: the side in view is lit from behind the eye
-    np.testing.assert_allclose(back.view_from_world[:3, :3] @ key_back,
-                               front.view_from_world[:3, :3] @ key, atol=1e-12)
+    np.testing.assert_allclose(back.view_from_world[:3, :3] @ key_back, front.view_from_world[:3, :3] @ key, atol=1e-12)
     assert key_back @ back.forward > 0.5
 
 
 def test_a_camera_function_frames_the_model():
     mesh = icosphere(1.0, 2)
-    _, cam = durer.prepare(mesh, camera=lambda b, aspect: frame_bounds(b, 30, aspect, ortho=True),
-                           width=80, height=40)
+    _, cam = durer.prepare(mesh, camera=lambda b, aspect: frame_bounds(b, 30, aspect, ortho=True), width=80, height=40)
     assert cam.kind == "orthographic" and cam.right / cam.top == pytest.approx(2.0)
     with pytest.raises(DurerError, match="not a Camera"):
         durer.prepare(mesh, camera=lambda b, aspect: None)
@@ -152,8 +159,9 @@ def test_line_colour_contrasts_with_the_background_unless_given():
 def test_mean_edge_pixels_of_a_square_seen_orthographically():
     # a unit square of two triangles, an orthographic view 4 units wide over 200 pixels
     square = TriangleMesh(np.array([[0.0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]]), np.array([[0, 1, 2], [0, 2, 3]]))
-    cam = Camera.look_at((0.5, 0.5, 5), (0.5, 0.5, 0), kind="orthographic", left=-2, right=2, bottom=-1.5,
-                         top=1.5, near=0.1, far=10)
+    cam = Camera.look_at(
+        (0.5, 0.5, 5), (0.5, 0.5, 0), kind="orthographic", left=-2, right=2, bottom=-1.5, top=1.5, near=0.1, far=10
+    )
     side = 200 / 4
     got = _mean_edge_pixels(square.vertices, square.faces, cam.clip_from_world(200 / 150), 200, 150)
     assert got == pytest.approx(side * (2 + np.sqrt(2)) / 3)  # each triangle: two sides, one diagonal

@@ -73,8 +73,7 @@ def test_a_sphere_seen_by_a_given_camera_covers_its_projected_disc(sphere, camer
 
 def test_lights_given_replace_the_default_lights(sphere, camera):
     lit = durer.render(sphere, camera=camera, width=W, height=H)
-    flat = durer.render(sphere, camera=camera, width=W, height=H,
-                        lights=[durer.AmbientLight(intensity=1.0)])
+    flat = durer.render(sphere, camera=camera, width=W, height=H, lights=[durer.AmbientLight(intensity=1.0)])
     on = covered(flat)
     # ambient light alone is the same on every point: one colour over the whole disc
     assert np.ptp(flat.color[on], axis=0).max() < 1e-6
@@ -95,7 +94,8 @@ def test_a_scene_graph_renders_as_its_flat_render_scene(sphere):
 
     flat = durer.RenderScene.from_instances(
         [durer.Instance(sphere, material, durer.translate((0.2, 0.0, 0.0)))],
-        lights=[durer.DirectionalLight(direction=(-1.0, -1.0, -1.0))])
+        lights=[durer.DirectionalLight(direction=(-1.0, -1.0, -1.0))],
+    )
     _, camera = durer.prepare(scene, width=W, height=H)  # the camera node's, planes fitted
     assert np.allclose(camera.eye, (0.0, 0.0, 3.0)) and camera.fov_y_deg == 40.0
     direct = durer.render(flat, camera=camera, width=W, height=H)
@@ -105,8 +105,7 @@ def test_a_scene_graph_renders_as_its_flat_render_scene(sphere):
 
 
 def test_a_render_scene_is_rendered_as_it_is(sphere, camera):
-    scene = durer.RenderScene.from_instances([durer.Instance(sphere)],
-                                             lights=[durer.AmbientLight(intensity=1.0)])
+    scene = durer.RenderScene.from_instances([durer.Instance(sphere)], lights=[durer.AmbientLight(intensity=1.0)])
     prepared, cam = durer.prepare(scene, camera=camera, width=W, height=H)
     assert prepared is scene and cam is camera  # nothing added: its lights are its own
     fb = durer.render(scene, camera=camera, width=W, height=H)
@@ -125,8 +124,7 @@ def test_render_refuses_what_it_cannot_draw():
 def test_rasterizer_options(sphere, camera):
     base = durer.render(sphere, camera=camera, width=W, height=H)
     grey = (0.5, 0.5, 0.5)
-    fb = durer.render(sphere, camera=camera, width=W, height=H, ssaa=3, background=grey,
-                      shading="normals")
+    fb = durer.render(sphere, camera=camera, width=W, height=H, ssaa=3, background=grey, shading="normals")
     assert fb.color.shape == (H, W, 3)
     np.testing.assert_allclose(fb.color[0, 0], grey)  # a corner: background
     # edges are blended with supersampling, so some pixels are partly covered
@@ -143,25 +141,27 @@ def test_rasterizer_options(sphere, camera):
 def test_ray_tracer_options(sphere, camera):
     fb = durer.render(sphere, camera=camera, renderer="raytrace", width=W, height=H, samples=2)
     assert fb.stats["camera_rays"] == 4 * W * H  # 2 x 2 rays a pixel
-    adaptive = durer.render(sphere, camera=camera, renderer="raytrace", width=W, height=H,
-                            adaptive=True, max_depth=1)
+    adaptive = durer.render(sphere, camera=camera, renderer="raytrace", width=W, height=H, adaptive=True, max_depth=1)
     refined = adaptive.stats["supersampled_pixels"]
     assert 0 < refined < W * H  # the silhouette's pixels, not the flat background
     assert adaptive.stats["camera_rays"] == W * H + refined * 9  # 3 x 3 more where refined
     settings = durer.RaytraceSettings(width=W, height=H, shadows=False)
-    direct = durer.render_raytrace(durer.prepare(sphere, camera=camera, width=W, height=H)[0],
-                                   camera, settings)
-    np.testing.assert_array_equal(durer.render(sphere, camera=camera, renderer="raytrace",
-                                               settings=settings).color, direct.color)
+    direct = durer.render_raytrace(durer.prepare(sphere, camera=camera, width=W, height=H)[0], camera, settings)
+    np.testing.assert_array_equal(
+        durer.render(sphere, camera=camera, renderer="raytrace", settings=settings).color, direct.color
+    )
 
 
-@pytest.mark.parametrize("renderer,option,named", [
-    ("raytrace", {"hidden_surface": "painter"}, "hidden_surface"),
-    ("raytrace", {"ssaa": 2}, "ssaa"),
-    ("raster", {"adaptive": True}, "adaptive"),
-    ("raster", {"max_depth": 3}, "max_depth"),
-    ("raster", {"samples": 2}, "samples"),
-])
+@pytest.mark.parametrize(
+    "renderer,option,named",
+    [
+        ("raytrace", {"hidden_surface": "painter"}, "hidden_surface"),
+        ("raytrace", {"ssaa": 2}, "ssaa"),
+        ("raster", {"adaptive": True}, "adaptive"),
+        ("raster", {"max_depth": 3}, "max_depth"),
+        ("raster", {"samples": 2}, "samples"),
+    ],
+)
 def test_an_option_the_renderer_lacks_is_refused_naming_it(renderer, option, named):
     with pytest.raises(RenderError, match=named):
         durer.render(box(), renderer=renderer, width=8, height=8, **option)
@@ -246,11 +246,14 @@ def cli_render(tmp_path, path, *flags):
 
 
 @pytest.mark.parametrize("renderer", ["raster", "raytrace"])
-@pytest.mark.parametrize("flags,options", [
-    ([], {}),
-    (["--shading", "flat"], {"shading": "flat"}),
-    (["--size", "24x20", "--background", "white"], {"width": 24, "height": 20, "background": (1.0, 1.0, 1.0)}),
-])
+@pytest.mark.parametrize(
+    "flags,options",
+    [
+        ([], {}),
+        (["--shading", "flat"], {"shading": "flat"}),
+        (["--size", "24x20", "--background", "white"], {"width": 24, "height": 20, "background": (1.0, 1.0, 1.0)}),
+    ],
+)
 def test_python_and_command_line_honour_the_files_settings_alike(tmp_path, renderer, flags, options):
     path = tmp_path / "scene.yaml"
     path.write_text(SCENE.format(ssaa=2))
@@ -262,8 +265,7 @@ def test_python_and_command_line_honour_the_files_settings_alike(tmp_path, rende
     background = options.get("background", (0.25, 0.5, 0.1))
     assert cli[0, 0].tolist() == srgb8(background).tolist()  # a corner shows the background
     # the file's ssaa (samples to the ray tracer) was applied: a render without it differs
-    once = quiet_render(path, renderer=renderer, **{"samples" if renderer == "raytrace" else "ssaa": 1},
-                        **options)
+    once = quiet_render(path, renderer=renderer, **{"samples" if renderer == "raytrace" else "ssaa": 1}, **options)
     assert not np.array_equal(once.to_uint8(), cli)
     on_scene = quiet_render(durer.load_scene(path), renderer=renderer, **options)  # a Scene as well
     np.testing.assert_array_equal(on_scene.to_uint8(), cli)
@@ -294,8 +296,7 @@ def test_save_scene_writes_what_load_scene_reads(tmp_path, name):
 def test_the_node_classes_are_the_scene_graphs():
     from durer.scene import node
 
-    for name in ("Group", "Transform", "Switch", "Shape", "MaterialNode", "TextureNode", "LightNode",
-                 "CameraNode"):
+    for name in ("Group", "Transform", "Switch", "Shape", "MaterialNode", "TextureNode", "LightNode", "CameraNode"):
         assert getattr(durer, name) is getattr(node, name) and name in durer.__all__
     for name in ("render_raytrace", "RaytraceSettings", "save_scene", "LOD", "Node"):
         assert name in durer.__all__ and hasattr(durer, name)

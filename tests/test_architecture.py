@@ -92,7 +92,7 @@ def _import_graph() -> dict:
             elif isinstance(node, ast.ImportFrom):
                 base = node.module or ""
                 if node.level:  # relative: from the package, one level up per extra dot
-                    anchor = package.split(".")[:len(package.split(".")) - node.level + 1]
+                    anchor = package.split(".")[: len(package.split(".")) - node.level + 1]
                     base = ".".join(anchor + ([base] if base else []))
                 for a in node.names:  # "from pkg import module" imports the module
                     target = f"{base}.{a.name}" if f"{base}.{a.name}" in paths else base

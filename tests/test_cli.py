@@ -76,8 +76,23 @@ def small_hmd(tmp_path):
 
 def test_stereo_writes_the_side_by_side_image_and_the_lens_preview(cube_obj, small_hmd, tmp_path, capsys):
     out, preview = tmp_path / "sbs.png", tmp_path / "seen.png"
-    assert main(["stereo", str(cube_obj), "-o", str(out), "--hmd", str(small_hmd), "--border", "#808080",
-                 "--preview-lens", str(preview)]) == 0
+    assert (
+        main(
+            [
+                "stereo",
+                str(cube_obj),
+                "-o",
+                str(out),
+                "--hmd",
+                str(small_hmd),
+                "--border",
+                "#808080",
+                "--preview-lens",
+                str(preview),
+            ]
+        )
+        == 0
+    )
     img = np.asarray(Image.open(out))
     assert img.shape == (180, 320, 3)
     assert (img[0, 0] == 128).all() and (img[0, -1] == 128).all()  # the corners lie outside the lenses
@@ -93,8 +108,16 @@ def test_stereo_options_change_the_picture(cube_obj, small_hmd, tmp_path):
         return np.asarray(Image.open(out)).astype(int)
 
     base = run()
-    for extra in (["--no-distortion"], ["--ipd", "64"], ["--k1", "0.2"], ["--toe-in"], ["--method", "vertex"],
-                  ["--renderer", "raytrace"], ["--eye-buffer-scale", "1.6"], ["--no-chromatic"]):
+    for extra in (
+        ["--no-distortion"],
+        ["--ipd", "64"],
+        ["--k1", "0.2"],
+        ["--toe-in"],
+        ["--method", "vertex"],
+        ["--renderer", "raytrace"],
+        ["--eye-buffer-scale", "1.6"],
+        ["--no-chromatic"],
+    ):
         assert run(*extra).shape == base.shape
     assert np.abs(run("--no-distortion") - base).max() > 50
     assert np.abs(run("--method", "vertex") - base).mean() < 1.0  # the other correction, the same picture
@@ -103,18 +126,21 @@ def test_stereo_options_change_the_picture(cube_obj, small_hmd, tmp_path):
     assert run("--free-viewing", "cross").shape == (180, 320, 3)
 
 
-@pytest.mark.parametrize("args,words", [
-    (["--k1", "-3"], "non-monotonic"),
-    (["--ipd", "200"], "ipd (200 mm) must be less than the screen width"),
-    (["-o", "x.gif"], "images are written as .png, .npy"),
-    (["--anaglyph", "--preview-lens", "p.png"], "does not go with --anaglyph"),
-    (["--anaglyph", "--free-viewing", "cross"], "choose one"),
-    (["--hmd", "oculus"], "unknown hmd 'oculus'"),
-    (["--eye-buffer-scale", "9"], "between 1 and 4"),
-    (["--no-distortion", "--method", "vertex"], "--method: no lens correction with --no-distortion"),
-    (["--anaglyph", "--border", "#ff0000", "--no-chromatic"], "--no-chromatic, --border: no lens correction"),
-    (["--mesh-size", "20"], "give method='vertex'"),
-])
+@pytest.mark.parametrize(
+    "args,words",
+    [
+        (["--k1", "-3"], "non-monotonic"),
+        (["--ipd", "200"], "ipd (200 mm) must be less than the screen width"),
+        (["-o", "x.gif"], "images are written as .png, .npy"),
+        (["--anaglyph", "--preview-lens", "p.png"], "does not go with --anaglyph"),
+        (["--anaglyph", "--free-viewing", "cross"], "choose one"),
+        (["--hmd", "oculus"], "unknown hmd 'oculus'"),
+        (["--eye-buffer-scale", "9"], "between 1 and 4"),
+        (["--no-distortion", "--method", "vertex"], "--method: no lens correction with --no-distortion"),
+        (["--anaglyph", "--border", "#ff0000", "--no-chromatic"], "--no-chromatic, --border: no lens correction"),
+        (["--mesh-size", "20"], "give method='vertex'"),
+    ],
+)
 def test_stereo_refuses_bad_options_in_one_line(cube_obj, tmp_path, capsys, args, words, monkeypatch):
     monkeypatch.chdir(tmp_path)
     assert main(["stereo", str(cube_obj), *args]) == 1
@@ -142,11 +168,13 @@ def test_animate_stereo_frames_have_the_hmds_resolution(tmp_path):
         "  - {type: transform, children: [{type: camera, name: cam, near: 0.05, far: 50}]}\n"
         "animations:\n"
         "  - tracks: [{target: ball, property: translation, times: [0, 1],\n"
-        "              values: [[-0.5, 0, -3], [0.5, 0, -3]]}]\n")
+        "              values: [[-0.5, 0, -3], [0.5, 0, -3]]}]\n"
+    )
     out = tmp_path / "frames" / "f_%02d.png"
     out.parent.mkdir()
-    assert main(["animate", str(scene), "--stereo", "--frames", "2", "--fps", "1", "-o", str(out),
-                 "--no-progress"]) == 0
+    assert (
+        main(["animate", str(scene), "--stereo", "--frames", "2", "--fps", "1", "-o", str(out), "--no-progress"]) == 0
+    )
     a, b = (np.asarray(Image.open(tmp_path / "frames" / f"f_{i:02d}.png")) for i in (0, 1))
     assert a.shape == (54, 96, 3) and np.abs(a.astype(int) - b).max() > 0  # the ball moved
     assert main(["animate", str(scene), "--stereo", "--size", "64x48", "-o", str(out)]) == 1
@@ -178,8 +206,7 @@ def test_info_counts_add_up_on_spot_through_the_installed_command():
     from tests.io.conftest import DATA
 
     path = DATA / "spot.obj"  # UV seams split its vertices; a closed genus-0 surface
-    r = subprocess.run([sys.executable, "-m", "durer", "info", str(path)], check=False, capture_output=True,
-                       text=True)
+    r = subprocess.run([sys.executable, "-m", "durer", "info", str(path)], check=False, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     n = _info_numbers(r.stdout)
     v = np.array([line.split()[1:4] for line in path.read_text().splitlines() if line.startswith("v ")], float)
@@ -191,11 +218,13 @@ def test_info_counts_add_up_on_spot_through_the_installed_command():
 
 def test_info_on_a_vrml_scene_counts_its_primitives(tmp_path, capsys):
     path = tmp_path / "p.wrl"
-    path.write_text("#VRML V2.0 utf8\nDirectionalLight { }\n"
-                    "Transform { translation 3 0 0 children Shape { geometry Box { size 2 2 2 } } }\n"
-                    "Shape { geometry Sphere { } }\nShape { geometry Cone { } }\n"
-                    "Shape { geometry Cylinder { } }\n"
-                    "Shape { geometry ElevationGrid { xDimension 2 zDimension 2 height [0 0 0 0] } }\n")
+    path.write_text(
+        "#VRML V2.0 utf8\nDirectionalLight { }\n"
+        "Transform { translation 3 0 0 children Shape { geometry Box { size 2 2 2 } } }\n"
+        "Shape { geometry Sphere { } }\nShape { geometry Cone { } }\n"
+        "Shape { geometry Cylinder { } }\n"
+        "Shape { geometry ElevationGrid { xDimension 2 zDimension 2 height [0 0 0 0] } }\n"
+    )
     assert main(["info", str(path)]) == 0
     out = capsys.readouterr().out
     assert "file geometry  5 (Box 1, Cone 1, Cylinder 1, ElevationGrid 1, Sphere 1)" in out
@@ -209,8 +238,10 @@ def test_info_on_a_vrml_scene_counts_its_primitives(tmp_path, capsys):
 
 def test_info_on_a_yaml_scene(tmp_path, capsys):
     path = tmp_path / "s.yaml"
-    path.write_text("nodes:\n  - {type: light, kind: point, position: [0, 2, 0]}\n"
-                    "  - {type: transform, translation: [0, 0, -2], children: [{type: shape, geometry: sphere}]}\n")
+    path.write_text(
+        "nodes:\n  - {type: light, kind: point, position: [0, 2, 0]}\n"
+        "  - {type: transform, translation: [0, 0, -2], children: [{type: shape, geometry: sphere}]}\n"
+    )
     assert main(["info", str(path)]) == 0
     out = capsys.readouterr().out
     assert "shapes        1 (sphere 1)" in out and "lights        1 (PointLight 1)" in out

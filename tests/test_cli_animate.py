@@ -131,10 +131,12 @@ def test_camera_picks_one_of_the_files_cameras(tmp_path, capsys):
 def test_bad_patterns_and_missing_folders_fail_with_one_line_and_create_nothing(tmp_path, capsys):
     scene = _write(tmp_path / "s.yaml")
     (tmp_path / "frames").mkdir()
-    for out, says in ((tmp_path / "frames" / "%d_%d.png", "exactly one integer field"),
-                      (tmp_path / "frames" / "%s.png", "exactly one integer field"),
-                      (tmp_path / "missing" / "x.gif", f"the folder {tmp_path / 'missing'} does not exist"),
-                      (tmp_path / "missing" / "%03d.png", f"the folder {tmp_path / 'missing'} does not exist")):
+    for out, says in (
+        (tmp_path / "frames" / "%d_%d.png", "exactly one integer field"),
+        (tmp_path / "frames" / "%s.png", "exactly one integer field"),
+        (tmp_path / "missing" / "x.gif", f"the folder {tmp_path / 'missing'} does not exist"),
+        (tmp_path / "missing" / "%03d.png", f"the folder {tmp_path / 'missing'} does not exist"),
+    ):
         code, stdout, stderr = _run(capsys, scene, "--frames", 2, "-o", out)
         assert code == 1 and stdout == "" and stderr.count("\n") == 1, stderr
         assert stderr.startswith("durer: error: ") and says in stderr and "Traceback" not in stderr

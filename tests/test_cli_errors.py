@@ -10,11 +10,17 @@ from numba import njit
 from durer.cli import _CompileNotice, main
 
 
-@pytest.mark.parametrize("args, words", [
-    (["render", "--size", "12"], "argument --size: size must look like 800x600, got '12' (see durer render --help)"),
-    (["rendr"], "invalid choice: 'rendr'"),
-    (["animate"], "the following arguments are required"),
-])
+@pytest.mark.parametrize(
+    "args, words",
+    [
+        (
+            ["render", "--size", "12"],
+            "argument --size: size must look like 800x600, got '12' (see durer render --help)",
+        ),
+        (["rendr"], "invalid choice: 'rendr'"),
+        (["animate"], "the following arguments are required"),
+    ],
+)
 def test_usage_errors_are_one_line(args, words, capsys):
     with pytest.raises(SystemExit) as info:
         main(args)
@@ -42,8 +48,17 @@ def test_the_compile_notice_appears_when_a_kernel_compiles_and_only_then():
 def test_the_installed_command_says_nothing_more_once_compiled(tmp_path):
     from tests.io.conftest import DATA
 
-    run = [sys.executable, "-m", "durer", "render", str(DATA / "suzanne.obj"), "-o", str(tmp_path / "s.png"),
-           "--size", "32x24"]
+    run = [
+        sys.executable,
+        "-m",
+        "durer",
+        "render",
+        str(DATA / "suzanne.obj"),
+        "-o",
+        str(tmp_path / "s.png"),
+        "--size",
+        "32x24",
+    ]
     subprocess.run(run, check=True, capture_output=True)  # compiles, or finds the kernels cached
     r = subprocess.run(run, check=True, capture_output=True, text=True)
     assert "compiling" not in r.stderr
@@ -69,8 +84,10 @@ def test_outputs_are_checked_before_rendering_and_none_is_left_half_written(tmp_
     capsys.readouterr()
     assert not out.exists()  # the colour image written first was removed again
     deep = tmp_path / "new" / "deeper" / "a.jpg"
-    assert main(["render", mesh, "-o", str(deep), "--depth", str(deep.with_name("d.exr")), "--mkdir",
-                 "--size", "16x12"]) == 0
+    assert (
+        main(["render", mesh, "-o", str(deep), "--depth", str(deep.with_name("d.exr")), "--mkdir", "--size", "16x12"])
+        == 0
+    )
     assert deep.is_file() and deep.with_name("d.exr").is_file()
 
 
@@ -86,10 +103,12 @@ def test_huge_coordinates_are_refused_in_one_line_on_every_path(tmp_path, capsys
     big.write_text("v 0 0 0\nv 1e300 0 0\nv 0 1e300 0\nf 1 2 3\n")
     scene = tmp_path / "s.yaml"
     scene.write_text("nodes:\n  - {type: shape, geometry: {type: mesh, file: big.obj}}\n")
-    for args in (["render", str(big), "-o", str(tmp_path / "a.png")],
-                 ["render", str(scene), "-o", str(tmp_path / "b.png")],
-                 ["convert", str(big), str(tmp_path / "c.stl")],
-                 ["convert", str(big), str(tmp_path / "c.glb")]):
+    for args in (
+        ["render", str(big), "-o", str(tmp_path / "a.png")],
+        ["render", str(scene), "-o", str(tmp_path / "b.png")],
+        ["convert", str(big), str(tmp_path / "c.stl")],
+        ["convert", str(big), str(tmp_path / "c.glb")],
+    ):
         assert main(args) == 1, args
         err = capsys.readouterr().err
         assert "overflow" not in err and "error:" in err and "1e+300" in err, err

@@ -37,8 +37,17 @@ def extent(covered):
 
 
 # --- camera -------------------------------------------------------------------------------------
-@pytest.mark.parametrize("view", [[], ["--view", "front"], ["--view", "top"], ["--view", "iso", "--ortho"],
-                                  ["--azimuth", "120", "--elevation", "-20"], ["--view", "left", "--fov", "70"]])
+@pytest.mark.parametrize(
+    "view",
+    [
+        [],
+        ["--view", "front"],
+        ["--view", "top"],
+        ["--view", "iso", "--ortho"],
+        ["--azimuth", "120", "--elevation", "-20"],
+        ["--view", "left", "--fov", "70"],
+    ],
+)
 def test_the_framed_bunny_fits_in_the_image(capsys, tmp_path, view):
     rc, err, _, covered = render(capsys, tmp_path, BUNNY, "--size", "120x80", *view)
     assert rc == 0, err
@@ -239,18 +248,29 @@ def test_depth_shading_spans_the_grey_levels_by_depth(capsys, tmp_path):
 # --- texture ------------------------------------------------------------------------------------
 def test_texture_paints_spot_with_its_image(capsys, tmp_path):
     shutil.copy(DATA / "spot.obj", tmp_path / "spot.obj")  # names no material library
-    rc, err, painted, covered = render(capsys, tmp_path, tmp_path / "spot.obj", "--size", "96x72",
-                                       "--shading", "unlit", "--texture", DATA / "spot_texture.png")
+    rc, err, painted, covered = render(
+        capsys,
+        tmp_path,
+        tmp_path / "spot.obj",
+        "--size",
+        "96x72",
+        "--shading",
+        "unlit",
+        "--texture",
+        DATA / "spot_texture.png",
+    )
     assert rc == 0, err
     # the same mesh given the image through an MTL file: the same pixels
     for name in ("spot.mtl", "spot_texture.png"):
         shutil.copy(DATA / name, tmp_path / name)
     (tmp_path / "spot_mtl.obj").write_text("mtllib spot.mtl\nusemtl spot\n" + (DATA / "spot.obj").read_text())
-    _, _, mtl, _ = render(capsys, tmp_path, tmp_path / "spot_mtl.obj", "--size", "96x72", "--shading", "unlit",
-                          name="mtl.png")
+    _, _, mtl, _ = render(
+        capsys, tmp_path, tmp_path / "spot_mtl.obj", "--size", "96x72", "--shading", "unlit", name="mtl.png"
+    )
     np.testing.assert_array_equal(painted, mtl)
-    _, _, bare, _ = render(capsys, tmp_path, tmp_path / "spot.obj", "--size", "96x72", "--shading", "unlit",
-                           name="bare.png")
+    _, _, bare, _ = render(
+        capsys, tmp_path, tmp_path / "spot.obj", "--size", "96x72", "--shading", "unlit", name="bare.png"
+    )
     assert len(np.unique(bare[covered], axis=0)) <= 2  # untextured: one grey (and edge blends)
     assert len(np.unique(painted[covered], axis=0)) > 50
     rc, err, _, _ = render(capsys, tmp_path, BUNNY, "--texture", DATA / "spot_texture.png")
@@ -261,8 +281,19 @@ def test_texture_paints_spot_with_its_image(capsys, tmp_path):
 def test_the_ray_tracer_takes_the_camera_and_lights_of_the_command_line(capsys, tmp_path, cube):
     masks = {}
     for renderer in ("raster", "raytrace"):
-        rc, err, img, covered = render(capsys, tmp_path, cube, "--size", "64x48", "--view", "iso", "--ortho",
-                                       "--renderer", renderer, name=f"{renderer}.png")
+        rc, err, img, covered = render(
+            capsys,
+            tmp_path,
+            cube,
+            "--size",
+            "64x48",
+            "--view",
+            "iso",
+            "--ortho",
+            "--renderer",
+            renderer,
+            name=f"{renderer}.png",
+        )
         assert rc == 0, err
         assert img[covered].max() > 100
         masks[renderer] = covered
@@ -270,18 +301,34 @@ def test_the_ray_tracer_takes_the_camera_and_lights_of_the_command_line(capsys, 
     assert (a & b).sum() / (a | b).sum() > 0.95
 
 
-@pytest.mark.parametrize("renderer, flag", [
-    ("raytrace", ["--hidden-surface", "painter"]), ("raytrace", ["--filter", "tent"]),
-    ("raster", ["--adaptive"]), ("raster", ["--max-depth", "3"]),
-    ("raytrace", ["--shading", "normals"]), ("raytrace", ["--cull", "none"]),
-    ("raytrace", ["--wireframe", "over"]), ("raytrace", ["--transparent"]), ("raytrace", ["--line-color", "1,0,0"]),
-])
+@pytest.mark.parametrize(
+    "renderer, flag",
+    [
+        ("raytrace", ["--hidden-surface", "painter"]),
+        ("raytrace", ["--filter", "tent"]),
+        ("raster", ["--adaptive"]),
+        ("raster", ["--max-depth", "3"]),
+        ("raytrace", ["--shading", "normals"]),
+        ("raytrace", ["--cull", "none"]),
+        ("raytrace", ["--wireframe", "over"]),
+        ("raytrace", ["--transparent"]),
+        ("raytrace", ["--line-color", "1,0,0"]),
+    ],
+)
 def test_a_flag_the_renderer_lacks_is_refused_in_one_line(capsys, tmp_path, cube, renderer, flag):
     from durer.render.settings import RasterSettings, RaytraceSettings
 
-    field = {"--hidden-surface": "hidden_surface", "--filter": "ssaa_filter", "--adaptive": "adaptive",
-             "--max-depth": "max_depth", "--shading": "shading", "--cull": "cull", "--wireframe": "wireframe",
-             "--transparent": "transparent_background", "--line-color": "line_color"}[flag[0]]
+    field = {
+        "--hidden-surface": "hidden_surface",
+        "--filter": "ssaa_filter",
+        "--adaptive": "adaptive",
+        "--max-depth": "max_depth",
+        "--shading": "shading",
+        "--cull": "cull",
+        "--wireframe": "wireframe",
+        "--transparent": "transparent_background",
+        "--line-color": "line_color",
+    }[flag[0]]
     settings = RaytraceSettings if renderer == "raytrace" else RasterSettings
     rc, err, _, _ = render(capsys, tmp_path, cube, "--size", "32x24", "--renderer", renderer, *flag)
     if field in {f.name for f in fields(settings)}:  # the renderer has it: passed through

@@ -40,8 +40,19 @@ from durer.scene.light import AmbientLight, DirectionalLight, Light
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 
-__all__ = ["RENDERERS", "check_image_path", "default_lights", "load", "load_scene", "prepare", "render",
-           "save", "save_image", "save_scene", "scene_options"]
+__all__ = [
+    "RENDERERS",
+    "check_image_path",
+    "default_lights",
+    "load",
+    "load_scene",
+    "prepare",
+    "render",
+    "save",
+    "save_image",
+    "save_scene",
+    "scene_options",
+]
 
 _CHANNELS = ("color", "depth", "normal", "alpha", "object_id")
 
@@ -78,8 +89,7 @@ def save_scene(scene: Scene, path, **options) -> Path:
     from durer.scene.build import save_scene as _save
 
     if not isinstance(scene, Scene):
-        raise SceneError(f"{os.fspath(path)}: save_scene writes a Scene (a scene graph), got "
-                         f"{type(scene).__name__}")
+        raise SceneError(f"{os.fspath(path)}: save_scene writes a Scene (a scene graph), got {type(scene).__name__}")
     _save(scene, path, **options)
     return Path(path)
 
@@ -96,10 +106,13 @@ def _as_scene(what, material):
     if isinstance(what, (TriangleMesh, PointCloud, LineSet, Instance, ShapeInstance)):
         what = [what]
     if not isinstance(what, (list, tuple)):
-        raise DurerError(f"cannot render a {type(what).__name__}: give a path, a mesh, a point "
-                         "cloud, a line set, a Scene or a RenderScene")
-    items = [Instance(_points_of(w), material) if isinstance(w, (TriangleMesh, PointCloud, LineSet))
-             else w for w in what]
+        raise DurerError(
+            f"cannot render a {type(what).__name__}: give a path, a mesh, a point "
+            "cloud, a line set, a Scene or a RenderScene"
+        )
+    items = [
+        Instance(_points_of(w), material) if isinstance(w, (TriangleMesh, PointCloud, LineSet)) else w for w in what
+    ]
     return RenderScene.from_instances(items), True
 
 
@@ -137,8 +150,11 @@ def prepare(what, *, camera=None, material=None, lights=None, width=800, height=
         camera = _framed(camera, scene.bounds, what, aspect, fov_y_deg)
         flat = flatten(scene, camera, width, height)
         if lights is None and not flat.lights:
-            warnings.warn("the scene has no lights: using the default lights (pass lights=[] to "
-                          "keep it dark)", DurerWarning, stacklevel=2)
+            warnings.warn(
+                "the scene has no lights: using the default lights (pass lights=[] to keep it dark)",
+                DurerWarning,
+                stacklevel=2,
+            )
             lights = default_lights
         return _lit(flat, lights, camera, False), camera
     camera = _framed(camera, lambda: scene.bounds, what, aspect, fov_y_deg)
@@ -151,8 +167,7 @@ def _framed(camera, get_bounds, what, aspect, fov_y_deg=40.0):
     if isinstance(camera, Camera):
         return camera
     if camera is not None and not callable(camera):
-        raise DurerError(f"camera must be a Camera or a function of (bounds, aspect), got "
-                         f"{type(camera).__name__}")
+        raise DurerError(f"camera must be a Camera or a function of (bounds, aspect), got {type(camera).__name__}")
     bounds = _bounds(get_bounds, what)
     made = frame_bounds(bounds, fov_y_deg, aspect) if camera is None else camera(bounds, aspect)
     if not isinstance(made, Camera):
@@ -188,8 +203,16 @@ def _bounds(get, what):
 RENDERERS = {"raster": (render_raster, RasterSettings), "raytrace": (render_raytrace, RaytraceSettings)}
 
 
-def render(what=None, *, camera: Camera | None = None, material: Material | None = None,
-           lights=None, renderer: str = "raster", settings=None, **options) -> Framebuffer:
+def render(
+    what=None,
+    *,
+    camera: Camera | None = None,
+    material: Material | None = None,
+    lights=None,
+    renderer: str = "raster",
+    settings=None,
+    **options,
+) -> Framebuffer:
     """Render a mesh, a file, a list of meshes, a scene graph or a RenderScene.
 
     None renders the showcase scene. camera and lights as :func:`prepare` takes them: without
@@ -219,8 +242,7 @@ def render(what=None, *, camera: Camera | None = None, material: Material | None
         options = {**scene_options(what, renderer), **options}
     st = settings or kind()
     st = st.replace(**options) if options else st
-    scene, camera = prepare(what, camera=camera, material=material, lights=lights, width=st.width,
-                            height=st.height)
+    scene, camera = prepare(what, camera=camera, material=material, lights=lights, width=st.width, height=st.height)
     if st.wireframe != "none":
         _warn_dense_wireframe(scene, camera, st.width, st.height)
     fb = draw(scene, camera, st)
@@ -254,19 +276,20 @@ def _warn_black(fb, background):
         covered = fb.alpha > 0
         black = covered.any() and float(np.max(color, where=covered[..., None], initial=0.0)) < _BLACK
     if black:
-        warnings.warn("every covered pixel is black: check the lights and materials", DurerWarning,
-                      stacklevel=3)
+        warnings.warn("every covered pixel is black: check the lights and materials", DurerWarning, stacklevel=3)
 
 
 def _warn_dense_wireframe(scene, camera, width, height):
     """Warn when the faces in view have edges under _DENSE_EDGE_PX pixels on average: one
     pixel wide lines then cover most of the surface (a larger image or a coarser mesh helps)."""
-    length = _mean_edge_pixels(scene.positions, scene.faces, camera.clip_from_world(width / height),
-                              width, height)
+    length = _mean_edge_pixels(scene.positions, scene.faces, camera.clip_from_world(width / height), width, height)
     if length < _DENSE_EDGE_PX:
-        warnings.warn(f"the edges in view average {length:.1f} pixels on screen: the wireframe "
-                      "will cover the surface (render larger, or a coarser mesh)", DurerWarning,
-                      stacklevel=3)
+        warnings.warn(
+            f"the edges in view average {length:.1f} pixels on screen: the wireframe "
+            "will cover the surface (render larger, or a coarser mesh)",
+            DurerWarning,
+            stacklevel=3,
+        )
 
 
 def _mean_edge_pixels(positions, faces, clip_from_world, width, height) -> float:
@@ -280,8 +303,7 @@ def _mean_edge_pixels(positions, faces, clip_from_world, width, height) -> float
     xy = h[:, :2] / np.where(w > 0, w, 1.0)[:, None] * (0.5 * width, 0.5 * height)
     f = np.asarray(faces)
     centre = xy[f].mean(axis=1)
-    inside = (w[f] > 0).all(axis=1) & (np.abs(centre[:, 0]) <= 0.5 * width) & \
-             (np.abs(centre[:, 1]) <= 0.5 * height)
+    inside = (w[f] > 0).all(axis=1) & (np.abs(centre[:, 0]) <= 0.5 * width) & (np.abs(centre[:, 1]) <= 0.5 * height)
     if not inside.any():
         return math.inf
     p = xy[f[inside]]
@@ -321,13 +343,13 @@ def save_image(fb: Framebuffer, path, channel: str = "color", *, bits: int = 8, 
         img = fb.normal_uint8()
     elif channel == "alpha":
         img = np.rint(np.clip(fb.alpha, 0, 1) * (255 if bits == 8 else 65535)).astype(
-            np.uint8 if bits == 8 else np.uint16)
+            np.uint8 if bits == 8 else np.uint16
+        )
     else:
         ids = fb.object_id
         top = int(ids.max(initial=-1)) + 1
         if top > 65535:
-            raise DurerError(f"{path}: object ids reach {top - 1}, more than a 16-bit PNG holds: "
-                             "write .npy or .exr")
+            raise DurerError(f"{path}: object ids reach {top - 1}, more than a 16-bit PNG holds: write .npy or .exr")
         img = np.where(ids < 0, 0, ids + 1).astype(np.uint16)  # 16 bits whatever ``bits`` says: never a wrap
     write_image(path, img)
     return path
@@ -339,8 +361,9 @@ def check_image_path(path, channel: str = "color") -> None:
     path = Path(path)
     ext = path.suffix.lower()
     if ext not in IMAGE_SUFFIXES:
-        raise DurerError(f"{path}: images are written as {', '.join(IMAGE_SUFFIXES)}, not "
-                         f"{ext or 'a file without an extension'}")
+        raise DurerError(
+            f"{path}: images are written as {', '.join(IMAGE_SUFFIXES)}, not {ext or 'a file without an extension'}"
+        )
     if channel == "object_id" and ext not in (".png", ".npy", ".exr"):
         raise DurerError(f"{path}: object ids need 16 bits or more: write .png, .npy or .exr")
     if ext == ".exr":

@@ -29,14 +29,17 @@ SMALL = ["--size", "96x72"]
 # each group runs in one process; the groups share few kernels, so they compile side by side
 GROUPS = {
     "raster": [
-        ["render", *SMALL, "-o", "{tmp}/showcase.png", "--depth", "{tmp}/d.png", "--normals",
-         "{tmp}/n.png"],
+        ["render", *SMALL, "-o", "{tmp}/showcase.png", "--depth", "{tmp}/d.png", "--normals", "{tmp}/n.png"],
         ["render", "{mesh}", *SMALL, "-o", "{tmp}/mesh.png", "--depth", "{tmp}/d.npy"],
         ["render", "{textured}", "--texture", "{bricks}", *SMALL, "-o", "{tmp}/textured.png"],
-        *[["render", "{mesh}", *SMALL, "--shading", s, "-o", "{tmp}/s.png"]
-          for s in ("flat", "gouraud", "unlit", "normals", "depth")],
-        *[["render", "{mesh}", *SMALL, "--wireframe", w, "-o", "{tmp}/w.png"]
-          for w in ("over", "visible", "only", "hidden-line")],
+        *[
+            ["render", "{mesh}", *SMALL, "--shading", s, "-o", "{tmp}/s.png"]
+            for s in ("flat", "gouraud", "unlit", "normals", "depth")
+        ],
+        *[
+            ["render", "{mesh}", *SMALL, "--wireframe", w, "-o", "{tmp}/w.png"]
+            for w in ("over", "visible", "only", "hidden-line")
+        ],
         *[["render", "{mesh}", *SMALL, "--cull", c, "-o", "{tmp}/c.png"] for c in ("none", "front")],
         ["render", *SMALL, "--ssaa", "2", "--transparent", "-o", "{tmp}/ssaa.png"],
         ["render", "{mesh}", *SMALL, "--ssaa", "2", "-o", "{tmp}/ssaa.png"],
@@ -44,11 +47,20 @@ GROUPS = {
         ["stereo", "-o", "{tmp}/stereo.png"],
     ],
     "raytrace": [
-        ["render", *SMALL, "--renderer", "raytrace", "-o", "{tmp}/rt.png", "--depth",
-         "{tmp}/d.png", "--normals", "{tmp}/n.png"],
+        [
+            "render",
+            *SMALL,
+            "--renderer",
+            "raytrace",
+            "-o",
+            "{tmp}/rt.png",
+            "--depth",
+            "{tmp}/d.png",
+            "--normals",
+            "{tmp}/n.png",
+        ],
         ["render", "{mesh}", *SMALL, "--renderer", "raytrace", "-o", "{tmp}/rt.png"],
-        ["render", "{textured}", "--texture", "{bricks}", *SMALL, "--renderer", "raytrace",
-         "-o", "{tmp}/rt.png"],
+        ["render", "{textured}", "--texture", "{bricks}", *SMALL, "--renderer", "raytrace", "-o", "{tmp}/rt.png"],
         ["render", *SMALL, "--renderer", "raytrace", "--adaptive", "-o", "{tmp}/rt.png"],
     ],
 }
@@ -64,8 +76,7 @@ def _inputs(tmp: str) -> dict:
     mesh, textured = os.path.join(tmp, "sphere.obj"), os.path.join(tmp, "textured.obj")
     save(uv_sphere(segments=24, rings=12), mesh)
     save(uv_sphere(segments=24, rings=12, uvs=True), textured)
-    return {"mesh": mesh, "textured": textured,
-            "bricks": str(SHOWCASE_FILE.parent / "textures" / "bricks.png")}
+    return {"mesh": mesh, "textured": textured, "bricks": str(SHOWCASE_FILE.parent / "textures" / "bricks.png")}
 
 
 def run_group(name: str) -> float:
@@ -96,9 +107,16 @@ def precompile(groups=None, jobs: int | None = None, quiet: bool = False) -> flo
     while pending or running:
         while pending and len(running) < jobs:
             name = pending.pop(0)
-            running.append((name, subprocess.Popen([sys.executable, "-m", "durer.precompile",
-                                                    "--group-here", name],
-                                                   stderr=subprocess.PIPE, text=True)))
+            running.append(
+                (
+                    name,
+                    subprocess.Popen(
+                        [sys.executable, "-m", "durer.precompile", "--group-here", name],
+                        stderr=subprocess.PIPE,
+                        text=True,
+                    ),
+                )
+            )
         name, proc = running.pop(0)
         _, err = proc.communicate()
         if proc.returncode != 0:

@@ -79,14 +79,18 @@ def _plan(output: Path, mkdir: bool) -> _Plan:
         name = output.name if "%" in output.name else f"{output.stem}_%04d.png"
         found = [f for f in _FIELD.findall(name) if f != "%%"]
         if len(found) != 1 or not re.fullmatch(r"%0?\d*d", found[0]):
-            raise DurerError(f"{output}: a frame pattern holds exactly one integer field such as "
-                             f"%d or %04d, found {', '.join(found) if found else 'none'}")
+            raise DurerError(
+                f"{output}: a frame pattern holds exactly one integer field such as "
+                f"%d or %04d, found {', '.join(found) if found else 'none'}"
+            )
         plan = _Plan(output.parent, name, None, None)
     elif suffix == "":
         plan = _Plan(output, "%04d.png", None, None)
     else:
-        raise DurerError(f"{output}: animate writes .png frames, .gif or a video "
-                         f"({', '.join(VIDEO_SUFFIXES)}), not {output.suffix!r}")
+        raise DurerError(
+            f"{output}: animate writes .png frames, .gif or a video "
+            f"({', '.join(VIDEO_SUFFIXES)}), not {output.suffix!r}"
+        )
     if not mkdir and not output.parent.is_dir():  # the rule durer render follows too
         what = "is not a folder" if output.parent.exists() else "does not exist"
         raise DurerError(f"{output}: the folder {output.parent} {what} (--mkdir / mkdir=True creates it)")
@@ -134,8 +138,10 @@ def _camera_node(scene: Scene, name: str, where: str = "") -> CameraNode:
         if name in (n.name, n.path):
             return n
     names = ", ".join(repr(n.name or n.path) for n in nodes)
-    raise SceneError(f"{where}no camera named {name!r}: "
-                     + (f"the scene's cameras are {names}" if nodes else "the scene has no camera"))
+    raise SceneError(
+        f"{where}no camera named {name!r}: "
+        + (f"the scene's cameras are {names}" if nodes else "the scene has no camera")
+    )
 
 
 def _framing(source, times, fov_y_deg: float, aspect: float, where: str = "") -> Camera:
@@ -159,11 +165,27 @@ def _framing(source, times, fov_y_deg: float, aspect: float, where: str = "") ->
 
 
 # --- the loop ---------------------------------------------------------------------------------
-def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", width: int = 320,
-            height: int = 240, renderer=None, progress: bool = True, resume: bool = True, *,
-            camera=None, settings=None, start: float = 0.0, keep_frames: bool = False,
-            stereo=None, inputs=(), mkdir: bool = False, fov_y_deg: float = 40.0,
-            log=None) -> AnimationResult:
+def animate(
+    scene_or_builder,
+    frames: int,
+    fps: float = 24.0,
+    output="out.gif",
+    width: int = 320,
+    height: int = 240,
+    renderer=None,
+    progress: bool = True,
+    resume: bool = True,
+    *,
+    camera=None,
+    settings=None,
+    start: float = 0.0,
+    keep_frames: bool = False,
+    stereo=None,
+    inputs=(),
+    mkdir: bool = False,
+    fov_y_deg: float = 40.0,
+    log=None,
+) -> AnimationResult:
     """Render ``frames`` frames at ``fps`` and write them to ``output``.
 
     scene_or_builder : a scene file's path (read by :func:`load_animation`, its files the
@@ -218,8 +240,17 @@ def animate(scene_or_builder, frames: int, fps: float = 24.0, output="out.gif", 
         (log or (_stderr if progress else _quiet))(note)
     frame = functools.partial(_frame_scene, scene_or_builder, camera, framed, settings, stereo is None, where)
     encode = functools.partial(_encode, plan.kind, out.paths, output, fps, width, height)
-    _render_frames(out, done, times, scene_or_builder, frame, renderer, settings,
-               _Progress(frames, sum(done), output.name, progress), encode)
+    _render_frames(
+        out,
+        done,
+        times,
+        scene_or_builder,
+        frame,
+        renderer,
+        settings,
+        _Progress(frames, sum(done), output.name, progress),
+        encode,
+    )
     result = output if plan.kind else plan.folder / plan.name
     return AnimationResult(result, out.finish(keep_frames), frames - sum(done), sum(done), note)
 
@@ -249,9 +280,16 @@ def _render_frames(out: Frames, done, times, source, frame, renderer, settings, 
 def _options(frames, fps, start, settings, renderer, camera, stereo, fov_y_deg) -> dict:
     """Every option that can change a frame's pixels, as JSON: what the digest covers."""
     drawn = {k: v for k, v in plain(settings).items() if k != "threads"}  # threads: same pixels
-    return {**drawn, "frames": int(frames), "fps": fps, "start": float(start),
-            "renderer": plain(renderer), "camera": plain(camera), "stereo": plain(stereo),
-            "fov_y_deg": float(fov_y_deg)}
+    return {
+        **drawn,
+        "frames": int(frames),
+        "fps": fps,
+        "start": float(start),
+        "renderer": plain(renderer),
+        "camera": plain(camera),
+        "stereo": plain(stereo),
+        "fov_y_deg": float(fov_y_deg),
+    }
 
 
 def _scene_camera(source, camera, framed, where):
@@ -286,12 +324,10 @@ def _frame_scene(source, camera, framed, settings, flat, where, t):
     scene = source if isinstance(source, Scene) else source(t)
     if isinstance(scene, tuple) and len(scene) == 2 and isinstance(scene[0], RenderScene):
         if isinstance(cam, str):
-            raise DurerError(f"camera {cam!r}: cameras are chosen by name in scene graphs, not "
-                             "in a RenderScene")
+            raise DurerError(f"camera {cam!r}: cameras are chosen by name in scene graphs, not in a RenderScene")
         return scene[0], cam if cam is not None else scene[1]
     if not isinstance(scene, Scene):
-        raise DurerError(f"a frame builder returns a Scene or (RenderScene, Camera), got "
-                         f"{type(scene).__name__}")
+        raise DurerError(f"a frame builder returns a Scene or (RenderScene, Camera), got {type(scene).__name__}")
     if isinstance(cam, str):
         scene.active_camera, cam = _camera_node(scene, cam, where), None
     if scene is not source and scene.time != t:
@@ -330,10 +366,11 @@ def _stereo_renderer(options, width, height, renderer):
 
 def _image(result, width, height) -> np.ndarray:
     img = result.to_uint8() if hasattr(result, "to_uint8") else np.asarray(result)
-    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[:2] != (height, width) \
-            or img.shape[2] not in (3, 4):
-        raise RenderError(f"the renderer gave an image of shape {img.shape} ({img.dtype}); a frame "
-                          f"is ({height}, {width}, 3 or 4) uint8")
+    if img.dtype != np.uint8 or img.ndim != 3 or img.shape[:2] != (height, width) or img.shape[2] not in (3, 4):
+        raise RenderError(
+            f"the renderer gave an image of shape {img.shape} ({img.dtype}); a frame "
+            f"is ({height}, {width}, 3 or 4) uint8"
+        )
     return img
 
 
@@ -345,16 +382,17 @@ def _encode_gif(paths, output: Path, fps: float):
         with Image.open(p) as im:
             images.append(im.convert("RGB"))
     with atomic_write(output, "wb") as f:  # GIF delays are in 1/100 s: Pillow rounds
-        images[0].save(f, format="GIF", save_all=True, append_images=images[1:],
-                       duration=round(1000.0 / fps), loop=0)
+        images[0].save(f, format="GIF", save_all=True, append_images=images[1:], duration=round(1000.0 / fps), loop=0)
 
 
 def _ffmpeg(output: Path):
     try:
         import imageio_ffmpeg
     except ImportError:
-        raise DurerError(f"writing {output.suffix} needs the imageio-ffmpeg package: pip install "
-                         f"imageio-ffmpeg (or write .gif or .png frames)") from None
+        raise DurerError(
+            f"writing {output.suffix} needs the imageio-ffmpeg package: pip install "
+            f"imageio-ffmpeg (or write .gif or .png frames)"
+        ) from None
     return imageio_ffmpeg
 
 
@@ -363,8 +401,7 @@ def _encode_video(paths, output: Path, fps: float, width: int, height: int):
 
     w, h = width + width % 2, height + height % 2  # yuv420p needs even sides: repeat an edge
     tmp = output.with_name(f".{output.stem}.partial{output.suffix}")
-    writer = _ffmpeg(output).write_frames(str(tmp), (w, h), fps=fps, macro_block_size=1,
-                                          ffmpeg_log_level="error")
+    writer = _ffmpeg(output).write_frames(str(tmp), (w, h), fps=fps, macro_block_size=1, ffmpeg_log_level="error")
     try:
         writer.send(None)
         for p in paths:
@@ -393,8 +430,7 @@ class _Progress:
                 from tqdm import tqdm
             except ImportError:
                 return
-            self.bar = tqdm(total=total, initial=done, desc=label, unit="frame", file=sys.stderr,
-                            dynamic_ncols=True)
+            self.bar = tqdm(total=total, initial=done, desc=label, unit="frame", file=sys.stderr, dynamic_ncols=True)
 
     def step(self, seconds):
         self.done += 1
@@ -405,8 +441,7 @@ class _Progress:
             self.bar.update(1)
         elif self.enabled:
             left = per * (self.total - self.done)
-            print(f"frame {self.done}/{self.total}  {per:.2f} s/frame  {left:.0f} s left",
-                  file=sys.stderr, flush=True)
+            print(f"frame {self.done}/{self.total}  {per:.2f} s/frame  {left:.0f} s left", file=sys.stderr, flush=True)
 
     def close(self):
         if self.bar is not None:

@@ -68,8 +68,11 @@ def vrml_files(nodes) -> set:
         seen.add(id(n))
         folder = os.path.dirname(os.path.abspath(n.source)) if n.source else os.getcwd()
         out |= {os.path.abspath(n.source)} if n.source else set()
-        out |= {os.path.normpath(os.path.join(folder, u.partition("#")[0])) for u in n.strings("url")
-                if u.partition("#")[0] and "://" not in u and not u.startswith("data:")}
+        out |= {
+            os.path.normpath(os.path.join(folder, u.partition("#")[0]))
+            for u in n.strings("url")
+            if u.partition("#")[0] and "://" not in u and not u.startswith("data:")
+        }
         for v in [*n.fields.values(), n.hidden]:
             stack.extend(v if isinstance(v, list) else [v])
     return out
@@ -83,10 +86,12 @@ def gltf_files(path: str) -> set:
 
     with open(path, "rb") as f:
         doc = GltfFile(f.read(), path)
-    uris = [o.get("uri") for kind in ("buffers", "images") for o in doc.json.get(kind, [])
-            if isinstance(o, dict)]
-    return {os.path.normpath(os.path.join(doc.folder, urllib.parse.unquote(u))) for u in uris
-            if isinstance(u, str) and not u.startswith("data:")}
+    uris = [o.get("uri") for kind in ("buffers", "images") for o in doc.json.get(kind, []) if isinstance(o, dict)]
+    return {
+        os.path.normpath(os.path.join(doc.folder, urllib.parse.unquote(u)))
+        for u in uris
+        if isinstance(u, str) and not u.startswith("data:")
+    }
 
 
 def sha256(path: str) -> str | None:
@@ -108,8 +113,11 @@ def plain(v, depth=0):
     if isinstance(v, np.generic):
         return v.item()
     if isinstance(v, np.ndarray):
-        return v.tolist() if v.size <= 64 else hashlib.sha256(
-            repr((v.shape, v.dtype.str)).encode() + np.ascontiguousarray(v).tobytes()).hexdigest()
+        return (
+            v.tolist()
+            if v.size <= 64
+            else hashlib.sha256(repr((v.shape, v.dtype.str)).encode() + np.ascontiguousarray(v).tobytes()).hexdigest()
+        )
     if isinstance(v, (list, tuple)):
         return [plain(x, depth) for x in v]
     if isinstance(v, dict):
@@ -190,8 +198,13 @@ class Frames:
             return None
         files = [os.path.basename(p) for p in _changed(b.get("inputs"), self.inputs)]
         keys = _changed(b.get("options"), self.options)
-        what = (f"the scene ({', '.join(files)})" if files else f"the options ({', '.join(keys)})"
-                if keys else "what the frames are made from")
+        what = (
+            f"the scene ({', '.join(files)})"
+            if files
+            else f"the options ({', '.join(keys)})"
+            if keys
+            else "what the frames are made from"
+        )
         return f"{what} changed since the frames were made: {again}"
 
     def start(self, done: list):
@@ -215,8 +228,7 @@ class Frames:
     def _save(self, record=None, done=None):
         """Write the manifest (atomically): this run's, or ``record`` with the frames ``done``."""
         record = record or {"digest": self.digest, "inputs": self.inputs, "options": self.options}
-        record = {**record, "format": "durer animate frames 1",
-                  "done": _ranges(self.done if done is None else done)}
+        record = {**record, "format": "durer animate frames 1", "done": _ranges(self.done if done is None else done)}
         write_text_atomic(self.manifest, json.dumps(record, indent=1, sort_keys=True) + "\n")
 
     def undo(self):

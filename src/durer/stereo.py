@@ -94,15 +94,25 @@ def as_hmd(value, who: str = "hmd") -> HMD:
     if isinstance(value, (str, os.PathLike)):
         if Path(value).suffix.lower() in (".yaml", ".yml"):
             return load_hmd(value)
-        raise SceneError(f"unknown hmd {str(value)!r}: give a preset ({', '.join(HMD_PRESETS)}) or "
-                         f"a .yaml file of parameters")
+        raise SceneError(
+            f"unknown hmd {str(value)!r}: give a preset ({', '.join(HMD_PRESETS)}) or a .yaml file of parameters"
+        )
     if isinstance(value, dict):
         return HMD.from_dict(value, who=who)
     raise SceneError(f"{who}: an hmd is a preset name, a YAML file or a mapping, got {type(value).__name__}")
 
 
-def render_stereo(what=None, hmd=None, renderer: str = "raster", head=None, *, material=None,
-                  lights=None, fov_y_deg: float = 40.0, **options) -> StereoFrame:
+def render_stereo(
+    what=None,
+    hmd=None,
+    renderer: str = "raster",
+    head=None,
+    *,
+    material=None,
+    lights=None,
+    fov_y_deg: float = 40.0,
+    **options,
+) -> StereoFrame:
     """Render ``what`` (as :func:`durer.render` takes it: a path, a mesh, a scene graph, a
     RenderScene, None for the showcase) for a head-mounted display.
 
@@ -137,19 +147,28 @@ def render_stereo(what=None, hmd=None, renderer: str = "raster", head=None, *, m
     if isinstance(what, Scene):
         scene = what
         if head is None:
-            head = scene.camera() if scene.active_camera is not None else frame_bounds(
-                scene.bounds(), fov_y_deg=fov_y_deg)
+            head = (
+                scene.camera() if scene.active_camera is not None else frame_bounds(scene.bounds(), fov_y_deg=fov_y_deg)
+            )
         if hmd is None:
             hmd = getattr(scene, "hmd", None)
         if lights is None and not scene.lights() and scene.headlight is None:
-            warnings.warn("the scene has no lights: using the default lights (pass lights=[] to "
-                          "keep it dark)", DurerWarning, stacklevel=2)
+            warnings.warn(
+                "the scene has no lights: using the default lights (pass lights=[] to keep it dark)",
+                DurerWarning,
+                stacklevel=2,
+            )
             lights = default_lights(head)
         if lights is not None:
             options["lights"] = lights(head) if callable(lights) else lights
     else:
-        scene, camera = prepare(what, camera=head if isinstance(head, Camera) else None,
-                                material=material, lights=lights, fov_y_deg=fov_y_deg)
+        scene, camera = prepare(
+            what,
+            camera=head if isinstance(head, Camera) else None,
+            material=material,
+            lights=lights,
+            fov_y_deg=fov_y_deg,
+        )
         if head is None:
             head = camera
     hmd = as_hmd("viewmaster" if hmd is None else hmd)

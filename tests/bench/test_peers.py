@@ -24,6 +24,7 @@ REF_DIR = scenes.REPO_ROOT.parent / "shared" / "bench" / "ref"
 def _have_llvmpipe() -> bool:
     try:
         import moderngl
+
         ctx = moderngl.create_standalone_context(backend="egl")
         ok = "llvmpipe" in ctx.info["GL_RENDERER"]
         ctx.release()
@@ -35,6 +36,7 @@ def _have_llvmpipe() -> bool:
 def _have_embree() -> bool:
     try:
         import embreex.rtcore_scene  # noqa: F401
+
         return True
     except ImportError:
         return False
@@ -43,8 +45,9 @@ def _have_embree() -> bool:
 needs_llvmpipe = pytest.mark.skipif(not _have_llvmpipe(), reason="llvmpipe (moderngl EGL) absent")
 needs_embree = pytest.mark.skipif(not _have_embree(), reason="embreex not installed")
 needs_povray = pytest.mark.skipif(shutil.which("povray") is None, reason="povray not installed")
-needs_bunny = pytest.mark.skipif(not any((d / "stanford-bunny.obj").is_file()
-                                         for d in scenes.MODEL_DIRS), reason="bunny model absent")
+needs_bunny = pytest.mark.skipif(
+    not any((d / "stanford-bunny.obj").is_file() for d in scenes.MODEL_DIRS), reason="bunny model absent"
+)
 
 
 @pytest.fixture(scope="module")
@@ -54,9 +57,11 @@ def bunny():
 
 # --- scenes -----------------------------------------------------------------------------------
 
+
 @pytest.mark.parametrize("segments, rings", [(3, 2), (12, 7), (64, 33)])
 def test_uv_sphere_counts_closed_and_outward(segments, rings):
     import trimesh
+
     v, f = scenes.uv_sphere_arrays(1.0, segments, rings)
     assert v.shape == (2 + segments * (rings - 1), 3) and f.shape == (2 * segments * (rings - 1), 3)
     assert f.dtype == np.int32
@@ -107,6 +112,7 @@ def test_read_obj_polygons_and_negative_indices(tmp_path):
 @needs_bunny
 def test_bunny_against_trimesh_and_scenes_md(bunny):
     import trimesh
+
     ref = trimesh.load(bunny.path, process=False, maintain_order=True)
     v, f = scenes.read_obj(bunny.path)
     np.testing.assert_array_equal(v, ref.vertices)
@@ -136,11 +142,11 @@ def test_camera_matrices_against_pyglm():
 
 
 @settings(max_examples=25, deadline=None)
-@given(st.floats(10, 120), st.integers(2, 40), st.integers(2, 40),
-       st.tuples(*[st.floats(-3, 3)] * 3))
+@given(st.floats(10, 120), st.integers(2, 40), st.integers(2, 40), st.tuples(*[st.floats(-3, 3)] * 3))
 def test_primary_rays_pass_through_pixel_centres(fov, width, height, eye):
-    cam = scenes.BenchCamera(np.array(eye) + [0, 0, 5.0], np.zeros(3), np.array([0, 1.0, 0]),
-                             fov, width, height, 0.1, 100.0)
+    cam = scenes.BenchCamera(
+        np.array(eye) + [0, 0, 5.0], np.zeros(3), np.array([0, 1.0, 0]), fov, width, height, 0.1, 100.0
+    )
     origins, dirs = scenes.primary_rays(cam)
     np.testing.assert_allclose(np.linalg.norm(dirs, axis=1), 1.0, atol=1e-12)
     p = origins + 2.0 * dirs  # a point on each ray, projected back to the image
@@ -160,6 +166,7 @@ def test_checker_colour_parity():
 
 
 # --- Mesa llvmpipe ----------------------------------------------------------------------------
+
 
 def _plane_oracle(cam, z, material=scenes.MATERIAL):
     """SCENES.md's shading of the plane z = ``z`` (normal +Z) at every pixel centre, uint8."""
@@ -182,10 +189,12 @@ def test_llvmpipe_shades_a_plane_like_the_formula():
     v = np.array([[-5, -5, -1], [5, -5, -1], [5, 5, -1], [-5, 5, -1]], float)
     f = np.array([[0, 1, 2], [0, 2, 3]], np.int32)
     n = np.tile([0.0, 0.0, 1.0], (4, 1))
-    cam = scenes.BenchCamera(np.array([0.2, -0.1, 1.0]), np.array([0.2, -0.1, -1.0]),
-                             np.array([0, 1.0, 0]), 60.0, 64, 36, 0.1, 10.0)
-    image, times = peers.render_llvmpipe(v, f, n, cam.eye, cam.target, cam.up, cam.fov_y_deg,
-                                         cam.width, cam.height, cam.near, cam.far, frames=2)
+    cam = scenes.BenchCamera(
+        np.array([0.2, -0.1, 1.0]), np.array([0.2, -0.1, -1.0]), np.array([0, 1.0, 0]), 60.0, 64, 36, 0.1, 10.0
+    )
+    image, times = peers.render_llvmpipe(
+        v, f, n, cam.eye, cam.target, cam.up, cam.fov_y_deg, cam.width, cam.height, cam.near, cam.far, frames=2
+    )
     assert image.shape == (36, 64, 3) and image.dtype == np.uint8 and len(times) == 2
     expected = _plane_oracle(cam, -1.0)
     assert np.abs(image.astype(int) - expected).max() <= 1  # float32 shader arithmetic
@@ -197,8 +206,9 @@ def test_llvmpipe_rows_start_at_the_top():
     # a triangle only in the upper half of the view
     v = np.array([[-1, 0.2, -2], [1, 0.2, -2], [0, 1, -2]], float)
     n = np.tile([0.0, 0.0, 1.0], (3, 1))
-    image, _ = peers.render_llvmpipe(v, np.array([[0, 1, 2]]), n, (0, 0, 0), (0, 0, -1),
-                                     (0, 1, 0), 90.0, 32, 32, 0.1, 10.0)
+    image, _ = peers.render_llvmpipe(
+        v, np.array([[0, 1, 2]]), n, (0, 0, 0), (0, 0, -1), (0, 1, 0), 90.0, 32, 32, 0.1, 10.0
+    )
     covered = image.sum(axis=2) > 0
     assert covered[:16].sum() > 30 and covered[16:].sum() == 0
 
@@ -207,6 +217,7 @@ def test_llvmpipe_rows_start_at_the_top():
 @needs_bunny
 def test_llvmpipe_bunny_matches_reference_and_culling_changes_nothing(bunny):
     from PIL import Image
+
     cam = scenes.frame(bunny.vertices)
     images = {}
     for cull in (True, False):
@@ -223,10 +234,12 @@ def test_llvmpipe_bunny_matches_reference_and_culling_changes_nothing(bunny):
 
 # --- Embree -----------------------------------------------------------------------------------
 
+
 @needs_embree
 def test_embree_distances_against_trimesh():
     import trimesh
     from trimesh.ray.ray_triangle import RayMeshIntersector
+
     v, f = scenes.uv_sphere_arrays(1.0, 24, 12)
     rng = np.random.default_rng(3)
     origins = rng.normal(size=(400, 3)) * 0.3 + [0, 0, 4.0]
@@ -235,7 +248,8 @@ def test_embree_distances_against_trimesh():
     dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
     res = peers.embree_cast(v, f, origins, dirs, builds=1)
     locations, ray_ids, _ = RayMeshIntersector(trimesh.Trimesh(v, f, process=False)).intersects_location(
-        origins, dirs, multiple_hits=True)
+        origins, dirs, multiple_hits=True
+    )
     expected = np.full(len(origins), np.inf)
     np.minimum.at(expected, ray_ids, np.linalg.norm(locations - origins[ray_ids], axis=1))
     assert np.isfinite(expected).sum() > 100 and np.isinf(expected).sum() > 50
@@ -256,8 +270,7 @@ def test_embree_shadow_rays_and_timings():
     xs[np.abs(np.hypot(xs, 0.25) - 1) < 0.05] += 0.07  # keep away from the sphere's rim
     origins = np.c_[xs, np.full_like(xs, -1.0), np.full_like(xs, 0.25)]  # under the floor
     dirs = np.tile([0.0, 1.0, 0.0], (len(xs), 1))
-    res = peers.embree_cast(v, f, origins, dirs, to_light=(0, 1.0, 0), repeats=2, threads=2,
-                            builds=1)
+    res = peers.embree_cast(v, f, origins, dirs, to_light=(0, 1.0, 0), repeats=2, threads=2, builds=1)
     np.testing.assert_allclose(res.t, 1.0, atol=1e-6)  # every ray stops at the floor
     # a floor point is in shadow exactly when it lies under the sphere
     assert res.n_shadow == len(xs)
@@ -267,6 +280,7 @@ def test_embree_shadow_rays_and_timings():
 
 
 # --- POV-Ray ----------------------------------------------------------------------------------
+
 
 def test_whitted_pov_camera_and_handedness():
     text = peers.whitted_pov()
@@ -279,6 +293,7 @@ def test_whitted_pov_camera_and_handedness():
 @needs_povray
 def test_povray_renders_whitted_as_the_scene_says(tmp_path):
     from PIL import Image
+
     cam = dataclasses.replace(scenes.WHITTED.camera, width=320, height=180)
     scene = dataclasses.replace(scenes.WHITTED, camera=cam)
     out = peers.render_povray(tmp_path / "w.png", threads=1, scene=scene)
@@ -293,9 +308,10 @@ def test_povray_renders_whitted_as_the_scene_says(tmp_path):
 
     for p in [(2.5, 0, 2.5), (3.5, 0, 2.5), (-2.5, 0, 2.5), (-3.5, 0, 2.5)]:  # lit floor
         c = scenes.checker_color(np.array(p[0]), np.array(p[2]))[0]
-        lam = sum(light.intensity * max(0.0, (np.array(light.position) - p)[1]
-                                        / np.linalg.norm(np.array(light.position) - p))
-                  for light in scene.lights)  # the floor's normal is +Y
+        lam = sum(
+            light.intensity * max(0.0, (np.array(light.position) - p)[1] / np.linalg.norm(np.array(light.position) - p))
+            for light in scene.lights
+        )  # the floor's normal is +Y
         expected = scene.plane_material.ka * c + scene.plane_material.kd * c * lam
         np.testing.assert_allclose(pixel(np.array(p, float)), expected, atol=2.5 / 255)
     red = pixel(np.array([0.0, 0.5, -1.6]))  # the front of the red sphere
@@ -304,11 +320,12 @@ def test_povray_renders_whitted_as_the_scene_says(tmp_path):
 
 # --- what the harness does without its peers ---------------------------------------------------
 
+
 def test_missing_peers_say_not_installed(monkeypatch, tmp_path):
     import sys
+
     monkeypatch.setitem(sys.modules, "moderngl", None)  # import moderngl -> ImportError
-    cam = scenes.BenchCamera(np.array([0, 0, 1.0]), np.zeros(3), np.array([0, 1.0, 0]), 40.0,
-                             8, 8, 0.1, 10.0)
+    cam = scenes.BenchCamera(np.array([0, 0, 1.0]), np.zeros(3), np.array([0, 1.0, 0]), 40.0, 8, 8, 0.1, 10.0)
     with pytest.raises(peers.PeerUnavailable, match="not installed: moderngl"):
         peers.LlvmpipeRenderer(np.zeros((3, 3)), np.array([[0, 1, 2]]), np.zeros((3, 3)), cam)
     monkeypatch.setitem(sys.modules, "embreex", None)
@@ -322,6 +339,7 @@ def test_missing_peers_say_not_installed(monkeypatch, tmp_path):
 
 def test_compare_images_counts_pixels_and_psnr():
     from bench.raster import compare_images
+
     rng = np.random.default_rng(11)
     a = rng.integers(0, 256, size=(20, 30, 3), dtype=np.uint8)
     assert compare_images(a, a) == {"differing": 0, "max_diff": 0, "psnr_db": float("inf")}

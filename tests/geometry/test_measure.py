@@ -3,8 +3,7 @@ import pytest
 import trimesh
 
 from durer.errors import DurerError
-from durer.geometry.measure import (area_centroid, bounding_box, face_areas, signed_volume,
-                                    surface_area)
+from durer.geometry.measure import area_centroid, bounding_box, face_areas, signed_volume, surface_area
 from durer.geometry.primitives import box, icosphere, uv_sphere
 from tests.geometry.helpers import random_closed_mesh
 

@@ -59,8 +59,7 @@ def test_stored_normals_win():
     g = plane_grid()
     mine = np.tile([0.0, 0.0, 1.0], (4, 1))
     assert np.array_equal(TriangleMesh(g.vertices, g.faces, normals=mine).vertex_normals, mine)
-    np.testing.assert_allclose(TriangleMesh(g.vertices, g.faces).vertex_normals,
-                               [[0, 1, 0]] * 4, atol=1e-15)
+    np.testing.assert_allclose(TriangleMesh(g.vertices, g.faces).vertex_normals, [[0, 1, 0]] * 4, atol=1e-15)
 
 
 def test_transformed_matches_pointwise_formula_and_keeps_normals_perpendicular():
@@ -80,8 +79,7 @@ def test_transformed_matches_pointwise_formula_and_keeps_normals_perpendicular()
     g = plane_grid(2.0, 3.0, 4, 5).transformed(m)
     edges = g.vertices[g.edges[:, 1]] - g.vertices[g.edges[:, 0]]
     np.testing.assert_allclose(edges @ g.normals[0], 0.0, atol=1e-12)
-    np.testing.assert_allclose(g.normals, np.tile(g.face_normals[0], (g.n_vertices, 1)),
-                               atol=1e-12)
+    np.testing.assert_allclose(g.normals, np.tile(g.face_normals[0], (g.n_vertices, 1)), atol=1e-12)
     naive = m[:3, :3] @ [0.0, 1.0, 0.0]
     assert np.abs(edges @ (naive / np.linalg.norm(naive))).max() > 0.1
 
@@ -120,8 +118,15 @@ def test_triangle_soup_and_copy():
 def test_concatenate_keeps_groups_materials_and_attributes():
     red, blue = MeshMaterial("red", kd=(1, 0, 0)), MeshMaterial("blue", kd=(0, 0, 1))
     a = box()
-    a = TriangleMesh(a.vertices, a.faces, uvs=a.uvs, face_groups=np.repeat([0, 1], 6),
-                     group_names=["left", "right"], materials=[red, blue], name="a")
+    a = TriangleMesh(
+        a.vertices,
+        a.faces,
+        uvs=a.uvs,
+        face_groups=np.repeat([0, 1], 6),
+        group_names=["left", "right"],
+        materials=[red, blue],
+        name="a",
+    )
     b = icosphere(1.0, 0)
     b = TriangleMesh(b.vertices + 3.0, b.faces, colors=np.full((12, 4), 0.5), name="ball")
     m = concatenate([a, b], name="both")
@@ -145,7 +150,7 @@ def test_empty_mesh():
     e = TriangleMesh(np.zeros((0, 3)), np.zeros((0, 3), int))
     assert e.area == 0.0 and not e.is_closed and e.n_components == 0 and e.genus == 0
     with pytest.raises(DurerError):
-        e.bounds
+        _ = e.bounds
 
 
 def test_face_indices_are_range_checked_unless_a_reader_vouches_for_integers():

@@ -1,11 +1,17 @@
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from durer.errors import DurerError
-from durer.geometry.normals import (VERTEX_NORMAL_FALLBACK, face_normals, normal_matrix,
-                                    transform_normals, vertex_normals_area_weighted)
+from durer.geometry.normals import (
+    VERTEX_NORMAL_FALLBACK,
+    face_normals,
+    normal_matrix,
+    transform_normals,
+    vertex_normals_area_weighted,
+)
 from tests.geometry.helpers import random_closed_mesh, slow_vertex_normals
 
 
@@ -23,8 +29,7 @@ def test_face_normal_of_known_triangle_and_degenerate_face():
 
 def test_vertex_normals_match_slow_oracle(rng):
     v, f = random_closed_mesh(rng, 2, jitter=0.5)
-    np.testing.assert_allclose(vertex_normals_area_weighted(v, f), slow_vertex_normals(v, f),
-                               atol=1e-12)
+    np.testing.assert_allclose(vertex_normals_area_weighted(v, f), slow_vertex_normals(v, f), atol=1e-12)
 
 
 def test_vertex_normals_weight_by_area():
@@ -36,8 +41,7 @@ def test_vertex_normals_weight_by_area():
 
 
 def test_isolated_and_degenerate_vertices_get_the_fallback():
-    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5], [2, 0, 0], [3, 0, 0], [4, 0, 0]],
-                 float)
+    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [5, 5, 5], [2, 0, 0], [3, 0, 0], [4, 0, 0]], float)
     n = vertex_normals_area_weighted(v, [[0, 1, 2], [4, 5, 6]])
     np.testing.assert_array_equal(n[3], VERTEX_NORMAL_FALLBACK)  # used by no face
     np.testing.assert_array_equal(n[4:], [VERTEX_NORMAL_FALLBACK] * 3)  # only a zero-area face

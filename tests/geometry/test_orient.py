@@ -17,11 +17,14 @@ def triangles(mesh):
     return sorted(tuple(sorted(map(tuple, t))) for t in mesh.vertices[mesh.faces].round(12).tolist())
 
 
-@pytest.mark.parametrize("shape, volume", [
-    (box(2.0), 8.0),  # 24 vertices, split per side: closed only once welded
-    (icosphere(1.0, 2), None),
-    (torus(1.0, 0.25), 2 * np.pi ** 2 * 1.0 * 0.25 ** 2),  # Pappus: 2 pi R * pi r^2
-])
+@pytest.mark.parametrize(
+    "shape, volume",
+    [
+        (box(2.0), 8.0),  # 24 vertices, split per side: closed only once welded
+        (icosphere(1.0, 2), None),
+        (torus(1.0, 0.25), 2 * np.pi**2 * 1.0 * 0.25**2),  # Pappus: 2 pi R * pi r^2
+    ],
+)
 def test_inside_out_closed_meshes_are_turned(shape, volume):
     inward = reversed_winding(shape)
     assert inward.volume < 0 and is_inside_out(inward)
@@ -53,8 +56,7 @@ def test_a_hollow_shell_keeps_its_inward_facing_inner_surface():
     assert shell.is_closed and shell.volume > 0  # the whole decides, not each piece
     assert orient_outward(shell) is shell
     inside_out = reversed_winding(shell)
-    np.testing.assert_allclose(orient_outward(inside_out).face_normals, shell.face_normals,
-                               atol=1e-12)
+    np.testing.assert_allclose(orient_outward(inside_out).face_normals, shell.face_normals, atol=1e-12)
 
 
 def test_stored_normals_follow_the_winding_they_agreed_with():
@@ -68,8 +70,15 @@ def test_stored_normals_follow_the_winding_they_agreed_with():
 
 def test_attributes_survive_the_flip():
     b = box(1.0)
-    inward = TriangleMesh(b.vertices, b.faces[:, ::-1], uvs=b.uvs, colors=np.ones((24, 3)),
-                          face_groups=np.arange(12) % 2, group_names=["a", "b"], name="b")
+    inward = TriangleMesh(
+        b.vertices,
+        b.faces[:, ::-1],
+        uvs=b.uvs,
+        colors=np.ones((24, 3)),
+        face_groups=np.arange(12) % 2,
+        group_names=["a", "b"],
+        name="b",
+    )
     fixed = orient_outward(inward)
     assert fixed is not inward and fixed.name == "b" and fixed.group_names == ["a", "b"]
     np.testing.assert_array_equal(fixed.uvs, b.uvs)

@@ -1,12 +1,20 @@
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from durer.errors import DurerError
-from durer.geometry.polygon import (barycentric_2d, barycentric_3d, point_in_triangle,
-                                    polygon_area_2d, polygon_area_3d, polygon_normal,
-                                    polygon_vector_area, triangulate_polygon)
+from durer.geometry.polygon import (
+    barycentric_2d,
+    barycentric_3d,
+    point_in_triangle,
+    polygon_area_2d,
+    polygon_area_3d,
+    polygon_normal,
+    polygon_vector_area,
+    triangulate_polygon,
+)
 
 SQUARE = np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float)
 L_SHAPE = np.array([[0, 0], [2, 0], [2, 1], [1, 1], [1, 2], [0, 2]], float)
@@ -89,8 +97,7 @@ def test_barycentric_coordinates_reconstruct_points(seed):
     p = np.einsum("nk,nkd->nd", w, tri)
     normal = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
     off_plane = p + rng.normal(size=(50, 1)) * normal  # projection drops this offset
-    np.testing.assert_allclose(barycentric_3d(off_plane, tri[:, 0], tri[:, 1], tri[:, 2]), w,
-                               atol=1e-7)
+    np.testing.assert_allclose(barycentric_3d(off_plane, tri[:, 0], tri[:, 1], tri[:, 2]), w, atol=1e-7)
     p2, t2 = p[:, :2], tri[:, :, :2]
     w2 = barycentric_2d(p2, t2[:, 0], t2[:, 1], t2[:, 2])
     np.testing.assert_allclose(w2.sum(axis=1), 1.0, atol=1e-12)
@@ -110,6 +117,7 @@ def test_point_in_triangle_against_edge_signs(rng):
 
     def side(o, u, q):
         return (u[0] - o[0]) * (q[:, 1] - o[1]) - (u[1] - o[1]) * (q[:, 0] - o[0])
+
     truth = (side(a, b, p) >= 0) & (side(b, c, p) >= 0) & (side(c, a, p) >= 0)
     np.testing.assert_array_equal(point_in_triangle(p, a, b, c), truth)
     np.testing.assert_array_equal(point_in_triangle(p, a, c, b), truth)  # either winding
@@ -201,17 +209,17 @@ def test_bad_polygons_raise():
 
 def segments_touch(p, q, r, s):
     """Oracle on integer points: do closed segments pq and rs share a point?"""
+
     def orient(a, b, c):
         return int(np.sign((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])))
 
     def on(a, b, c):  # c on segment ab, given collinear
-        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(
-            a[1], b[1])
+        return min(a[0], b[0]) <= c[0] <= max(a[0], b[0]) and min(a[1], b[1]) <= c[1] <= max(a[1], b[1])
+
     o1, o2, o3, o4 = orient(p, q, r), orient(p, q, s), orient(r, s, p), orient(r, s, q)
     if o1 * o2 < 0 and o3 * o4 < 0:
         return True
-    return any(o == 0 and on(a, b, c) for o, a, b, c in
-               ((o1, p, q, r), (o2, p, q, s), (o3, r, s, p), (o4, r, s, q)))
+    return any(o == 0 and on(a, b, c) for o, a, b, c in ((o1, p, q, r), (o2, p, q, s), (o3, r, s, p), (o4, r, s, q)))
 
 
 def is_simple(poly):
@@ -239,6 +247,7 @@ def crosses_properly(poly):
 
     def o(a, b, c):
         return np.sign((b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]))
+
     for i in range(n):
         for j in range(i + 2, n - (i == 0)):
             p, q, r, s = poly[i], poly[(i + 1) % n], poly[j], poly[(j + 1) % n]
@@ -277,6 +286,7 @@ def test_the_lattice_search_saw_both_kinds():
 
 def test_convex_polygons_in_a_batch():
     from durer.geometry.polygon import convex_polygons
+
     t = 2 * np.pi * np.arange(6) / 6
     hexagon = np.stack([np.cos(t), np.sin(t)], 1)
     star = hexagon[[0, 2, 4, 1, 3, 5]]  # a path that crosses itself

@@ -1,11 +1,11 @@
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from durer.errors import DurerError
-from durer.geometry.primitives import (box, cone, cylinder, icosphere, plane_grid, torus,
-                                       uv_sphere)
+from durer.geometry.primitives import box, cone, cylinder, icosphere, plane_grid, torus, uv_sphere
 
 
 def check_outward(mesh):
@@ -36,12 +36,10 @@ def test_uv_sphere_counts_and_shape(seg, rings, uvs, r):
         u = s.uvs[s.faces, 0]
         assert np.all(np.ptp(u, axis=1) <= 1.0 / seg + 1e-12)  # no face wraps round the seam
         ring = slice(seg, len(s.uvs) - seg)
-        np.testing.assert_allclose(s.vertices[ring, 1],
-                                   r * np.cos(np.pi * (1 - s.uvs[ring, 1])), atol=1e-12 * r)
+        np.testing.assert_allclose(s.vertices[ring, 1], r * np.cos(np.pi * (1 - s.uvs[ring, 1])), atol=1e-12 * r)
         az = np.mod(np.arctan2(-s.vertices[ring, 2], s.vertices[ring, 0]), 2 * np.pi)
         u_ring = s.uvs[ring, 0]
-        ok = np.isclose(az / (2 * np.pi), u_ring, atol=1e-12) | (np.isclose(u_ring, 1.0)
-                                                                 & np.isclose(az, 0.0))
+        ok = np.isclose(az / (2 * np.pi), u_ring, atol=1e-12) | (np.isclose(u_ring, 1.0) & np.isclose(az, 0.0))
         assert np.all(ok)
 
 
@@ -103,8 +101,9 @@ def test_cone_volume_and_normals():
     apex = np.array([0.0, 1.5, 0.0])
     ring = np.flatnonzero(np.isclose(k.vertices[:, 1], -1.5) & (k.normals[:, 1] > -0.5))
     assert len(ring) == 13  # side ring, seam duplicated
-    np.testing.assert_allclose(np.sum((apex - k.vertices[ring]) * k.normals[ring], axis=1), 0,
-                               atol=1e-12)  # smooth normals are perpendicular to the slope
+    np.testing.assert_allclose(
+        np.sum((apex - k.vertices[ring]) * k.normals[ring], axis=1), 0, atol=1e-12
+    )  # smooth normals are perpendicular to the slope
 
 
 def test_torus_shape_and_topology():
@@ -145,14 +144,30 @@ def test_box_matches_trimesh():
     assert np.all((b.uvs == 0) | (b.uvs == 1))
 
 
-@pytest.mark.parametrize("build", [
-    lambda: uv_sphere(0.0), lambda: uv_sphere(1.0, 2), lambda: uv_sphere(1.0, 8, 1),
-    lambda: uv_sphere(1.0, 8.5), lambda: uv_sphere(np.nan), lambda: icosphere(-1.0),
-    lambda: icosphere(1.0, -1), lambda: icosphere(1.0, 12), lambda: cylinder(1.0, 0.0),
-    lambda: cylinder(1.0, 1.0, 2), lambda: cone(0.0), lambda: torus(1.0, 1.0),
-    lambda: torus(1.0, 0.5, 2), lambda: plane_grid(1.0, 1.0, 0), lambda: box(0.0),
-    lambda: box((1.0, -1.0, 1.0)), lambda: box((1.0, 1.0)), lambda: box(1.0, center=(np.inf, 0, 0)),
-    lambda: uv_sphere(True)])
+@pytest.mark.parametrize(
+    "build",
+    [
+        lambda: uv_sphere(0.0),
+        lambda: uv_sphere(1.0, 2),
+        lambda: uv_sphere(1.0, 8, 1),
+        lambda: uv_sphere(1.0, 8.5),
+        lambda: uv_sphere(np.nan),
+        lambda: icosphere(-1.0),
+        lambda: icosphere(1.0, -1),
+        lambda: icosphere(1.0, 12),
+        lambda: cylinder(1.0, 0.0),
+        lambda: cylinder(1.0, 1.0, 2),
+        lambda: cone(0.0),
+        lambda: torus(1.0, 1.0),
+        lambda: torus(1.0, 0.5, 2),
+        lambda: plane_grid(1.0, 1.0, 0),
+        lambda: box(0.0),
+        lambda: box((1.0, -1.0, 1.0)),
+        lambda: box((1.0, 1.0)),
+        lambda: box(1.0, center=(np.inf, 0, 0)),
+        lambda: uv_sphere(True),
+    ],
+)
 def test_invalid_parameters_raise(build):
     with pytest.raises(DurerError):
         build()

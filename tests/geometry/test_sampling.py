@@ -9,8 +9,7 @@ from durer.geometry.primitives import icosphere, uv_sphere
 from durer.geometry.sampling import sample_surface
 
 # Four triangles of areas 0.5, 1, 1.5 and 0 (the last is degenerate).
-V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 2, 0], [0, 3, 0], [3, 0, 1], [4, 0, 1],
-              [5, 0, 1]], float)
+V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 2, 0], [0, 3, 0], [3, 0, 1], [4, 0, 1], [5, 0, 1]], float)
 F = np.array([[0, 1, 2], [0, 1, 3], [0, 1, 4], [5, 6, 7]])
 MESH = TriangleMesh(V, F)
 
@@ -22,8 +21,7 @@ def test_same_seed_same_points_and_generators_work():
     c = sample_surface(MESH, 500, seed=8)
     assert not np.array_equal(a.points, c.points)
     g1, g2 = np.random.default_rng(3), np.random.default_rng(3)
-    np.testing.assert_array_equal(sample_surface(MESH, 50, g1).points,
-                                  sample_surface(MESH, 50, g2).points)
+    np.testing.assert_array_equal(sample_surface(MESH, 50, g1).points, sample_surface(MESH, 50, g2).points)
     assert sample_surface(MESH, 0, 1).points.shape == (0, 3)
 
 
@@ -32,8 +30,7 @@ def test_points_lie_on_their_faces():
     assert np.all(s.barycentric >= 0) and np.allclose(s.barycentric.sum(axis=1), 1.0)
     m = icosphere(1.0, 1)
     corners = m.vertices[m.faces[s.face_index]]
-    np.testing.assert_allclose(np.einsum("nk,nkd->nd", s.barycentric, corners), s.points,
-                               atol=1e-15)
+    np.testing.assert_allclose(np.einsum("nk,nkd->nd", s.barycentric, corners), s.points, atol=1e-15)
     offset = np.einsum("nd,nd->n", s.points - corners[:, 0], m.face_normals[s.face_index])
     np.testing.assert_allclose(offset, 0.0, atol=1e-14)
 
@@ -68,8 +65,7 @@ def test_sphere_samples_are_balanced_and_have_radial_normals():
 
 
 def test_colors_are_interpolated():
-    tri = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]],
-                       colors=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    tri = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]], colors=[[1, 0, 0], [0, 1, 0], [0, 0, 1]])
     s = sample_surface(tri, 10, seed=4)
     cloud = sample_point_cloud(tri, 10, seed=4)
     np.testing.assert_allclose(cloud.colors, s.barycentric, atol=1e-15)
@@ -98,9 +94,13 @@ def test_point_cloud_basics():
     t = c.transformed(m)
     np.testing.assert_allclose(t.points, p * [2, 1, 0.5] + 1)
     np.testing.assert_allclose(t.normals, [[0, 0, 1]] * 3)
-    for bad in (dict(points=np.zeros((3, 2))), dict(points=p, normals=np.zeros((2, 3))),
-                dict(points=p, colors=np.zeros((3, 2))), dict(points=[[np.nan, 0, 0]])):
+    for bad in (
+        dict(points=np.zeros((3, 2))),
+        dict(points=p, normals=np.zeros((2, 3))),
+        dict(points=p, colors=np.zeros((3, 2))),
+        dict(points=[[np.nan, 0, 0]]),
+    ):
         with pytest.raises(DurerError):
             PointCloud(**bad)
     with pytest.raises(DurerError):
-        PointCloud(np.zeros((0, 3))).bounds
+        _ = PointCloud(np.zeros((0, 3))).bounds

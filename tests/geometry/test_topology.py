@@ -1,7 +1,8 @@
 import numpy as np
 import pytest
 import trimesh
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components as scipy_components
 
@@ -42,8 +43,7 @@ def test_weld_merges_equal_positions_in_first_appearance_order():
 
 def test_edges_match_trimesh_and_euler_of_an_icosphere():
     ref = trimesh.Trimesh(ICO.vertices, ICO.faces, process=False)
-    np.testing.assert_array_equal(T.unique_edges(ICO.faces), ref.edges_unique[np.lexsort(
-        ref.edges_unique.T[::-1])])
+    np.testing.assert_array_equal(T.unique_edges(ICO.faces), ref.edges_unique[np.lexsort(ref.edges_unique.T[::-1])])
     assert T.euler_characteristic(ICO.faces) == ref.euler_number == 2
     assert T.is_closed(ICO.faces) and ref.is_watertight
 
@@ -117,13 +117,17 @@ def test_genus_of_spheres_tori_and_a_two_holed_slab():
 
 
 def test_genus_adds_over_pieces():
-    both = concatenate([uv_sphere(1.0, 8, 4), torus(1.0, 0.3, 12, 8).transformed(
-        np.array([[1, 0, 0, 5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]]))])
+    both = concatenate(
+        [
+            uv_sphere(1.0, 8, 4),
+            torus(1.0, 0.3, 12, 8).transformed(np.array([[1, 0, 0, 5], [0, 1, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])),
+        ]
+    )
     assert both.n_components == 2 and both.genus == 1 and both.euler_characteristic == 2
 
 
 def test_non_manifold_meshes_are_detected():
-    v = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
+    _vertices = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
     fin = [[0, 1, 2], [1, 0, 3], [0, 1, 4]]  # three faces on edge (0, 1)
     assert not T.is_edge_manifold(fin) and not T.is_manifold(fin)
     flipped = np.array(ICO.faces)
@@ -158,7 +162,7 @@ def test_moebius_strip_is_not_orientable():
     for s in (-0.3, 0.3):  # a band whose width direction turns half a turn round the loop
         w = s * np.stack([np.cos(t / 2) * np.cos(t), np.sin(t / 2), np.cos(t / 2) * np.sin(t)], 1)
         rows.append(np.stack([np.cos(t), 0 * t, np.sin(t)], 1) + w)
-    v = np.concatenate(rows)
+    _vertices = np.concatenate(rows)  # the band itself: the faces below are its topology
     j = np.arange(k)
     jn = (j + 1) % k
     top = np.where(jn == 0, j * 0, k + jn)  # after the last step the sides swap

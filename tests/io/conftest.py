@@ -43,16 +43,31 @@ def soup(mesh) -> np.ndarray:
 def cube(**kw) -> TriangleMesh:
     """The unit cube [0, 1]^3 as 12 outward triangles."""
     v = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)], float)
-    f = np.array([[0, 1, 3], [0, 3, 2], [4, 6, 7], [4, 7, 5], [0, 4, 5], [0, 5, 1],
-                  [2, 3, 7], [2, 7, 6], [0, 2, 6], [0, 6, 4], [1, 5, 7], [1, 7, 3]])
+    f = np.array(
+        [
+            [0, 1, 3],
+            [0, 3, 2],
+            [4, 6, 7],
+            [4, 7, 5],
+            [0, 4, 5],
+            [0, 5, 1],
+            [2, 3, 7],
+            [2, 7, 6],
+            [0, 2, 6],
+            [0, 6, 4],
+            [1, 5, 7],
+            [1, 7, 3],
+        ]
+    )
     return TriangleMesh(v, f, **kw)
 
 
 def grouped_cube() -> TriangleMesh:
-    mats = [MeshMaterial(name="red", kd=(0.9, 0.1, 0.1), ks=(0.5, 0.5, 0.5), ns=32.0),
-            MeshMaterial(name="blue", kd=(0.1, 0.1, 0.9), ke=(0.0, 0.0, 0.2), opacity=0.5)]
-    return cube(face_groups=[0] * 6 + [1] * 6, group_names=["front", "back"], materials=mats,
-                name="cube")
+    mats = [
+        MeshMaterial(name="red", kd=(0.9, 0.1, 0.1), ks=(0.5, 0.5, 0.5), ns=32.0),
+        MeshMaterial(name="blue", kd=(0.1, 0.1, 0.9), ke=(0.0, 0.0, 0.2), opacity=0.5),
+    ]
+    return cube(face_groups=[0] * 6 + [1] * 6, group_names=["front", "back"], materials=mats, name="cube")
 
 
 def obj_oracle(path, with_uvs: bool = False):

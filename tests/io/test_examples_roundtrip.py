@@ -48,8 +48,10 @@ def drawn_materials(scene) -> dict:
 def world_lights(scene) -> list:
     """Every light in world space, as (kind, {field: value}), in the order flatten meets them."""
     rs = flatten(scene, scene.camera(), SIZE["width"], SIZE["height"])
-    return sorted(((light.kind, {f.name: getattr(light, f.name) for f in fields(light)})
-                   for light in rs.lights), key=lambda kl: (kl[0], str(kl[1].get("name"))))
+    return sorted(
+        ((light.kind, {f.name: getattr(light, f.name) for f in fields(light)}) for light in rs.lights),
+        key=lambda kl: (kl[0], str(kl[1].get("name"))),
+    )
 
 
 def description_lights(desc) -> list:
@@ -60,6 +62,7 @@ def description_lights(desc) -> list:
             out.append(node["light"])
         for c in node.get("children", ()):
             walk(c)
+
     walk(desc["root"])
     return out
 

@@ -17,8 +17,10 @@ def test_png_8_bit_round_trip_and_pillow_agrees(tmp_path, shape):
     a = RNG.integers(0, 256, shape, dtype=np.uint8)
     write_png(tmp_path / "a.png", a)
     with Image.open(tmp_path / "a.png") as img:
-        assert img.size == (7, 5) and img.mode == {1: "L", 2: "LA", 3: "RGB", 4: "RGBA"}[
-            1 if len(shape) == 2 else shape[2]]
+        assert (
+            img.size == (7, 5)
+            and img.mode == {1: "L", 2: "LA", 3: "RGB", 4: "RGBA"}[1 if len(shape) == 2 else shape[2]]
+        )
         np.testing.assert_array_equal(np.asarray(img).reshape(a.shape), a)
     np.testing.assert_array_equal(read_image(tmp_path / "a.png").reshape(a.shape), a)
 
@@ -60,10 +62,15 @@ def test_write_image_by_extension(tmp_path):
     np.testing.assert_array_equal(np.load(tmp_path / "g.npy"), f)
 
 
-@pytest.mark.parametrize("array, words", [
-    (np.zeros((2, 2), np.float32), "uint8 or uint16"), (np.zeros((2, 2, 5), np.uint8), "shape"),
-    (np.zeros((0, 2), np.uint8), "empty"), (np.zeros((2, 2, 3), np.uint16), "grey images only"),
-])
+@pytest.mark.parametrize(
+    "array, words",
+    [
+        (np.zeros((2, 2), np.float32), "uint8 or uint16"),
+        (np.zeros((2, 2, 5), np.uint8), "shape"),
+        (np.zeros((0, 2), np.uint8), "empty"),
+        (np.zeros((2, 2, 3), np.uint16), "grey images only"),
+    ],
+)
 def test_write_png_refuses(tmp_path, array, words):
     with pytest.raises(DurerError, match=words):
         write_png(tmp_path / "r.png", array)

@@ -87,8 +87,7 @@ def test_beast_polygons_are_triangulated():
     assert np.all(along_ac | along_bd)
     # ... the b-d one exactly where b or d turns backwards about the quad's Newell normal
     normal = np.cross(q, np.roll(q, -1, axis=1)).sum(axis=1)
-    turn = np.einsum("kic,kc->ki", np.cross(q - np.roll(q, 1, axis=1), np.roll(q, -1, axis=1) - q),
-                     normal)
+    turn = np.einsum("kic,kc->ki", np.cross(q - np.roll(q, 1, axis=1), np.roll(q, -1, axis=1) - q), normal)
     np.testing.assert_array_equal(along_bd & ~along_ac, (turn[:, 1] < 0) | (turn[:, 3] < 0))
     assert 0 < np.count_nonzero(along_bd & ~along_ac) < 100
     # trimesh always fans; the few other splits of bent quads change the area a little
@@ -98,10 +97,10 @@ def test_beast_polygons_are_triangulated():
 def test_spot_texture_is_resolved_and_decoded(tmp_path):
     for f in ("spot.mtl", "spot_texture.png"):
         shutil.copy(DATA / f, tmp_path / f)
-    (tmp_path / "spot.obj").write_bytes(b"mtllib spot.mtl\nusemtl spot\n"
-                                        + (DATA / "spot.obj").read_bytes())
+    (tmp_path / "spot.obj").write_bytes(b"mtllib spot.mtl\nusemtl spot\n" + (DATA / "spot.obj").read_bytes())
     m = read_obj(tmp_path / "spot.obj")
     from PIL import Image
+
     want = np.asarray(Image.open(DATA / "spot_texture.png").convert("RGB"))
     assert len(m.materials) == 1 and m.materials[0].name == "spot"
     mat = m.materials[0]
@@ -129,7 +128,7 @@ def _strips_by_hand(path):
             strip.append(i)
             continue
         for j in range(len(strip) - 2):
-            a, b, c = strip[j:j + 3]
+            a, b, c = strip[j : j + 3]
             if len({a, b, c}) == 3:
                 tris.append((a, b, c) if j % 2 == 0 else (b, a, c))
         strip = []

@@ -20,31 +20,50 @@ def test_every_field(tmp_path):
     (tmp_path / "a.mtl").write_text(
         "# materials\nnewmtl wood\nKa 0.1 0.2 0.3\nKd 0.5\nKs 1 1 1\nKe 0 0 0.5\nNs 96\n"
         "Tr 0.25\nillum 2\nNi 1.5\nmap_Kd -blendu on -o 0.5 0.5 -s 2 2 1 wood grain.png\n"
-        "bump -bm 0.3 bump.png\n\nnewmtl glass\nd 0.1\nKd 0 0 1 # blue\n")
+        "bump -bm 0.3 bump.png\n\nnewmtl glass\nd 0.1\nKd 0 0 1 # blue\n"
+    )
     mats = read_mtl(tmp_path / "a.mtl")
     assert list(mats) == ["wood", "glass"]
     w = mats["wood"]
     assert (w.ka, w.kd, w.ks, w.ke, w.ns, w.illum) == (
-        (0.1, 0.2, 0.3), (0.5, 0.5, 0.5), (1.0, 1.0, 1.0), (0.0, 0.0, 0.5), 96.0, 2)
+        (0.1, 0.2, 0.3),
+        (0.5, 0.5, 0.5),
+        (1.0, 1.0, 1.0),
+        (0.0, 0.0, 0.5),
+        96.0,
+        2,
+    )
     assert w.opacity == pytest.approx(0.75)
     assert w.diffuse_map == str(tmp_path / "wood grain.png") and w.diffuse_image.shape == (2, 3, 3)
     assert w.bump_map == str(tmp_path / "bump.png") and w.bump_image.shape == (4, 4, 1)
     assert mats["glass"].opacity == 0.1 and mats["glass"].kd == (0.0, 0.0, 1.0)
 
 
-@pytest.mark.parametrize("args, name", [
-    (["a.png"], "a.png"), (["-bm", "0.5", "a.png"], "a.png"),
-    (["-o", "1", "2", "a.png"], "a.png"), (["-s", "1", "a b.png"], "a b.png"),
-    (["-clamp", "on", "-mm", "0", "1", "x.tga"], "x.tga"), (["-bm", "1"], None),
-])
+@pytest.mark.parametrize(
+    "args, name",
+    [
+        (["a.png"], "a.png"),
+        (["-bm", "0.5", "a.png"], "a.png"),
+        (["-o", "1", "2", "a.png"], "a.png"),
+        (["-s", "1", "a b.png"], "a b.png"),
+        (["-clamp", "on", "-mm", "0", "1", "x.tga"], "x.tga"),
+        (["-bm", "1"], None),
+    ],
+)
 def test_map_options_are_skipped(args, name):
     assert map_file_name(args) == name
 
 
-@pytest.mark.parametrize("text, line", [
-    ("newmtl a\nKd 1 x 1\n", 2), ("newmtl a\nNs\n", 2), ("Kd 1 1 1\n", 1),
-    ("newmtl a\n\nillum 2.5\n", 3), ("newmtl a\nmap_Kd -bm 2\n", 2),
-])
+@pytest.mark.parametrize(
+    "text, line",
+    [
+        ("newmtl a\nKd 1 x 1\n", 2),
+        ("newmtl a\nNs\n", 2),
+        ("Kd 1 1 1\n", 1),
+        ("newmtl a\n\nillum 2.5\n", 3),
+        ("newmtl a\nmap_Kd -bm 2\n", 2),
+    ],
+)
 def test_bad_statements_are_named(tmp_path, text, line):
     (tmp_path / "b.mtl").write_text(text)
     with pytest.raises(MeshFormatError) as e:
@@ -61,8 +80,18 @@ def test_unreadable_texture_warns(tmp_path):
 
 
 def test_write_read_round_trip(tmp_path):
-    mats = [MeshMaterial(name="a", ka=(0.1, 0.2, 0.3), kd=(0.3, 0.2, 0.1), ks=(0.5, 0.5, 0.5),
-                         ke=(0.0, 0.1, 0.0), ns=12.5, opacity=0.3, illum=1)]
+    mats = [
+        MeshMaterial(
+            name="a",
+            ka=(0.1, 0.2, 0.3),
+            kd=(0.3, 0.2, 0.1),
+            ks=(0.5, 0.5, 0.5),
+            ke=(0.0, 0.1, 0.0),
+            ns=12.5,
+            opacity=0.3,
+            illum=1,
+        )
+    ]
     write_mtl(tmp_path / "w.mtl", mats)
     back = read_mtl(tmp_path / "w.mtl")["a"]
     for f in ("ka", "kd", "ks", "ke", "ns", "opacity", "illum"):
@@ -71,15 +100,19 @@ def test_write_read_round_trip(tmp_path):
 
 # --- Tr and d as exporters write them ---------------------------------------------------------
 
-@pytest.mark.parametrize("lines, opacity, words", [
-    ("d 0.4\n", 0.4, None),
-    ("Tr 0.25\n", 0.75, None),  # Tr alone: 1 - opacity
-    ("Tr 0\n", 1.0, None),
-    ("d 0.4\nTr 0.6\n", 0.4, None),  # both, and they agree
-    ("Tr 1\n", 1.0, "'Tr 1' alone read as opaque"),  # opacity 0 would hide it: Tr as opacity
-    ("d 1\nTr 1\n", 1.0, "'Tr' is not 1 - 'd'; d is used"),  # d wins
-    ("Tr 0.3\nd 0.9\n", 0.9, "'Tr' is not 1 - 'd'; d is used"),  # whatever the order
-])
+
+@pytest.mark.parametrize(
+    "lines, opacity, words",
+    [
+        ("d 0.4\n", 0.4, None),
+        ("Tr 0.25\n", 0.75, None),  # Tr alone: 1 - opacity
+        ("Tr 0\n", 1.0, None),
+        ("d 0.4\nTr 0.6\n", 0.4, None),  # both, and they agree
+        ("Tr 1\n", 1.0, "'Tr 1' alone read as opaque"),  # opacity 0 would hide it: Tr as opacity
+        ("d 1\nTr 1\n", 1.0, "'Tr' is not 1 - 'd'; d is used"),  # d wins
+        ("Tr 0.3\nd 0.9\n", 0.9, "'Tr' is not 1 - 'd'; d is used"),  # whatever the order
+    ],
+)
 def test_d_wins_over_tr_and_tr_1_alone_is_opaque(tmp_path, lines, opacity, words):
     (tmp_path / "t.mtl").write_text("newmtl a\n" + lines + "newmtl b\nKd 1 1 1\n")
     with warnings.catch_warnings(record=True) as record:
@@ -102,22 +135,21 @@ def test_ambiguous_tr_warns_once_with_a_count(tmp_path):
 
 def test_latin1_material_names_warn_and_match_the_obj(tmp_path):
     (tmp_path / "l.mtl").write_bytes(b"# mat\xe9riaux\nnewmtl rouge fonc\xe9\nKd 0.5 0 0\n")
-    (tmp_path / "l.obj").write_bytes(b"mtllib l.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n"
-                                     b"usemtl rouge fonc\xe9\nf 1 2 3\n")
+    (tmp_path / "l.obj").write_bytes(b"mtllib l.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl rouge fonc\xe9\nf 1 2 3\n")
     with pytest.warns(DurerWarning) as record:
         m = read_obj(tmp_path / "l.obj")
-    assert sorted(str(w.message).split(": ", 1)[0].rsplit("/", 1)[-1] for w in record) == [
-        "l.mtl:1", "l.obj:5"]
-    assert all("text that is not UTF-8 read as Latin-1" in str(w.message)
-               for w in record)
+    assert sorted(str(w.message).split(": ", 1)[0].rsplit("/", 1)[-1] for w in record) == ["l.mtl:1", "l.obj:5"]
+    assert all("text that is not UTF-8 read as Latin-1" in str(w.message) for w in record)
     assert m.materials[0].name == "rouge fonc\u00e9" and m.materials[0].kd == (0.5, 0.0, 0.0)
 
 
 # --- Ns: the Phong exponent, and Ns 0 ---------------------------------------------------------
 
+
 def test_ns_0_means_no_highlight(tmp_path):
-    (tmp_path / "n.mtl").write_text("newmtl zero\nKs 1 1 1\nNs 0\nnewmtl none\nKs 1 1 1\n"
-                                    "newmtl shiny\nKs 1 1 1\nNs 100\n")
+    (tmp_path / "n.mtl").write_text(
+        "newmtl zero\nKs 1 1 1\nNs 0\nnewmtl none\nKs 1 1 1\nnewmtl shiny\nKs 1 1 1\nNs 100\n"
+    )
     mats = read_mtl(tmp_path / "n.mtl")
     assert mats["zero"].ks == (0.0, 0.0, 0.0) and mats["none"].ks == (0.0, 0.0, 0.0)
     assert mats["shiny"].ks == (1.0, 1.0, 1.0) and mats["shiny"].ns == 100.0

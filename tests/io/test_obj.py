@@ -20,15 +20,18 @@ def obj(tmp_path, text, name="m.obj"):
     return p
 
 
-@pytest.mark.parametrize("faces", [
-    "f 1 2 3\nf 1 3 4\n",
-    "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n",
-    "f 1//1 2//1 3//1\nf 1//1 3//1 4//1\n",
-    "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n",
-    "f -4 -3 -2\nf -4 -2 -1\n",
-    "f 1 2 3 4\n",
-    "f 1/1 2/2 3/3 4/4\n",
-])
+@pytest.mark.parametrize(
+    "faces",
+    [
+        "f 1 2 3\nf 1 3 4\n",
+        "f 1/1 2/2 3/3\nf 1/1 3/3 4/4\n",
+        "f 1//1 2//1 3//1\nf 1//1 3//1 4//1\n",
+        "f 1/1/1 2/2/1 3/3/1\nf 1/1/1 3/3/1 4/4/1\n",
+        "f -4 -3 -2\nf -4 -2 -1\n",
+        "f 1 2 3 4\n",
+        "f 1/1 2/2 3/3 4/4\n",
+    ],
+)
 def test_index_forms_give_the_same_triangles(tmp_path, faces):
     text = SQUARE + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvn 0 0 1\n" + faces
     m = read_obj(obj(tmp_path, text))
@@ -48,14 +51,11 @@ def test_relative_indices_count_back_from_where_they_stand(tmp_path):
 
 def test_uv_seams_split_vertices(tmp_path):
     # position 1 has two texture coordinates: it becomes two vertices
-    text = SQUARE + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\n" \
-        "f 1/1 2/2 3/3\nf 1/5 3/3 4/4\n"
+    text = SQUARE + "vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0.5\nf 1/1 2/2 3/3\nf 1/5 3/3 4/4\n"
     m = read_obj(obj(tmp_path, text))
     assert m.n_vertices == 5
-    np.testing.assert_array_equal(m.uvs[m.faces], [[[0, 0], [1, 0], [1, 1]],
-                                                    [[0.5, 0.5], [1, 1], [0, 1]]])
-    np.testing.assert_array_equal(soup(m)[:, :, :2], [[[0, 0], [1, 0], [1, 1]],
-                                                     [[0, 0], [1, 1], [0, 1]]])
+    np.testing.assert_array_equal(m.uvs[m.faces], [[[0, 0], [1, 0], [1, 1]], [[0.5, 0.5], [1, 1], [0, 1]]])
+    np.testing.assert_array_equal(soup(m)[:, :, :2], [[[0, 0], [1, 0], [1, 1]], [[0, 0], [1, 1], [0, 1]]])
 
 
 def test_non_convex_pentagon_is_ear_clipped(tmp_path):
@@ -71,9 +71,11 @@ def test_non_convex_pentagon_is_ear_clipped(tmp_path):
 
 def test_groups_and_materials(tmp_path):
     (tmp_path / "m.mtl").write_text("newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n")
-    text = ("mtllib m.mtl\n" + SQUARE + "v 0 0 1\n"
-            "g top\nusemtl red\nf 1 2 3\nusemtl blue\nf 1 3 4\ng side\nf 1 2 5\n"
-            "g top\nusemtl red\nf 2 3 5\n")
+    text = (
+        "mtllib m.mtl\n" + SQUARE + "v 0 0 1\n"
+        "g top\nusemtl red\nf 1 2 3\nusemtl blue\nf 1 3 4\ng side\nf 1 2 5\n"
+        "g top\nusemtl red\nf 2 3 5\n"
+    )
     m = read_obj(obj(tmp_path, text))
     assert m.group_names == ["top", "top", "side"]
     assert [mat.name for mat in m.materials] == ["red", "blue", "blue"]
@@ -108,14 +110,14 @@ def test_write_then_read_is_exact_with_groups(tmp_path):
     np.testing.assert_array_equal(back.face_groups, mesh.face_groups)
     assert back.group_names == ["front", "back"]
     for a, b in zip(back.materials, mesh.materials):
-        assert (a.name, a.kd, a.ks, a.ke, a.ns, a.opacity) == (b.name, b.kd, b.ks, b.ke, b.ns,
-                                                              b.opacity)
+        assert (a.name, a.kd, a.ks, a.ke, a.ns, a.opacity) == (b.name, b.kd, b.ks, b.ke, b.ns, b.opacity)
 
 
 def test_written_floats_round_trip_bit_for_bit(tmp_path):
     rng = np.random.default_rng(7)
     v = rng.normal(size=(50, 3)) * 10.0 ** rng.integers(-12, 12, size=(50, 1))
     from durer.geometry.mesh import TriangleMesh
+
     mesh = TriangleMesh(v, rng.integers(0, 50, size=(40, 3)))
     write_obj(mesh, tmp_path / "r.obj")
     np.testing.assert_array_equal(read_obj(tmp_path / "r.obj").vertices, v)
@@ -123,18 +125,22 @@ def test_written_floats_round_trip_bit_for_bit(tmp_path):
 
 # --- bad input: the error names the file, the line and what is wrong -------------------------
 
-@pytest.mark.parametrize("text, line, words", [
-    ("v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n", 2, "'x'"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", 4, "index 9 out of range"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", 4, "index 0"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", 4, "index -4 out of range"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2\n", 5, "at least 3"),
-    ("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n", 2, "got 2 numbers"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n", 5, "texture coordinate index 2"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n", 4, "'a'"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nvn 0 0\n", 5, "'vn' needs x y z"),
-    ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999999\n", 4, "99999999999999999999999"),
-])
+
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        ("v 0 0 0\nv 1 x 0\nv 0 1 0\nf 1 2 3\n", 2, "'x'"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n", 4, "index 9 out of range"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 0\n", 4, "index 0"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf -1 -2 -4\n", 4, "index -4 out of range"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2\n", 5, "at least 3"),
+        ("v 0 0 0\nv 1 0\nv 0 1 0\nf 1 2 3\n", 2, "got 2 numbers"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nf 1/1 2/2 3/1\n", 5, "texture coordinate index 2"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1/a 2 3\n", 4, "'a'"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nvn 0 0\n", 5, "'vn' needs x y z"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 99999999999999999999999\n", 4, "99999999999999999999999"),
+    ],
+)
 def test_malformed_lines_are_named(tmp_path, text, line, words):
     p = obj(tmp_path, text)
     with pytest.raises(MeshFormatError) as e:
@@ -145,10 +151,16 @@ def test_malformed_lines_are_named(tmp_path, text, line, words):
 
 
 def test_latin1_names_and_comments_are_read_with_a_warning_naming_the_line(tmp_path):
-    p = obj(tmp_path, b"# export\xe9 par Ma\xeetre\nv 0 0 0\nv 1 0 0\ng caf\xe9 cr\xe8me\n"
-                      b"v 0 1 0\ng \xc3\xa9t\xc3\xa9\nf 1 2 3\ng caf\xe9 cr\xe8me\nf 1 3 2\n")
-    with pytest.warns(DurerWarning, match=r"m.obj:1: text that is not UTF-8 read as Latin-1 "
-                                          r"\(3 lines\)") as record:
+    p = obj(
+        tmp_path,
+        b"# export\xe9 par Ma\xeetre\nv 0 0 0\nv 1 0 0\ng caf\xe9 cr\xe8me\n"
+        b"v 0 1 0\ng \xc3\xa9t\xc3\xa9\nf 1 2 3\ng caf\xe9 cr\xe8me\nf 1 3 2\n",
+    )
+    with pytest.warns(
+        DurerWarning,
+        match=r"m.obj:1: text that is not UTF-8 read as Latin-1 "
+        r"\(3 lines\)",
+    ) as record:
         m = read_obj(p)
     assert len(record) == 1 and str(p) in str(record[0].message)
     assert m.group_names == ["\u00e9t\u00e9", "caf\u00e9 cr\u00e8me"]  # UTF-8 lines stay UTF-8
@@ -162,9 +174,14 @@ def test_binary_bytes_are_still_refused(tmp_path):
     assert e.value.line == 3
 
 
-@pytest.mark.parametrize("content, words", [
-    (b"", "empty"), (b"  \n\n", "empty"), (b"hello world\nthis is text\n", "not an OBJ"),
-])
+@pytest.mark.parametrize(
+    "content, words",
+    [
+        (b"", "empty"),
+        (b"  \n\n", "empty"),
+        (b"hello world\nthis is text\n", "not an OBJ"),
+    ],
+)
 def test_not_a_mesh(tmp_path, content, words):
     with pytest.raises(MeshFormatError, match=words):
         read_obj(obj(tmp_path, content))

@@ -20,8 +20,10 @@ def off(tmp_path, text):
 
 
 def test_plain_off_with_comments_and_polygons(tmp_path):
-    text = ("OFF # a square and a triangle\n# vertex count line next\n5 2 0\n"
-            "0 0 0\n1 0 0\n1 1 0\n0 1 0 # fourth\n\n0.5 0.5 1\n4 0 1 2 3\n3 0 1 4\n")
+    text = (
+        "OFF # a square and a triangle\n# vertex count line next\n5 2 0\n"
+        "0 0 0\n1 0 0\n1 1 0\n0 1 0 # fourth\n\n0.5 0.5 1\n4 0 1 2 3\n3 0 1 4\n"
+    )
     m = read_off(off(tmp_path, text))
     assert (m.n_vertices, m.n_faces) == (5, 3)
     np.testing.assert_array_equal(m.faces, [[0, 1, 2], [0, 2, 3], [0, 1, 4]])
@@ -40,14 +42,17 @@ def test_coff_colours_integer_and_float(tmp_path):
     np.testing.assert_array_equal(ints.colors, np.hstack((np.eye(3), np.ones((3, 1)))))
     faced = read_off(off(tmp_path, text.replace("3 0 1 2\n", "3 0 1 2 10 20 30\n")))
     np.testing.assert_allclose(faced.colors, np.tile([10 / 255, 20 / 255, 30 / 255, 1], (3, 1)))
-    floats = read_off(off(tmp_path, "COFF\n3 1 0\n0 0 0 1 0 0\n1 0 0 0 1 0\n0 1 0 0 0 1\n"
-                                    "3 0 1 2\n"))
+    floats = read_off(off(tmp_path, "COFF\n3 1 0\n0 0 0 1 0 0\n1 0 0 0 1 0\n0 1 0 0 0 1\n3 0 1 2\n"))
     np.testing.assert_array_equal(floats.colors, np.eye(3))
 
 
 def test_stcnoff_columns(tmp_path):
-    text = ("STCNOFF\n3 1 0\n" "0 0 0  0 0 1  1 0 0 1  0.1 0.2\n" "1 0 0  0 0 1  0 1 0 1  0.3 0.4\n"
-            "0 1 0  0 0 1  0 0 1 1  0.5 0.6\n3 0 1 2\n")
+    text = (
+        "STCNOFF\n3 1 0\n"
+        "0 0 0  0 0 1  1 0 0 1  0.1 0.2\n"
+        "1 0 0  0 0 1  0 1 0 1  0.3 0.4\n"
+        "0 1 0  0 0 1  0 0 1 1  0.5 0.6\n3 0 1 2\n"
+    )
     m = read_off(off(tmp_path, text))
     np.testing.assert_array_equal(m.normals, np.tile([0, 0, 1.0], (3, 1)))
     np.testing.assert_array_equal(m.uvs, [[0.1, 0.2], [0.3, 0.4], [0.5, 0.6]])
@@ -56,9 +61,13 @@ def test_stcnoff_columns(tmp_path):
 
 def test_round_trip_exact(tmp_path):
     rng = np.random.default_rng(3)
-    mesh = TriangleMesh(rng.normal(size=(30, 3)), rng.integers(0, 30, (20, 3)),
-                        normals=rng.normal(size=(30, 3)), colors=rng.random((30, 3)),
-                        uvs=rng.random((30, 2)))
+    mesh = TriangleMesh(
+        rng.normal(size=(30, 3)),
+        rng.integers(0, 30, (20, 3)),
+        normals=rng.normal(size=(30, 3)),
+        colors=rng.random((30, 3)),
+        uvs=rng.random((30, 2)),
+    )
     write_off(mesh, tmp_path / "r.off")
     back = read_off(tmp_path / "r.off")
     for f in ("vertices", "faces", "normals", "colors", "uvs"):
@@ -67,14 +76,17 @@ def test_round_trip_exact(tmp_path):
     np.testing.assert_array_equal(soup(read_off(tmp_path / "c.off")), soup(cube()))
 
 
-@pytest.mark.parametrize("text, line, words", [
-    ("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", 4, "needs 3 numbers"),
-    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", 6, "out of range"),
-    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 y 0\n3 0 1 2\n", 5, "'y'"),
-    ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", 6, "n >= 3"),
-    ("OFF\nthree 1 0\n", 2, "nvertices"),
-    ("4OFF\n3 1 0\n", 1, "not supported"),
-])
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        ("OFF\n3 1 0\n0 0 0\n1 0\n0 1 0\n3 0 1 2\n", 4, "needs 3 numbers"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 7\n", 6, "out of range"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 y 0\n3 0 1 2\n", 5, "'y'"),
+        ("OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n2 0 1\n", 6, "n >= 3"),
+        ("OFF\nthree 1 0\n", 2, "nvertices"),
+        ("4OFF\n3 1 0\n", 1, "not supported"),
+    ],
+)
 def test_bad_lines_are_named(tmp_path, text, line, words):
     with pytest.raises(MeshFormatError, match=words) as e:
         read_off(off(tmp_path, text))
@@ -86,8 +98,9 @@ def test_file_ending_early(tmp_path):
         read_off(off(tmp_path, "OFF\n4 2 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n"))
 
 
-@pytest.mark.parametrize("content", [b"", b"# only a comment\n", b"ply\nformat ascii 1.0\n",
-                                     b"\x89PNG\r\n\x1a\n\x00\x00"])
+@pytest.mark.parametrize(
+    "content", [b"", b"# only a comment\n", b"ply\nformat ascii 1.0\n", b"\x89PNG\r\n\x1a\n\x00\x00"]
+)
 def test_not_an_off_file(tmp_path, content):
     with pytest.raises(MeshFormatError):
         read_off(off(tmp_path, content))
@@ -106,11 +119,13 @@ def face_colour(mesh, f):
 
 
 def test_per_face_colours_present_on_some_lines_and_missing_on_others(tmp_path):
-    text = ("OFF\n5 4 0\n" + SQUARE + "0.5 0.5 1\n"
-            "3 0 1 4 255 0 0\n"       # 0..255 integers
-            "3 1 2 4\n"               # no colour
-            "3 2 3 4 0 0.5 1\n"       # floats in 0..1
-            "3 3 0 4 0 255 0 255\n")  # rgba integers
+    text = (
+        "OFF\n5 4 0\n" + SQUARE + "0.5 0.5 1\n"
+        "3 0 1 4 255 0 0\n"  # 0..255 integers
+        "3 1 2 4\n"  # no colour
+        "3 2 3 4 0 0.5 1\n"  # floats in 0..1
+        "3 3 0 4 0 255 0 255\n"
+    )  # rgba integers
     m = read_off(off(tmp_path, text))
     assert m.n_faces == 4 and m.colors.shape[1] == 4
     np.testing.assert_array_equal(face_colour(m, 0), [1, 0, 0, 1])
@@ -118,8 +133,7 @@ def test_per_face_colours_present_on_some_lines_and_missing_on_others(tmp_path):
     np.testing.assert_array_equal(face_colour(m, 2), [0, 0.5, 1, 1])
     np.testing.assert_array_equal(face_colour(m, 3), [0, 1, 0, 1])
     # the shape is the file's: the same triangles as a reading without any colour
-    plain = read_off(off(tmp_path, "OFF\n5 4 0\n" + SQUARE + "0.5 0.5 1\n"
-                                   "3 0 1 4\n3 1 2 4\n3 2 3 4\n3 3 0 4\n"))
+    plain = read_off(off(tmp_path, "OFF\n5 4 0\n" + SQUARE + "0.5 0.5 1\n3 0 1 4\n3 1 2 4\n3 2 3 4\n3 3 0 4\n"))
     np.testing.assert_array_equal(soup(m), soup(plain))
     assert m.welded.n_vertices == 5 and m.euler_characteristic == plain.euler_characteristic
 
@@ -132,8 +146,7 @@ def test_faces_of_one_colour_share_their_vertices(tmp_path):
 
 
 def test_face_colours_over_vertex_colours(tmp_path):
-    text = ("COFF\n4 2 0\n0 0 0 1 1 0\n1 0 0 1 1 0\n1 1 0 1 1 0\n0 1 0 1 1 0\n"
-            "3 0 1 2 1 0 0\n3 0 2 3\n")
+    text = "COFF\n4 2 0\n0 0 0 1 1 0\n1 0 0 1 1 0\n1 1 0 1 1 0\n0 1 0 1 1 0\n3 0 1 2 1 0 0\n3 0 2 3\n"
     m = read_off(off(tmp_path, text))
     np.testing.assert_array_equal(face_colour(m, 0), [1, 0, 0])
     np.testing.assert_array_equal(face_colour(m, 1), [1, 1, 0])  # the vertices' own colour
@@ -154,11 +167,9 @@ def test_per_face_colours_are_what_renders(tmp_path):
     from durer.scene.camera import Camera
     from durer.scene.material import Material
 
-    m = read_off(off(tmp_path, "OFF\n4 2 0\n-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\n"
-                               "3 0 1 2 255 0 0\n3 0 2 3 0 255 0\n"))
+    m = read_off(off(tmp_path, "OFF\n4 2 0\n-1 -1 0\n1 -1 0\n1 1 0\n-1 1 0\n3 0 1 2 255 0 0\n3 0 2 3 0 255 0\n"))
     cam = Camera.look_at((0, 0, 3), (0, 0, 0), fov_y_deg=60.0)
-    fb = render(m, camera=cam, material=Material(color=(1, 1, 1)), width=32, height=32,
-                shading="unlit")
+    fb = render(m, camera=cam, material=Material(color=(1, 1, 1)), width=32, height=32, shading="unlit")
     rgb = fb.color[..., :3]
     # face 0 is below the diagonal from (-1, -1) to (1, 1), face 1 above it (row 0: the top)
     np.testing.assert_allclose(rgb[24, 20], [1, 0, 0], atol=1e-6)
@@ -178,8 +189,10 @@ def test_colormap_indices_and_alpha_warn(tmp_path):
 
 
 def test_counts_glued_to_the_keyword_as_modelnet_writes(tmp_path):
-    cube_text = ("OFF8 6 12\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
-                 "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n")
+    cube_text = (
+        "OFF8 6 12\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+        "4 0 3 2 1\n4 4 5 6 7\n4 0 1 5 4\n4 2 3 7 6\n4 1 2 6 5\n4 0 4 7 3\n"
+    )
     m = read_off(off(tmp_path, cube_text))
     assert (m.n_vertices, m.n_faces, m.is_closed) == (8, 12, True)
     assert m.volume == pytest.approx(1.0)
@@ -189,8 +202,7 @@ def test_counts_glued_to_the_keyword_as_modelnet_writes(tmp_path):
 
 
 def test_geomview_appearance_wrapper_is_stripped(tmp_path):
-    text = ("{ appearance { +edge\n  material { diffuse 1 0 0 } }\n"
-            "OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n}\n")
+    text = "{ appearance { +edge\n  material { diffuse 1 0 0 } }\nOFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n}\n"
     with pytest.warns(DurerWarning, match=r"m.off:1: geomview appearance ignored"):
         m = read_off(off(tmp_path, text))
     np.testing.assert_array_equal(m.faces, [[0, 1, 2]])
@@ -200,8 +212,10 @@ def test_geomview_appearance_wrapper_is_stripped(tmp_path):
     with pytest.warns(DurerWarning), pytest.raises(MeshFormatError, match="out of range") as e:
         read_off(off(tmp_path, bare))
     assert e.value.line == 6  # line numbers are the file's, the wrapper blanked in place
-    for bad, words in [("{ OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "not closed"),
-                       ("appearance { { }\nOFF\n3 1 0\n", "not closed")]:
+    for bad, words in [
+        ("{ OFF\n3 1 0\n0 0 0\n1 0 0\n0 1 0\n3 0 1 2\n", "not closed"),
+        ("appearance { { }\nOFF\n3 1 0\n", "not closed"),
+    ]:
         with pytest.raises(MeshFormatError, match=words):
             read_off(off(tmp_path, bad))
 
@@ -213,8 +227,10 @@ def test_latin1_comments_do_not_refuse_the_file(tmp_path):
 
 # --- winding: load() turns an inside-out closed mesh the right way out -----------------------
 
-INWARD_CUBE = ("OFF\n8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
-               "4 0 1 2 3\n4 7 6 5 4\n4 4 5 1 0\n4 6 7 3 2\n4 5 6 2 1\n4 3 7 4 0\n")
+INWARD_CUBE = (
+    "OFF\n8 6 0\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n"
+    "4 0 1 2 3\n4 7 6 5 4\n4 4 5 1 0\n4 6 7 3 2\n4 5 6 2 1\n4 3 7 4 0\n"
+)
 
 
 def test_an_inward_wound_cube_loads_outward(tmp_path):

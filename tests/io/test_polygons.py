@@ -24,8 +24,7 @@ def _shoelace(p):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 2**32 - 1), st.lists(st.tuples(st.integers(3, 12), st.booleans()),
-                                           min_size=1, max_size=6))
+@given(st.integers(0, 2**32 - 1), st.lists(st.tuples(st.integers(3, 12), st.booleans()), min_size=1, max_size=6))
 def test_triangulation_covers_each_polygon_once(seed, specs):
     rng = np.random.default_rng(seed)
     polys = [_star(rng, n, convex) for n, convex in specs]
@@ -47,8 +46,7 @@ def test_triangulation_covers_each_polygon_once(seed, specs):
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.integers(1, 6), st.lists(st.tuples(st.integers(0, 5), st.integers(-1, 3),
-                                              st.integers(-1, 2)), max_size=30))
+@given(st.integers(1, 6), st.lists(st.tuples(st.integers(0, 5), st.integers(-1, 3), st.integers(-1, 2)), max_size=30))
 def test_split_corners_one_vertex_per_combination(n_pos, corners):
     corners = [(p % n_pos, t, k) for p, t, k in corners]
     pos = np.array([c[0] for c in corners], np.int64)

@@ -12,10 +12,18 @@ from tests.io.conftest import cube, soup
 FORMATS = {"obj": ".obj", "off": ".off", "stl": ".stl", "ply": ".ply", "vrml": ".wrl"}
 
 
-@pytest.mark.parametrize("fmt, options", [
-    ("obj", {}), ("off", {}), ("stl", {}), ("stl", {"ascii": True}), ("ply", {}),
-    ("ply", {"ascii": True}), ("vrml", {}),
-])
+@pytest.mark.parametrize(
+    "fmt, options",
+    [
+        ("obj", {}),
+        ("off", {}),
+        ("stl", {}),
+        ("stl", {"ascii": True}),
+        ("ply", {}),
+        ("ply", {"ascii": True}),
+        ("vrml", {}),
+    ],
+)
 def test_content_wins_over_a_wrong_or_missing_extension(tmp_path, fmt, options):
     good = tmp_path / f"c{FORMATS[fmt]}"
     save(cube(), good, **options)

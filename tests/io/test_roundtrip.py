@@ -30,19 +30,26 @@ def meshes(draw, attributes=True, groups=False, alpha=True):
     if attributes and draw(st.booleans()):
         kw["uvs"] = draw(arrays(np.float64, (n, 2), elements=COORD))
     if attributes and draw(st.booleans()):
-        kw["colors"] = draw(arrays(np.float64, (n, draw(st.sampled_from([3, 4] if alpha else [3]))),
-                                   elements=UNIT))
+        kw["colors"] = draw(arrays(np.float64, (n, draw(st.sampled_from([3, 4] if alpha else [3]))), elements=UNIT))
     if groups:
         k = draw(st.integers(1, 3))
         names = draw(st.lists(NAMES, min_size=k, max_size=k, unique=True))
         kw["face_groups"] = draw(arrays(np.int32, (m,), elements=st.integers(0, k - 1)))
         kw["group_names"] = names
-        kw["materials"] = [MeshMaterial(name=f"m_{x}", kd=tuple(draw(arrays(
-            np.float64, 3, elements=UNIT)).tolist()), ns=float(draw(st.integers(0, 128))))
-            for x in names]
-    return TriangleMesh(draw(arrays(np.float64, (n, 3), elements=COORD)),
-                        draw(arrays(np.int64, (m, 3), elements=st.integers(0, n - 1))),
-                        name=draw(NAMES), **kw)
+        kw["materials"] = [
+            MeshMaterial(
+                name=f"m_{x}",
+                kd=tuple(draw(arrays(np.float64, 3, elements=UNIT)).tolist()),
+                ns=float(draw(st.integers(0, 128))),
+            )
+            for x in names
+        ]
+    return TriangleMesh(
+        draw(arrays(np.float64, (n, 3), elements=COORD)),
+        draw(arrays(np.int64, (m, 3), elements=st.integers(0, n - 1))),
+        name=draw(NAMES),
+        **kw,
+    )
 
 
 def _round_trip(mesh, name, **options):
@@ -77,8 +84,7 @@ def test_obj(mesh):
     if len(mesh.faces):
         assert _per_face(back, back.group_names) == _per_face(mesh, mesh.group_names)
         mats = _per_face(back, back.materials)
-        assert [(x.name, x.kd, x.ns) for x in mats] == [
-            (x.name, x.kd, x.ns) for x in _per_face(mesh, mesh.materials)]
+        assert [(x.name, x.kd, x.ns) for x in mats] == [(x.name, x.kd, x.ns) for x in _per_face(mesh, mesh.materials)]
 
 
 @SETTINGS
@@ -133,8 +139,7 @@ def test_vrml(mesh):
             continue
         j = back.group_names.index(name)
         theirs = back.face_groups == j
-        np.testing.assert_array_equal(back.vertices[back.faces[theirs]],
-                                      mesh.vertices[mesh.faces[mine]])
+        np.testing.assert_array_equal(back.vertices[back.faces[theirs]], mesh.vertices[mesh.faces[mine]])
         for f in ("normals", "uvs", "colors"):
             a, b = getattr(mesh, f), getattr(back, f)
             if a is not None:  # colours travel as sRGB display values: exact to rounding
@@ -163,23 +168,41 @@ def durer_materials(draw):
 
     pos = st.floats(0.0, 4.0, allow_nan=False)
     rgb = st.tuples(UNIT, UNIT, UNIT)
-    return Material(color=draw(rgb), ka=draw(pos), kd=draw(pos), ks=draw(pos),
-                    shininess=draw(st.floats(0.0, 2000.0)), emissive=draw(st.tuples(pos, pos, pos)),
-                    opacity=draw(UNIT), shading=draw(st.sampled_from(SHADINGS)),
-                    specular=draw(st.sampled_from(SPECULARS)), specular_color=draw(rgb),
-                    normal_map_kind=draw(st.sampled_from(["normal", "bump"])), bump_scale=draw(pos),
-                    filter=draw(st.sampled_from(FILTERS)), wrap=draw(st.sampled_from(WRAPS)),
-                    kr=draw(UNIT), kt=draw(UNIT), ior=draw(st.floats(0.5, 3.0)),
-                    checker_scale=draw(pos), checker_color=draw(rgb), double_sided=draw(st.booleans()),
-                    name=draw(NAMES))
+    return Material(
+        color=draw(rgb),
+        ka=draw(pos),
+        kd=draw(pos),
+        ks=draw(pos),
+        shininess=draw(st.floats(0.0, 2000.0)),
+        emissive=draw(st.tuples(pos, pos, pos)),
+        opacity=draw(UNIT),
+        shading=draw(st.sampled_from(SHADINGS)),
+        specular=draw(st.sampled_from(SPECULARS)),
+        specular_color=draw(rgb),
+        normal_map_kind=draw(st.sampled_from(["normal", "bump"])),
+        bump_scale=draw(pos),
+        filter=draw(st.sampled_from(FILTERS)),
+        wrap=draw(st.sampled_from(WRAPS)),
+        kr=draw(UNIT),
+        kt=draw(UNIT),
+        ior=draw(st.floats(0.5, 3.0)),
+        checker_scale=draw(pos),
+        checker_color=draw(rgb),
+        double_sided=draw(st.booleans()),
+        name=draw(NAMES),
+    )
 
 
 @st.composite
 def durer_lights(draw):
     from durer.scene.light import DirectionalLight, PointLight, SpotLight
 
-    common = {"color": draw(st.tuples(UNIT, UNIT, UNIT)), "intensity": draw(st.floats(0.0, 50.0)),
-                  "cast_shadows": draw(st.booleans()), "name": draw(NAMES)}
+    common = {
+        "color": draw(st.tuples(UNIT, UNIT, UNIT)),
+        "intensity": draw(st.floats(0.0, 50.0)),
+        "cast_shadows": draw(st.booleans()),
+        "name": draw(NAMES),
+    }
     away = st.tuples(st.floats(-1, 1), st.floats(-1, 1), st.floats(0.1, 1))  # never zero
     where = st.tuples(COORD, COORD, COORD).map(lambda p: tuple(x * 1e-3 for x in p))
     att = st.tuples(st.floats(0.1, 2.0), UNIT, UNIT)
@@ -188,8 +211,14 @@ def durer_lights(draw):
         return DirectionalLight(direction=draw(away), **common)
     if kind == "point":
         return PointLight(position=draw(where), attenuation=draw(att), **common)
-    return SpotLight(position=draw(where), direction=draw(away), attenuation=draw(att),
-                     cutoff_deg=draw(st.floats(1.0, 90.0)), exponent=draw(st.floats(0.0, 64.0)), **common)
+    return SpotLight(
+        position=draw(where),
+        direction=draw(away),
+        attenuation=draw(att),
+        cutoff_deg=draw(st.floats(1.0, 90.0)),
+        exponent=draw(st.floats(0.0, 64.0)),
+        **common,
+    )
 
 
 @SETTINGS

@@ -38,14 +38,19 @@ def test_exr_holds_linear_float_channels(fb, tmp_path):
 def test_object_ids_above_255_are_16_bit_never_wrapped(tmp_path):
     h, w = 4, 600
     ids = np.arange(h * w, dtype=np.int32).reshape(h, w) % 1000 - 1  # ids -1 .. 998
-    fb = Framebuffer(np.zeros((h, w, 3), np.float32), np.ones((h, w), np.float32), size=(h, w),
-                     lazy={"object_id": lambda: ids})
+    fb = Framebuffer(
+        np.zeros((h, w, 3), np.float32), np.ones((h, w), np.float32), size=(h, w), lazy={"object_id": lambda: ids}
+    )
     durer.save_image(fb, tmp_path / "ids.png", "object_id")  # bits=8 is the colour default
     img = np.asarray(Image.open(tmp_path / "ids.png"))
     assert img.dtype == np.uint16 and img.max() == 999
     np.testing.assert_array_equal(img, ids + 1)
-    big = Framebuffer(np.zeros((1, 1, 3), np.float32), np.ones((1, 1), np.float32), size=(1, 1),
-                      lazy={"object_id": lambda: np.array([[70000]], np.int32)})
+    big = Framebuffer(
+        np.zeros((1, 1, 3), np.float32),
+        np.ones((1, 1), np.float32),
+        size=(1, 1),
+        lazy={"object_id": lambda: np.array([[70000]], np.int32)},
+    )
     with pytest.raises(DurerError, match="ids reach 70000, more than a 16-bit PNG holds"):
         durer.save_image(big, tmp_path / "big.png", "object_id")
     with pytest.raises(DurerError, match="object ids need 16 bits or more"):

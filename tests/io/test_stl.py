@@ -32,7 +32,10 @@ endsolid tri
 """
 
 
-def _binary(tris, header=b"binary".ljust(80)):
+BINARY_HEADER = b"binary".ljust(80)
+
+
+def _binary(tris, header=BINARY_HEADER):
     out = [header, struct.pack("<I", len(tris))]
     for t in tris:
         out.append(struct.pack("<3f", 0, 0, 0) + struct.pack("<9f", *np.ravel(t)) + b"\0\0")
@@ -78,8 +81,7 @@ def test_write_read(tmp_path, ascii):
     assert data.startswith(b"solid box") == ascii
     if not ascii:
         assert len(data) == 84 + 50 * 12
-        normals = np.frombuffer(data, np.dtype([("n", "<f4", 3), ("v", "<f4", 9), ("a", "<u2")]),
-                                12, 84)["n"]
+        normals = np.frombuffer(data, np.dtype([("n", "<f4", 3), ("v", "<f4", 9), ("a", "<u2")]), 12, 84)["n"]
         c = soup(mesh)
         want = np.cross(c[:, 1] - c[:, 0], c[:, 2] - c[:, 0])
         np.testing.assert_allclose(normals, want / np.linalg.norm(want, axis=1)[:, None])
@@ -103,13 +105,20 @@ def test_short_file(tmp_path):
     assert e.value.offset == 40
 
 
-@pytest.mark.parametrize("old, new, line, words", [
-    ("vertex 1 1 0", "vertex 1 q 0", 12, "'q'"),
-    ("  endloop\nendfacet\nendsolid", "endfacet\nendsolid", 14, "endloop"),
-    ("    vertex 0 1 0\n  endloop\nendfacet\nendsolid",
-     "    vertex 0 1 0\n    vertex 0 1 0\n  endloop\nendfacet\nendsolid", 14, "endloop"),
-    ("endfacet\nendsolid", "endfacet\ngarbage\nendsolid", 16, "'facet' or 'endsolid'"),
-])
+@pytest.mark.parametrize(
+    "old, new, line, words",
+    [
+        ("vertex 1 1 0", "vertex 1 q 0", 12, "'q'"),
+        ("  endloop\nendfacet\nendsolid", "endfacet\nendsolid", 14, "endloop"),
+        (
+            "    vertex 0 1 0\n  endloop\nendfacet\nendsolid",
+            "    vertex 0 1 0\n    vertex 0 1 0\n  endloop\nendfacet\nendsolid",
+            14,
+            "endloop",
+        ),
+        ("endfacet\nendsolid", "endfacet\ngarbage\nendsolid", 16, "'facet' or 'endsolid'"),
+    ],
+)
 def test_bad_ascii_names_the_line(tmp_path, old, new, line, words):
     assert old in ASCII
     (tmp_path / "x.stl").write_text(ASCII.replace(old, new))

@@ -12,8 +12,8 @@ from math import floor
 
 import numpy as np
 
-
 # --- coverage --------------------------------------------------------------------------------------
+
 
 def _is_top_left(a, b, c):
     """Is edge a-b of triangle abc (window coordinates, y down) a top or a left edge?
@@ -59,6 +59,7 @@ def coverage_oracle(tri, width, height):
 
 
 # --- visibility by ray casting ---------------------------------------------------------------------
+
 
 def _rays(clip_from_world, width, height, dx=0.0, dy=0.0):
     """World points where each pixel centre's ray meets the near and the far plane: (H*W, 3) x 2."""
@@ -132,6 +133,7 @@ def raycast(positions, faces, clip_from_world, width, height, jitter=0.02, farth
 
 # --- lines -----------------------------------------------------------------------------------------
 
+
 def line_oracle(p, q):
     """Pixels (row, col) of the segment between integer pixels p = (row, col) and q.
 
@@ -144,12 +146,15 @@ def line_oracle(p, q):
             (ra, ca), (rb, cb) = (rb, cb), (ra, ca)
         if ca == cb:
             return {(ra, ca)}
-        return {(floor(Fraction(ra) + Fraction((c - ca) * (rb - ra), cb - ca) + Fraction(1, 2)), c)
-                for c in range(ca, cb + 1)}
+        return {
+            (floor(Fraction(ra) + Fraction((c - ca) * (rb - ra), cb - ca) + Fraction(1, 2)), c)
+            for c in range(ca, cb + 1)
+        }
     return {(r, c) for c, r in line_oracle((ca, ra), (cb, rb))}
 
 
 # --- scenes ----------------------------------------------------------------------------------------
+
 
 def cyclic_overlap_triangles():
     """Three long triangles overlapping cyclically: each lies over the next at one crossing.
@@ -173,12 +178,43 @@ def cyclic_overlap_triangles():
 
 def icosphere(subdivisions=2):
     """Closed unit sphere mesh: (vertices (n, 3) float64, faces (m, 3) int32), outward CCW."""
-    t = (1.0 + 5 ** 0.5) / 2.0
-    v = [(-1, t, 0), (1, t, 0), (-1, -t, 0), (1, -t, 0), (0, -1, t), (0, 1, t), (0, -1, -t), (0, 1, -t),
-         (t, 0, -1), (t, 0, 1), (-t, 0, -1), (-t, 0, 1)]
-    f = [(0, 11, 5), (0, 5, 1), (0, 1, 7), (0, 7, 10), (0, 10, 11), (1, 5, 9), (5, 11, 4), (11, 10, 2),
-         (10, 7, 6), (7, 1, 8), (3, 9, 4), (3, 4, 2), (3, 2, 6), (3, 6, 8), (3, 8, 9), (4, 9, 5), (2, 4, 11),
-         (6, 2, 10), (8, 6, 7), (9, 8, 1)]
+    t = (1.0 + 5**0.5) / 2.0
+    v = [
+        (-1, t, 0),
+        (1, t, 0),
+        (-1, -t, 0),
+        (1, -t, 0),
+        (0, -1, t),
+        (0, 1, t),
+        (0, -1, -t),
+        (0, 1, -t),
+        (t, 0, -1),
+        (t, 0, 1),
+        (-t, 0, -1),
+        (-t, 0, 1),
+    ]
+    f = [
+        (0, 11, 5),
+        (0, 5, 1),
+        (0, 1, 7),
+        (0, 7, 10),
+        (0, 10, 11),
+        (1, 5, 9),
+        (5, 11, 4),
+        (11, 10, 2),
+        (10, 7, 6),
+        (7, 1, 8),
+        (3, 9, 4),
+        (3, 4, 2),
+        (3, 2, 6),
+        (3, 6, 8),
+        (3, 8, 9),
+        (4, 9, 5),
+        (2, 4, 11),
+        (6, 2, 10),
+        (8, 6, 7),
+        (9, 8, 1),
+    ]
     verts = [np.array(p, float) / np.linalg.norm(p) for p in v]
     for _ in range(subdivisions):
         cache, nf = {}, []

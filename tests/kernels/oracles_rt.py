@@ -137,7 +137,7 @@ def _intersect(obj, o, d):
     if isinstance(obj, Sphere):
         oc = o - np.asarray(obj.center)
         b = oc @ d
-        c = oc @ oc - obj.radius ** 2
+        c = oc @ oc - obj.radius**2
         disc = b * b - c
         if disc < 0:
             return np.inf
@@ -211,8 +211,7 @@ def get_color(world, o, d, depth=1, weight=1.0, ior=1.0):
             continue
         s = 1.0
         if world.shadows:
-            s = _light_passes(world, p + (world.eps if n_out @ l_dir > 0 else -world.eps) * n_out,
-                              l_dir, dist)
+            s = _light_passes(world, p + (world.eps if n_out @ l_dir > 0 else -world.eps) * n_out, l_dir, dist)
         r = 2 * ndl * n - l_dir
         spec = max(r @ -d, 0.0) ** m.shininess if m.ks else 0.0
         c = c + s * (m.kd * ndl * col + m.ks * spec) * np.asarray(rgb, float)

@@ -16,36 +16,61 @@ from durer.kernels import layout as L
 # --- table builders ------------------------------------------------------------------------------
 
 
-def material(color=(0.8, 0.8, 0.8), ka=0.1, kd=0.7, ks=0.2, shininess=32.0, emissive=(0, 0, 0),
-             opacity=1.0, shading=L.SHADE_PHONG, specular_model=L.SPEC_PHONG, diffuse_tex=-1,
-             normal_tex=-1, normal_kind=0, bump_scale=1.0, filter=L.FILTER_BILINEAR,
-             wrap=L.WRAP_REPEAT, specular_color=(1, 1, 1), checker_scale=0.0,
-             checker_color=(0, 0, 0), double_sided=0):
+def material(
+    color=(0.8, 0.8, 0.8),
+    ka=0.1,
+    kd=0.7,
+    ks=0.2,
+    shininess=32.0,
+    emissive=(0, 0, 0),
+    opacity=1.0,
+    shading=L.SHADE_PHONG,
+    specular_model=L.SPEC_PHONG,
+    diffuse_tex=-1,
+    normal_tex=-1,
+    normal_kind=0,
+    bump_scale=1.0,
+    filter=L.FILTER_BILINEAR,
+    wrap=L.WRAP_REPEAT,
+    specular_color=(1, 1, 1),
+    checker_scale=0.0,
+    checker_color=(0, 0, 0),
+    double_sided=0,
+):
     """One row of the material table, (MAT_FIELDS,) float64."""
     row = np.zeros(L.MAT_FIELDS)
-    row[L.M_COLOR:L.M_COLOR + 3] = color
+    row[L.M_COLOR : L.M_COLOR + 3] = color
     row[L.M_KA], row[L.M_KD], row[L.M_KS], row[L.M_SHININESS] = ka, kd, ks, shininess
-    row[L.M_EMISSIVE:L.M_EMISSIVE + 3] = emissive
+    row[L.M_EMISSIVE : L.M_EMISSIVE + 3] = emissive
     row[L.M_OPACITY], row[L.M_SHADING], row[L.M_SPECULAR_MODEL] = opacity, shading, specular_model
     row[L.M_DIFFUSE_TEX], row[L.M_NORMAL_TEX] = diffuse_tex, normal_tex
     row[L.M_NORMAL_KIND], row[L.M_BUMP_SCALE] = normal_kind, bump_scale
     row[L.M_FILTER], row[L.M_WRAP] = filter, wrap
-    row[L.M_SPECULAR_COLOR:L.M_SPECULAR_COLOR + 3] = specular_color
+    row[L.M_SPECULAR_COLOR : L.M_SPECULAR_COLOR + 3] = specular_color
     row[L.M_CHECKER_SCALE] = checker_scale
-    row[L.M_CHECKER_COLOR:L.M_CHECKER_COLOR + 3] = checker_color
+    row[L.M_CHECKER_COLOR : L.M_CHECKER_COLOR + 3] = checker_color
     row[L.M_DOUBLE_SIDED] = double_sided
     return row
 
 
-def light(kind, color=(1, 1, 1), position=(0, 0, 0), direction=(0, 0, -1), kc=1.0, kl=0.0,
-          kq=0.0, cos_cutoff=-1.0, spot_exponent=0.0):
+def light(
+    kind,
+    color=(1, 1, 1),
+    position=(0, 0, 0),
+    direction=(0, 0, -1),
+    kc=1.0,
+    kl=0.0,
+    kq=0.0,
+    cos_cutoff=-1.0,
+    spot_exponent=0.0,
+):
     """One row of the light table, (LIGHT_FIELDS,) float64."""
     row = np.zeros(L.LIGHT_FIELDS)
     row[L.L_TYPE] = kind
-    row[L.L_COLOR:L.L_COLOR + 3] = color
-    row[L.L_POSITION:L.L_POSITION + 3] = position
+    row[L.L_COLOR : L.L_COLOR + 3] = color
+    row[L.L_POSITION : L.L_POSITION + 3] = position
     d = np.asarray(direction, dtype=float)
-    row[L.L_DIRECTION:L.L_DIRECTION + 3] = d / np.linalg.norm(d)
+    row[L.L_DIRECTION : L.L_DIRECTION + 3] = d / np.linalg.norm(d)
     row[L.L_KC], row[L.L_KL], row[L.L_KQ] = kc, kl, kq
     row[L.L_COS_CUTOFF], row[L.L_SPOT_EXPONENT] = cos_cutoff, spot_exponent
     return row
@@ -55,8 +80,21 @@ def empty_pack():
     return np.zeros((0, 4), np.float32), np.zeros((0, 3), np.int64), np.zeros((0, 2), np.int64)
 
 
-def scene(positions, faces, materials, lights, *, normals=None, uvs=None, colors=None,
-          face_material=None, pack=None, eye=(0, 0, 5), near=0.5, far=20.0):
+def scene(
+    positions,
+    faces,
+    materials,
+    lights,
+    *,
+    normals=None,
+    uvs=None,
+    colors=None,
+    face_material=None,
+    pack=None,
+    eye=(0, 0, 5),
+    near=0.5,
+    far=20.0,
+):
     """Keyword arguments of shade_fragments for a small scene (camera at eye looking down -Z)."""
     positions = np.asarray(positions, dtype=float)
     n = len(positions)
@@ -64,16 +102,24 @@ def scene(positions, faces, materials, lights, *, normals=None, uvs=None, colors
     view = np.eye(4)
     view[:3, 3] = -np.asarray(eye, dtype=float)
     return dict(
-        positions=positions, faces=np.asarray(faces, dtype=np.int32),
+        positions=positions,
+        faces=np.asarray(faces, dtype=np.int32),
         normals=np.tile([0.0, 0.0, 1.0], (n, 1)) if normals is None else np.asarray(normals),
         uvs=np.zeros((n, 2)) if uvs is None else np.asarray(uvs, dtype=float),
         colors=np.ones((n, 3)) if colors is None else np.asarray(colors, dtype=float),
-        face_material=np.zeros(len(faces), np.int32) if face_material is None
+        face_material=np.zeros(len(faces), np.int32)
+        if face_material is None
         else np.asarray(face_material, dtype=np.int32),
         materials=np.atleast_2d(materials),
         lights=np.atleast_2d(lights).reshape(-1, L.LIGHT_FIELDS),
-        texels=texels, levels=levels, textures=textures, eye=np.asarray(eye, dtype=float),
-        view_from_world=view, near=near, far=far)
+        texels=texels,
+        levels=levels,
+        textures=textures,
+        eye=np.asarray(eye, dtype=float),
+        view_from_world=view,
+        near=near,
+        far=far,
+    )
 
 
 # --- textures ------------------------------------------------------------------------------------
@@ -85,7 +131,7 @@ def unpack(texels, levels, textures, tex):
     out = []
     for k in range(first, first + count):
         off, w, h = levels[k]
-        out.append(np.asarray(texels[off:off + w * h], dtype=np.float64).reshape(h, w, 4))
+        out.append(np.asarray(texels[off : off + w * h], dtype=np.float64).reshape(h, w, 4))
     return out
 
 
@@ -189,20 +235,20 @@ def bend_normal(n, frame, mat, pyramid, u, v, lam):
 def lit(p, n, C, mat, lights, eye):
     """The lighting equation at p with unit normal n and colour C, unclamped."""
     V = _unit(eye - p)
-    S = mat[L.M_SPECULAR_COLOR:L.M_SPECULAR_COLOR + 3]
+    S = mat[L.M_SPECULAR_COLOR : L.M_SPECULAR_COLOR + 3]
     ka, kd, ks, shin = mat[L.M_KA], mat[L.M_KD], mat[L.M_KS], mat[L.M_SHININESS]
-    out = mat[L.M_EMISSIVE:L.M_EMISSIVE + 3].copy()
+    out = mat[L.M_EMISSIVE : L.M_EMISSIVE + 3].copy()
     for row in lights:
         kind = int(row[L.L_TYPE])
-        color = row[L.L_COLOR:L.L_COLOR + 3]
+        color = row[L.L_COLOR : L.L_COLOR + 3]
         if kind == L.LIGHT_AMBIENT:
             out += ka * C * color
             continue
-        direction = _unit(row[L.L_DIRECTION:L.L_DIRECTION + 3])
+        direction = _unit(row[L.L_DIRECTION : L.L_DIRECTION + 3])
         if kind == L.LIGHT_DIRECTIONAL:
             Lv, att = -direction, 1.0
         else:
-            to_light = row[L.L_POSITION:L.L_POSITION + 3] - p
+            to_light = row[L.L_POSITION : L.L_POSITION + 3] - p
             d = np.linalg.norm(to_light)
             Lv = to_light / d
             att = 1.0 / (row[L.L_KC] + row[L.L_KL] * d + row[L.L_KQ] * d * d)
@@ -216,15 +262,15 @@ def lit(p, n, C, mat, lights, eye):
             spec = max(n @ _unit(Lv + V), 0.0)
         else:
             spec = max((2 * ndl * n - Lv) @ V, 0.0)
-        out += att * (kd * ndl * C + ks * spec ** shin * S) * color
+        out += att * (kd * ndl * C + ks * spec**shin * S) * color
     return out
 
 
 def _base_color(mat, u, v):
     s = mat[L.M_CHECKER_SCALE]
     if s > 0 and (math.floor(u * s) + math.floor(v * s)) % 2 == 1:
-        return mat[L.M_CHECKER_COLOR:L.M_CHECKER_COLOR + 3].copy()
-    return mat[L.M_COLOR:L.M_COLOR + 3].copy()
+        return mat[L.M_CHECKER_COLOR : L.M_CHECKER_COLOR + 3].copy()
+    return mat[L.M_COLOR : L.M_COLOR + 3].copy()
 
 
 def shade(face, bary, dbdx=None, dbdy=None, *, corner_colors=None, **S):
@@ -279,15 +325,14 @@ def shade(face, bary, dbdx=None, dbdy=None, *, corner_colors=None, **S):
     return np.clip(out, 0.0, 1.0)
 
 
-def light_vertices(*, positions, normals, colors, faces, face_material, materials, lights, eye,
-                   **_):
+def light_vertices(*, positions, normals, colors, faces, face_material, materials, lights, eye, **_):
     """Gouraud corner colours (M, 3, 3), clamped, from the definitions."""
     out = np.zeros((len(faces), 3, 3))
     for f, ids in enumerate(faces):
         mat = materials[face_material[f]]
         P = positions[ids]
         g = _unit(np.cross(P[1] - P[0], P[2] - P[0]))
-        base = np.ones(3) if mat[L.M_CHECKER_SCALE] > 0 else mat[L.M_COLOR:L.M_COLOR + 3]
+        base = np.ones(3) if mat[L.M_CHECKER_SCALE] > 0 else mat[L.M_COLOR : L.M_COLOR + 3]
         for k, vi in enumerate(ids):
             n = _unit(normals[vi])
             if mat[L.M_DOUBLE_SIDED] and g @ (eye - positions[vi]) < 0:

@@ -25,7 +25,7 @@ def walk(bvh):
     while stack:
         k, path = stack.pop()
         for c in range(2):
-            box = boxes[k, 6 * c:6 * c + 6]
+            box = boxes[k, 6 * c : 6 * c + 6]
             index, count = links[k, 2 * c], links[k, 2 * c + 1]
             if count > 0:
                 leaves.append((index, count, path + [box]))
@@ -90,7 +90,7 @@ def test_empty_and_single_triangle_trees():
     empty = build_bvh(np.zeros((0, 3)), np.zeros((0, 3), np.int32))
     assert empty.n_triangles == 0 and walk(empty) == []
     one = build_bvh(np.eye(3), [[0, 1, 2]])
-    (first, count, path), = walk(one)
+    ((first, count, path),) = walk(one)
     assert (first, count) == (0, 1)
     np.testing.assert_allclose(path[0], [0, 0, 0, 1, 1, 1], atol=1e-6)
 
@@ -122,13 +122,16 @@ def test_the_build_is_deterministic_and_leaves_the_input_alone():
     assert not a.triangles.flags.writeable
 
 
-@pytest.mark.parametrize("positions, faces, match", [
-    (np.zeros((3, 2)), [[0, 1, 2]], "positions must have shape"),
-    (np.zeros((3, 3)), [[0, 1, 3]], "faces index vertices"),
-    (np.zeros((3, 3)), [[0, 1]], "faces must have shape"),
-    (np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], "NaN"),
-    (np.zeros((3, 3)), [[0.0, 1.0, 2.0]], "integers"),
-])
+@pytest.mark.parametrize(
+    "positions, faces, match",
+    [
+        (np.zeros((3, 2)), [[0, 1, 2]], "positions must have shape"),
+        (np.zeros((3, 3)), [[0, 1, 3]], "faces index vertices"),
+        (np.zeros((3, 3)), [[0, 1]], "faces must have shape"),
+        (np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], "NaN"),
+        (np.zeros((3, 3)), [[0.0, 1.0, 2.0]], "integers"),
+    ],
+)
 def test_bad_meshes_are_refused(positions, faces, match):
     with pytest.raises(RenderError, match=match):
         build_bvh(positions, faces)

@@ -28,8 +28,9 @@ print(json.dumps({"r": list(r), "compiled": compiled}))
 
 
 def probe(**env):
-    done = subprocess.run([sys.executable, "-c", PROBE], env=dict(os.environ, **env),
-                          capture_output=True, text=True, check=True)
+    done = subprocess.run(
+        [sys.executable, "-c", PROBE], env=dict(os.environ, **env), capture_output=True, text=True, check=True
+    )
     return json.loads(done.stdout.strip().splitlines()[-1])
 
 
@@ -38,8 +39,7 @@ def test_a_kernel_compiled_once_is_loaded_by_the_next_process_whatever_numba_cac
     first = probe(DURER_KERNEL_CACHE=str(kernels), NUMBA_CACHE_DIR=str(numba_a))
     assert first["r"] == [1.0, 1.0, 0.0]  # R = D - 2 (N.D) N
     assert "reflect" in first["compiled"]
-    assert any(p.name.startswith("optics.reflect") and p.suffix == ".nbi"
-               for p in (kernels / "kernels").iterdir())
+    assert any(p.name.startswith("optics.reflect") and p.suffix == ".nbi" for p in (kernels / "kernels").iterdir())
     # numba's own folder holds none of durer's kernels
     assert not any("optics" in p.name for p in numba_a.rglob("*.nbi"))
     # a new process with another (empty) NUMBA_CACHE_DIR loads it: nothing compiles

@@ -19,11 +19,20 @@ def _distances(c, g=(1.0, 1.0)):
 
 
 def test_inside_outside_and_crossing():
-    clip = np.array([
-        [-0.5, -0.5, 0, 1], [0.5, -0.5, 0, 1], [0, 0.5, 0, 1],  # inside
-        [2, 0, 0, 1], [3, 0, 0, 1], [2, 1, 0, 1],  # right of the view volume
-        [0, 0, -2, 1], [0.5, 0, 0.5, 1], [0, 0.5, 0.5, 1],  # through the near plane
-    ], float)
+    clip = np.array(
+        [
+            [-0.5, -0.5, 0, 1],
+            [0.5, -0.5, 0, 1],
+            [0, 0.5, 0, 1],  # inside
+            [2, 0, 0, 1],
+            [3, 0, 0, 1],
+            [2, 1, 0, 1],  # right of the view volume
+            [0, 0, -2, 1],
+            [0.5, 0, 0.5, 1],
+            [0, 0.5, 0.5, 1],  # through the near plane
+        ],
+        float,
+    )
     faces = np.arange(9, dtype=np.int32).reshape(3, 3)
     r = pl.clip_triangles(clip, faces)
     np.testing.assert_array_equal(r.status, [CT.INSIDE, CT.OUTSIDE, CT.CLIPPED])
@@ -83,8 +92,11 @@ coord = st.floats(-3, 3, allow_nan=False)
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(coord, coord, coord, st.floats(-1, 3, allow_nan=False)), min_size=3, max_size=3),
-       st.sampled_from([(1.0, 1.0), (1.5, 2.0)]), st.integers(0, 2**31))
+@given(
+    st.lists(st.tuples(coord, coord, coord, st.floats(-1, 3, allow_nan=False)), min_size=3, max_size=3),
+    st.sampled_from([(1.0, 1.0), (1.5, 2.0)]),
+    st.integers(0, 2**31),
+)
 def test_pieces_cover_exactly_the_inside_part(corners, guard, seed):
     """A point of the triangle is inside the view volume iff it lies in one of the pieces."""
     c = np.array(corners, float)

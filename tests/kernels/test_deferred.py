@@ -24,10 +24,12 @@ from durer.scene.render_scene import Instance, RenderScene
 
 CAMERA = Camera.look_at((0.4, 1.2, 3.0), (0, 0, 0), fov_y_deg=50, near=0.05, far=20)
 W, H = 96, 72
-LIGHTS = [AmbientLight(intensity=0.2), DirectionalLight(direction=(-1, -1, -1), intensity=0.6),
-          PointLight(position=(1.5, 1.0, 1.0), intensity=0.8, attenuation=(1.0, 0.2, 0.1)),
-          SpotLight(position=(-0.5, 2.0, 0.5), direction=(0.2, -1, -0.2), cutoff_deg=35,
-                    exponent=5, intensity=0.9)]
+LIGHTS = [
+    AmbientLight(intensity=0.2),
+    DirectionalLight(direction=(-1, -1, -1), intensity=0.6),
+    PointLight(position=(1.5, 1.0, 1.0), intensity=0.8, attenuation=(1.0, 0.2, 0.1)),
+    SpotLight(position=(-0.5, 2.0, 0.5), direction=(0.2, -1, -0.2), cutoff_deg=35, exponent=5, intensity=0.9),
+]
 
 
 def _scene(second: Material) -> RenderScene:
@@ -85,15 +87,14 @@ def test_materials_the_batch_cannot_take_are_refused_and_rendered_the_two_step_w
     floor = fb.to_uint8()[fb.object_id == 1]
     assert (floor.max(axis=1) > 200).any() and (floor.max(axis=1) < 60).any()  # both squares
     ref = _scene(Material(color=(0.9, 0.9, 0.9)))
-    assert not np.array_equal(render_raster(ref, CAMERA, width=W, height=H, cull="none").to_uint8(),
-                              fb.to_uint8())
+    assert not np.array_equal(render_raster(ref, CAMERA, width=W, height=H, cull="none").to_uint8(), fb.to_uint8())
 
 
 @pytest.mark.parametrize("x", [0.0, 0.37, 0.999, 1.0])
 def test_fixed_step_powers_are_the_repeated_squaring_ones(x):
     for n in list(range(0, 70)) + [127, 128, 500, 1023, 1024]:
         assert ipow_fixed(x, n) == power(x, float(n))  # the same products in the same order
-        assert ipow_fixed(x, n) == pytest.approx(x ** n, rel=1e-12, abs=1e-300)
+        assert ipow_fixed(x, n) == pytest.approx(x**n, rel=1e-12, abs=1e-300)
 
 
 def test_a_kept_framebuffer_keeps_its_buffers_while_the_next_frames_render():
@@ -101,7 +102,7 @@ def test_a_kept_framebuffer_keeps_its_buffers_while_the_next_frames_render():
     first = render_raster(scene, CAMERA, width=W, height=H)
     other = Camera.look_at((2.0, 0.5, -2.0), (0, 0, 0), fov_y_deg=70, near=0.05, far=20)
     for _ in range(2):  # these reuse the work buffers first does not hold
-        render_raster(scene, other, width=W, height=H).depth
+        _ = render_raster(scene, other, width=W, height=H).depth
     again = render_raster(scene, CAMERA, width=W, height=H)
     np.testing.assert_array_equal(first.depth, again.depth)  # computed now, from first's buffers
     np.testing.assert_array_equal(first.normal, again.normal)
@@ -124,11 +125,21 @@ def test_a_vanishing_interpolated_normal_takes_the_geometric_one_as_in_the_two_s
     floor = plane_grid(4.0, 4.0, 2, 2)
     floor = TriangleMesh(floor.vertices - [0, 0.8, 0], floor.faces, normals=np.zeros((floor.n_vertices, 3)))
     scene = RenderScene.from_instances(  # ... and the floor has none at all
-        [Instance(TriangleMesh(ball.vertices, ball.faces, normals=normals), Material(ks=0.5, shininess=20)),
-         Instance(floor, Material(color=(0.4, 0.7, 0.4), ks=0.3, shininess=9))], lights=LIGHTS)
+        [
+            Instance(TriangleMesh(ball.vertices, ball.faces, normals=normals), Material(ks=0.5, shininess=20)),
+            Instance(floor, Material(color=(0.4, 0.7, 0.4), ks=0.3, shininess=9)),
+        ],
+        lights=LIGHTS,
+    )
     pixel, rgba, ref_pixel, ref = _both_ways(scene)
     np.testing.assert_array_equal(pixel, ref_pixel)
     np.testing.assert_allclose(rgba, ref, atol=2e-6)
-    floor_px = rgba[np.isin(pixel, np.flatnonzero(render_raster(scene, CAMERA, width=W, height=H, cull="none",
-                                                                aovs=("object_id",)).object_id.ravel() == 1))]
+    floor_px = rgba[
+        np.isin(
+            pixel,
+            np.flatnonzero(
+                render_raster(scene, CAMERA, width=W, height=H, cull="none", aovs=("object_id",)).object_id.ravel() == 1
+            ),
+        )
+    ]
     assert len(floor_px) > 500 and np.ptp(floor_px[:, :3]) > 0.05  # lit by the face normal, not flat

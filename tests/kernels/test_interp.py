@@ -12,8 +12,7 @@ from durer.render.shading import interpolate
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.integers(0, 50), st.integers(1, 6), st.integers(0, 2**31 - 1),
-       st.sampled_from([np.float32, np.float64]))
+@given(st.integers(0, 50), st.integers(1, 6), st.integers(0, 2**31 - 1), st.sampled_from([np.float32, np.float64]))
 def test_interpolate_matches_einsum(n_frag, k, seed, dtype):
     rng = np.random.default_rng(seed)
     attribute = rng.normal(size=(20, k)).astype(dtype)
@@ -23,8 +22,9 @@ def test_interpolate_matches_einsum(n_frag, k, seed, dtype):
     got = interpolate(face, bary, faces, attribute)
     want = np.einsum("fc,fck->fk", bary.astype(np.float64), attribute[faces[face]].astype(float))
     assert got.shape == (n_frag, k) and got.dtype == dtype
-    np.testing.assert_allclose(got, want, rtol=1e-5 if dtype == np.float32 else 1e-12,
-                               atol=1e-5 if dtype == np.float32 else 1e-12)
+    np.testing.assert_allclose(
+        got, want, rtol=1e-5 if dtype == np.float32 else 1e-12, atol=1e-5 if dtype == np.float32 else 1e-12
+    )
 
 
 def test_interpolate_reproduces_corners_and_linear_functions():
@@ -40,12 +40,13 @@ def test_interpolate_reproduces_corners_and_linear_functions():
 
 def test_interpolate_rejects_bad_input():
     attr = np.zeros((3, 2))
-    ok = dict(face=np.zeros(1, np.int32), bary=np.full((1, 3), 1 / 3, np.float32),
-              faces=[[0, 1, 2]], attribute=attr)
-    for change, match in ((dict(face=np.array([1])), "face out of range"),
-                          (dict(faces=[[0, 1, 3]]), "faces out of range"),
-                          (dict(bary=np.zeros((2, 3))), "bary must have shape"),
-                          (dict(attribute=np.zeros((3, 2, 2))), "attribute must have shape"),
-                          (dict(face=np.array([0.5])), "integers")):
+    ok = dict(face=np.zeros(1, np.int32), bary=np.full((1, 3), 1 / 3, np.float32), faces=[[0, 1, 2]], attribute=attr)
+    for change, match in (
+        (dict(face=np.array([1])), "face out of range"),
+        (dict(faces=[[0, 1, 3]]), "faces out of range"),
+        (dict(bary=np.zeros((2, 3))), "bary must have shape"),
+        (dict(attribute=np.zeros((3, 2, 2))), "attribute must have shape"),
+        (dict(face=np.array([0.5])), "integers"),
+    ):
         with pytest.raises(RenderError, match=match):
             interpolate(**{**ok, **change})

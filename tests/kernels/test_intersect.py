@@ -60,8 +60,7 @@ def test_closest_hits_match_brute_force(seed, leaf):
             assert hits.face[k] in ties[k]
             a, b, c = positions[faces[hits.face[k]]]
             u, v = hits.uv[k]
-            np.testing.assert_allclose((1 - u - v) * a + u * b + v * c, o[k] + hits.t[k] * d[k],
-                                       atol=1e-9)
+            np.testing.assert_allclose((1 - u - v) * a + u * b + v * c, o[k] + hits.t[k] * d[k], atol=1e-9)
 
 
 @settings(max_examples=10, deadline=None)
@@ -72,8 +71,9 @@ def test_any_hit_matches_brute_force_within_the_interval(seed):
     o, d = random_rays(rng, 120)
     t_max = rng.uniform(0.1, 4.0, len(o))
     bvh = build_bvh(positions, faces)
-    expected = np.array([brute_any(positions, faces, o[k:k + 1], d[k:k + 1], 0.0, t_max[k])[0]
-                         for k in range(len(o))])
+    expected = np.array(
+        [brute_any(positions, faces, o[k : k + 1], d[k : k + 1], 0.0, t_max[k])[0] for k in range(len(o))]
+    )
     np.testing.assert_array_equal(intersect_any(bvh, o, d, t_max=t_max), expected)
 
 
@@ -91,13 +91,25 @@ def test_rays_of_one_direction_match_brute_force(seed, n):
     o[rng.random(n) < 0.05, 1] = np.nan
     d = np.repeat(unit(rng.normal(size=(1, 3))), n, axis=0)
     t_max = rng.uniform(0.1, 4.0, n)
-    expected = np.array([brute_any(positions, faces, o[k:k + 1], d[k:k + 1], 0.0, t_max[k])[0]
-                         for k in range(n)])
+    expected = np.array([brute_any(positions, faces, o[k : k + 1], d[k : k + 1], 0.0, t_max[k])[0] for k in range(n)])
     got = intersect_any(bvh, o, d, t_max=t_max)
     np.testing.assert_array_equal(got, expected)
-    one_by_one = np.array([ki.bvh_any(bvh.boxes.reshape(-1), bvh.links.reshape(-1),
-                                      bvh.triangles, bvh.sphere, np.empty(bvh.depth + 1, np.int32),
-                                      *o[k], *d[k], 0.0, t_max[k]) for k in range(n)])
+    one_by_one = np.array(
+        [
+            ki.bvh_any(
+                bvh.boxes.reshape(-1),
+                bvh.links.reshape(-1),
+                bvh.triangles,
+                bvh.sphere,
+                np.empty(bvh.depth + 1, np.int32),
+                *o[k],
+                *d[k],
+                0.0,
+                t_max[k],
+            )
+            for k in range(n)
+        ]
+    )
     np.testing.assert_array_equal(got, one_by_one)
 
 
@@ -177,6 +189,7 @@ def test_bunny_hits_match_brute_force(bunny):
 
 # --- analytic shapes ------------------------------------------------------------------------------
 
+
 def affine(rng, scale):
     m = np.eye(4)
     m[:3, :3] = Rotation.random(random_state=rng).as_matrix() @ np.diag(scale)
@@ -217,11 +230,14 @@ def test_shapes_from_inside_and_behind():
     assert ki.ray_shape(SHAPE_PLANE, inv, 0, 0, 2, 0, 1, 0, 0, 0.0, ki.MISS) == ki.MISS  # parallel
 
 
-@pytest.mark.parametrize("point, normal, uv", [
-    ((1.0, 0.2, -0.4), (1, 0, 0), (0.7, 0.6)),  # +x side: u along -z, v along +y
-    ((0.3, 1.0, 0.5), (0, 1, 0), (0.65, 0.25)),  # top: u along +x, v along -z
-    ((0.3, -0.5, -1.0), (0, 0, -1), (0.35, 0.25)),  # back: u along -x
-])
+@pytest.mark.parametrize(
+    "point, normal, uv",
+    [
+        ((1.0, 0.2, -0.4), (1, 0, 0), (0.7, 0.6)),  # +x side: u along -z, v along +y
+        ((0.3, 1.0, 0.5), (0, 1, 0), (0.65, 0.25)),  # top: u along +x, v along -z
+        ((0.3, -0.5, -1.0), (0, 0, -1), (0.35, 0.25)),  # back: u along -x
+    ],
+)
 def test_box_normals_and_uvs_follow_the_box_primitive(point, normal, uv):
     nx, ny, nz, u, v = ki.shape_normal_uv(SHAPE_BOX, np.eye(4)[None], 0, *point)
     np.testing.assert_allclose([nx, ny, nz], normal)
@@ -256,7 +272,6 @@ def test_traversals_do_no_reference_counting():
     fresh = numba.njit(ki.bvh_any_packet.py_func)
     lanes = np.zeros((8, ki.LANES))
     lanes[4] = 10.0
-    fresh(boxes, links, np.zeros((1, 9)), np.zeros(4, np.int32), np.zeros(4, np.int64), lanes, 1,
-          0.0, 0.0, -1.0)
+    fresh(boxes, links, np.zeros((1, 9)), np.zeros(4, np.int32), np.zeros(4, np.int64), lanes, 1, 0.0, 0.0, -1.0)
     ir = next(iter(fresh.inspect_llvm().values())).split("define")[1]
     assert "NRT_incref" not in ir and "NRT_decref" not in ir

@@ -67,8 +67,12 @@ def test_only_jit_and_intrinsics_import_numba_and_no_kernel_passes_flags():
             if name != "_intrinsics.py":
                 found.append(f"{name}:{line} passes flags to {dec}")
         for node in ast.walk(tree):  # njit(...)(f) or inline = njit(inline="always")
-            if (isinstance(node, ast.Call) and isinstance(node.func, ast.Name)
-                    and node.func.id in DECORATORS and (node.keywords or not node.args)):
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Name)
+                and node.func.id in DECORATORS
+                and (node.keywords or not node.args)
+            ):
                 found.append(f"{name}:{node.lineno} calls {node.func.id} with flags")
     assert found == []
 
@@ -77,8 +81,7 @@ def test_the_walk_catches_a_module_that_sets_flags():
     """The check above on made-up sources: it flags what it must, and not bare decorators."""
     import ast
 
-    bad = ast.parse("import numba\n@njit(fastmath=True)\ndef f(x):\n    return x\n"
-                    "g = njit(inline='always')\n")
+    bad = ast.parse("import numba\n@njit(fastmath=True)\ndef f(x):\n    return x\ng = njit(inline='always')\n")
     good = ast.parse("from durer.kernels._jit import njit\n@njit\ndef f(x):\n    return x\n")
     assert list(_decorator_calls(bad)) == [(2, "njit")]
     assert list(_decorator_calls(good)) == []

@@ -24,8 +24,7 @@ def fresnel_exact(cos_i, cos_t, n1, n2):
 
 
 @settings(max_examples=60, deadline=None)
-@given(theta=st.floats(0.0, 1.5), phi=st.floats(0.0, 6.28), n1=st.floats(1.0, 2.5),
-       n2=st.floats(1.0, 2.5))
+@given(theta=st.floats(0.0, 1.5), phi=st.floats(0.0, 6.28), n1=st.floats(1.0, 2.5), n2=st.floats(1.0, 2.5))
 def test_refraction_obeys_snell_or_reflects_totally(theta, phi, n1, n2):
     n = np.array([0.0, 0.0, 1.0])  # the surface faces the incoming ray
     d = np.array([math.sin(theta) * math.cos(phi), math.sin(theta) * math.sin(phi), -math.cos(theta)])

@@ -26,8 +26,17 @@ def camera(eye, target=(0, 0, 0), fov_deg=45.0, aspect=1.0, near=0.1, far=50.0):
 
 def coverage_count(p, f, m, width, height, cull="none", order=None):
     """(H, W) number of fragments per pixel, every fragment kept (compare "always")."""
-    fr = pl.rasterize_fragments(p, f, m, width, height, cull=cull, depth_compare="always", order=order,
-                                depth_buffer=np.ones((height, width), np.float32))
+    fr = pl.rasterize_fragments(
+        p,
+        f,
+        m,
+        width,
+        height,
+        cull=cull,
+        depth_compare="always",
+        order=order,
+        depth_buffer=np.ones((height, width), np.float32),
+    )
     return np.bincount(fr.pixel, minlength=width * height).reshape(height, width), fr
 
 
@@ -70,8 +79,9 @@ def test_fill_rule_on_shared_edges_of_a_fan():
     gx, gy = np.meshgrid(xs, xs)
     q = np.column_stack([gx.ravel(), gy.ravel(), np.zeros(gx.size)])
     n = len(xs)
-    quads = [(r * n + c, r * n + c + 1, (r + 1) * n + c + 1, (r + 1) * n + c)
-             for r in range(n - 1) for c in range(n - 1)]
+    quads = [
+        (r * n + c, r * n + c + 1, (r + 1) * n + c + 1, (r + 1) * n + c) for r in range(n - 1) for c in range(n - 1)
+    ]
     f2 = np.array([t for a, b, c, d in quads for t in ((a, b, c), (a, c, d))], np.int32)
     count, _ = coverage_count(q, f2, window_matrix(width, height), width, height)
     assert np.all(count[:31, :31] == 1)
@@ -83,9 +93,17 @@ def test_delaunay_triangulation_covers_each_pixel_once(seed, extent):
     """Random triangulations of a square around the image: each pixel once (clipped at 1e7 px)."""
     width, height = 32, 16
     rng = np.random.default_rng(seed)
-    pts = np.vstack([rng.uniform(0, [width, height], (40, 2)),
-                     [[-extent, -extent], [width + extent, -extent], [-extent, height + extent],
-                      [width + extent, height + extent]]])
+    pts = np.vstack(
+        [
+            rng.uniform(0, [width, height], (40, 2)),
+            [
+                [-extent, -extent],
+                [width + extent, -extent],
+                [-extent, height + extent],
+                [width + extent, height + extent],
+            ],
+        ]
+    )
     tri = Delaunay(pts).simplices.astype(np.int32)
     p = np.column_stack([pts, rng.uniform(-0.5, 0.5, len(pts))])
     count, _ = coverage_count(p, tri, window_matrix(width, height), width, height)
@@ -123,9 +141,16 @@ def test_perspective_grid_through_the_near_plane_is_watertight():
     gx, gz = np.meshgrid(xs, zs)
     p = np.column_stack([gx.ravel(), np.zeros(gx.size), gz.ravel()])
     n = len(xs)
-    f = np.array([t for r in range(len(zs) - 1) for c in range(n - 1)
-                  for a, b, cc, d in [(r * n + c, r * n + c + 1, (r + 1) * n + c + 1, (r + 1) * n + c)]
-                  for t in ((a, b, cc), (a, cc, d))], np.int32)
+    f = np.array(
+        [
+            t
+            for r in range(len(zs) - 1)
+            for c in range(n - 1)
+            for a, b, cc, d in [(r * n + c, r * n + c + 1, (r + 1) * n + c + 1, (r + 1) * n + c)]
+            for t in ((a, b, cc), (a, cc, d))
+        ],
+        np.int32,
+    )
     count, fr = coverage_count(p, f, m, width, height)
     face, _, _, reliable = raycast(p, f, m, width, height)
     assert count.max() == 1
@@ -151,10 +176,22 @@ def test_closed_mesh_has_no_holes():
 
 # --- depth, order, clipping ------------------------------------------------------------------------
 
+
 def overlapping_triangles():
-    p = np.array([[-1, -1, -0.5], [1, -1, -0.5], [0, 1, 0.5],  # tilted
-                  [-1, 0.8, 0], [-0.2, -1, 0], [1, 0.6, 0],  # flat at z = 0, clockwise
-                  [-0.8, 0, 0.3], [0.9, -0.9, -0.6], [0.4, 0.9, 0.1]], float)
+    p = np.array(
+        [
+            [-1, -1, -0.5],
+            [1, -1, -0.5],
+            [0, 1, 0.5],  # tilted
+            [-1, 0.8, 0],
+            [-0.2, -1, 0],
+            [1, 0.6, 0],  # flat at z = 0, clockwise
+            [-0.8, 0, 0.3],
+            [0.9, -0.9, -0.6],
+            [0.4, 0.9, 0.1],
+        ],
+        float,
+    )
     return p, np.arange(9, dtype=np.int32).reshape(3, 3)
 
 
@@ -184,9 +221,16 @@ def test_greater_keeps_the_farthest():
 
 def _zbuffer_reference(frags_always, width, height, compare):
     """A sequential z-buffer over the fragments in draw order: the compare applied one by one."""
-    ops = {"never": lambda z, d: False, "less": np.less, "equal": np.equal, "less_equal": np.less_equal,
-           "greater": np.greater, "not_equal": np.not_equal, "greater_equal": np.greater_equal,
-           "always": lambda z, d: True}
+    ops = {
+        "never": lambda z, d: False,
+        "less": np.less,
+        "equal": np.equal,
+        "less_equal": np.less_equal,
+        "greater": np.greater,
+        "not_equal": np.not_equal,
+        "greater_equal": np.greater_equal,
+        "always": lambda z, d: True,
+    }
     clear = np.float32(0.0 if compare in ("greater", "greater_equal") else 1.0)
     depth = np.full(width * height, clear, np.float32)
     face = np.full(width * height, -1)
@@ -271,8 +315,10 @@ def test_cull_modes():
     p = np.vstack([ccw, ccw[[0, 2, 1]] + [0, 0, 0.1]])
     f = np.array([[0, 1, 2], [3, 4, 5]], np.int32)
     m = np.eye(4)
-    faces_seen = {cull: set(pl.rasterize(p, f, m, width, height, cull=cull, depth_compare="always")[0].face)
-                  for cull in pl.CULL_MODES}
+    faces_seen = {
+        cull: set(pl.rasterize(p, f, m, width, height, cull=cull, depth_compare="always")[0].face)
+        for cull in pl.CULL_MODES
+    }
     assert faces_seen == {"back": {0}, "front": {1}, "none": {1}}  # "none": the last one drawn wins
     assert set(coverage_count(p, f, m, width, height, cull="none")[1].face) == {0, 1}
 
@@ -294,8 +340,9 @@ def test_painters_algorithm_fails_on_cyclic_overlap():
     zbuf = face_image(pl.rasterize(p, f, m, width, height, cull="none")[0], width, height)
     np.testing.assert_array_equal(zbuf[reliable], face[reliable])
     order = pl.painter_order(p, f, view)
-    painter = face_image(pl.rasterize(p, f, m, width, height, cull="none", depth_compare="always", order=order)[0],
-                         width, height)
+    painter = face_image(
+        pl.rasterize(p, f, m, width, height, cull="none", depth_compare="always", order=order)[0], width, height
+    )
     assert np.any(painter[reliable] != face[reliable])
 
 
@@ -308,6 +355,7 @@ def test_painter_order_is_back_to_front():
 
 
 # --- perspective-correct barycentrics and their derivatives ---------------------------------------
+
 
 def test_perspective_correct_interpolation_on_a_grazing_plane():
     width, height = 48, 32
@@ -363,6 +411,7 @@ def test_derivatives_match_finite_differences():
 
 # --- determinism, input errors ---------------------------------------------------------------------
 
+
 def test_result_does_not_depend_on_threads():
     v, f = icosphere(2)
     m, _ = camera((0.3, 0.5, 2.6))
@@ -387,23 +436,32 @@ def test_empty_inputs():
     assert fr.pixel.dtype == np.int64 and fr.face.dtype == np.int32 and fr.bary.shape == (0, 3)
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    (dict(faces=[[0, 1, 5]]), "out of range"),
-    (dict(faces=[[0, 1, -1]]), "out of range"),
-    (dict(faces=[[0.5, 1, 2]]), "integer"),
-    (dict(faces=np.array([[0, 1, 2**32 + 1]])), "int32"),  # would wrap to 1 if cast blindly
-    (dict(order=[0, 3]), "out of range"),
-    (dict(order=[[0]]), "1-D"),
-    (dict(cull="sideways"), "cull"),
-    (dict(depth_compare="lesser"), "depth_compare"),
-    (dict(positions=[[0, 0, 0], [1, np.nan, 0], [0, 1, 0]]), "non-finite"),
-    (dict(width=0), "positive"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        (dict(faces=[[0, 1, 5]]), "out of range"),
+        (dict(faces=[[0, 1, -1]]), "out of range"),
+        (dict(faces=[[0.5, 1, 2]]), "integer"),
+        (dict(faces=np.array([[0, 1, 2**32 + 1]])), "int32"),  # would wrap to 1 if cast blindly
+        (dict(order=[0, 3]), "out of range"),
+        (dict(order=[[0]]), "1-D"),
+        (dict(cull="sideways"), "cull"),
+        (dict(depth_compare="lesser"), "depth_compare"),
+        (dict(positions=[[0, 0, 0], [1, np.nan, 0], [0, 1, 0]]), "non-finite"),
+        (dict(width=0), "positive"),
+    ],
+)
 def test_bad_input_raises(kwargs, match):
     args = dict(positions=np.eye(3), faces=[[0, 1, 2]], clip_from_world=np.eye(4), width=8, height=8)
     args.update(kwargs)
     with pytest.raises(RenderError, match=match):
-        pl.rasterize(args.pop("positions"), args.pop("faces"), args.pop("clip_from_world"), args.pop("width"),
-                     args.pop("height"), **args)
+        pl.rasterize(
+            args.pop("positions"),
+            args.pop("faces"),
+            args.pop("clip_from_world"),
+            args.pop("width"),
+            args.pop("height"),
+            **args,
+        )
     with pytest.raises(RenderError):
         pl.rasterize_fragments(np.eye(3), [[0, 1, 2]], np.eye(4), 8, 8, depth_buffer=np.ones((4, 4), np.float32))

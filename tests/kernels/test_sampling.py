@@ -40,10 +40,10 @@ def test_successive_sample_numbers_are_independent_pairs():
 
 CAMERAS = [
     Camera.look_at((1, 2, 5), (0, 0, 0), fov_y_deg=50, near=0.1, far=50),
-    Camera.look_at((0, 0, 3), (0, 0, 0), kind="frustum", left=-0.1, right=0.05, bottom=-0.04,
-                   top=0.06, near=0.1, far=10),
-    Camera.look_at((0, 0, 3), (1, 0, 0), kind="orthographic", left=-2, right=2, bottom=-1, top=1,
-                   near=-1, far=10),
+    Camera.look_at(
+        (0, 0, 3), (0, 0, 0), kind="frustum", left=-0.1, right=0.05, bottom=-0.04, top=0.06, near=0.1, far=10
+    ),
+    Camera.look_at((0, 0, 3), (1, 0, 0), kind="orthographic", left=-2, right=2, bottom=-1, top=1, near=-1, far=10),
 ]
 
 
@@ -66,13 +66,15 @@ def _unproject(world_from_clip, x, y, z, w, h):
     return q[:3] / q[3]
 
 
-@pytest.mark.parametrize(("clip_from_view", "perspective"), [
-    (mc.perspective(math.radians(60.0), 4 / 3, 0.5, 20.0), True),
-    (mc.frustum(-0.3, 0.1, -0.2, 0.25, 0.4, 9.0), True),
-    (mc.ortho(-3.0, 2.0, -1.5, 2.0, 0.5, 12.0), False),
-])
-def test_camera_rays_unproject_the_window_through_the_camera_matrices(clip_from_view,
-                                                                       perspective):
+@pytest.mark.parametrize(
+    ("clip_from_view", "perspective"),
+    [
+        (mc.perspective(math.radians(60.0), 4 / 3, 0.5, 20.0), True),
+        (mc.frustum(-0.3, 0.1, -0.2, 0.25, 0.4, 9.0), True),
+        (mc.ortho(-3.0, 2.0, -1.5, 2.0, 0.5, 12.0), False),
+    ],
+)
+def test_camera_rays_unproject_the_window_through_the_camera_matrices(clip_from_view, perspective):
     """camera_ray(x, y) runs from the near-plane image of window point (x, y) to its far-plane
     image under (clip_from_view @ view_from_world)^-1, built here from durer.math.camera's
     matrices, and every point on it projects back onto (x, y)."""
@@ -84,8 +86,7 @@ def test_camera_rays_unproject_the_window_through_the_camera_matrices(clip_from_
     near = [_unproject(world_from_clip, x, y, -1.0, w, h) for x, y in ((0, 0), (1, 0), (0, 1))]
     far = [_unproject(world_from_clip, x, y, 1.0, w, h) for x, y in ((0, 0), (1, 0), (0, 1))]
     span = [f - n for n, f in zip(near, far)]
-    cam = np.array([near[0], near[1] - near[0], near[2] - near[0],
-                    span[0], span[1] - span[0], span[2] - span[0]])
+    cam = np.array([near[0], near[1] - near[0], near[2] - near[0], span[0], span[1] - span[0], span[2] - span[0]])
     rng = np.random.default_rng(2)
     for x, y in rng.uniform((0, 0), (w, h), size=(25, 2)):
         ox, oy, oz, dx, dy, dz, dist = camera_ray(cam, x, y)
@@ -99,8 +100,7 @@ def test_camera_rays_unproject_the_window_through_the_camera_matrices(clip_from_
         for t in (0.1, 0.5, 0.9):
             c = clip_from_world @ np.append(o + t * dist * d, 1.0)
             ndc = c[:3] / c[3]
-            np.testing.assert_allclose([(ndc[0] + 1) * w / 2, (1 - ndc[1]) * h / 2], [x, y],
-                                       atol=1e-7)
+            np.testing.assert_allclose([(ndc[0] + 1) * w / 2, (1 - ndc[1]) * h / 2], [x, y], atol=1e-7)
         if perspective:  # a perspective ray starts on the line from the eye
             eye = np.linalg.inv(view_from_world)[:3, 3]
             assert np.linalg.norm(np.cross(o - eye, d)) < 1e-9

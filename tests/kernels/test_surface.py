@@ -43,13 +43,12 @@ def shapes(kinds, world_from_object, fast_rows, cullable=0.0):
     n = len(kinds)
     fast = np.zeros((n, FAST_COLUMNS))
     fast[:, :6] = fast_rows
-    fast[:, FAST_EXTENT:FAST_EXTENT + 4] = (-np.inf, np.inf, -np.inf, np.inf)
+    fast[:, FAST_EXTENT : FAST_EXTENT + 4] = (-np.inf, np.inf, -np.inf, np.inf)
     fast[:, FAST_CULLABLE] = cullable
     inv = np.linalg.inv(np.asarray(world_from_object, float))
-    fast[:, FAST_AXES:FAST_AXES + 8] = inv[:, [0, 2], :].reshape(-1, 8)
+    fast[:, FAST_AXES : FAST_AXES + 8] = inv[:, [0, 2], :].reshape(-1, 8)
     bound = np.tile([0.0, 0.0, 0.0, -1.0], (n, 1))
-    return Shapes(np.asarray(kinds, np.int32), inv, np.zeros(n, np.int32), np.arange(n, dtype=np.int32),
-                  bound, fast)
+    return Shapes(np.asarray(kinds, np.int32), inv, np.zeros(n, np.int32), np.arange(n, dtype=np.int32), bound, fast)
 
 
 def placed(scale, offset):
@@ -96,8 +95,7 @@ def test_a_round_sphere_is_hit_at_the_root_of_its_quadratic():
 def test_an_ellipsoid_and_a_box_are_hit_at_their_analytic_distances():
     """A stretched sphere: the quadratic in object space; a box: the slab intervals."""
     scale, off = np.array([2.0, 0.5, 1.0]), np.array([0.1, 0.2, -0.3])
-    shp = shapes([L.SHAPE_SPHERE, L.SHAPE_BOX], [placed(scale, off)] * 2,
-                 [(FAST_GENERAL, 0, 0, 0, 0, 0)] * 2)
+    shp = shapes([L.SHAPE_SPHERE, L.SHAPE_BOX], [placed(scale, off)] * 2, [(FAST_GENERAL, 0, 0, 0, 0, 0)] * 2)
     rng = np.random.default_rng(1)
     hits = [0, 0]
     for o, d in random_rays(rng, 200):
@@ -124,7 +122,7 @@ def test_a_plane_is_hit_where_the_ray_crosses_it_within_its_square():
     m[:3, 2] = np.cross(m[:3, 0], n)
     m[:3, 3] = height * n
     shp = shapes([L.SHAPE_PLANE], [m], [(FAST_PLANE, *n, height, 0.0)])
-    shp.fast[0, FAST_EXTENT:FAST_EXTENT + 4] = (-1.0, 2.0, -0.5, 0.5)
+    shp.fast[0, FAST_EXTENT : FAST_EXTENT + 4] = (-1.0, 2.0, -0.5, 0.5)
     rng = np.random.default_rng(2)
     inside = outside = 0
     for o, d in random_rays(rng, 300):
@@ -163,8 +161,7 @@ def test_the_hit_point_and_its_offset_off_the_surface():
     v0, e1, e2 = np.array([1.0, 2.0, -3.0]), np.array([0.5, 0.0, 0.1]), np.array([0.0, 0.7, 0.2])
     tri = np.array([[*v0, *e1, *e2]])
     none = np.zeros(0, np.int32)
-    acc = Accel(np.zeros(0), none, tri, np.zeros(4), none, np.zeros(0, np.uint8), none,
-                np.zeros((0, 3), np.int32))
+    acc = Accel(np.zeros(0), none, tri, np.zeros(4), none, np.zeros(0, np.uint8), none, np.zeros((0, 3), np.int32))
     bu, bv = 0.25, 0.4
     p = v0 + bu * e1 + bv * e2
     o = np.array([0.0, 0.0, 0.0])
@@ -189,12 +186,19 @@ def _one_triangle(normals, colors, mat):
     positions = np.array([[0.0, 0.0, 0.0], [2.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
     uvs = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     faces = np.array([[0, 1, 2]], np.int32)
-    geo = Geometry(positions, np.asarray(normals, float), uvs, np.asarray(colors, float), faces,
-                   np.zeros(1, np.uint32), np.array([7], np.int32), np.zeros((0, 3)),
-                   np.zeros((0, 3)))
+    geo = Geometry(
+        positions,
+        np.asarray(normals, float),
+        uvs,
+        np.asarray(colors, float),
+        faces,
+        np.zeros(1, np.uint32),
+        np.array([7], np.int32),
+        np.zeros((0, 3)),
+        np.zeros((0, 3)),
+    )
     texels, levels, textures = empty_pack()
-    tab = Tables(np.array([mat]), np.zeros((0, L.LIGHT_FIELDS)), np.zeros(3), texels, levels,
-                 textures)
+    tab = Tables(np.array([mat]), np.zeros((0, L.LIGHT_FIELDS)), np.zeros(3), texels, levels, textures)
     empty = shapes([], np.zeros((0, 4, 4)), np.zeros((0, 6)))
     return geo, tab, empty
 
@@ -218,11 +222,9 @@ def test_a_triangles_surface_interpolates_its_vertex_attributes():
 
 
 def test_the_checkerboard_colours_the_squares_by_the_parity_of_floor_u_plus_floor_v():
-    mat = material(color=(0.9, 0.8, 0.7), checker_scale=3.0, checker_color=(0.1, 0.2, 0.3),
-                   opacity=0.6)
+    mat = material(color=(0.9, 0.8, 0.7), checker_scale=3.0, checker_color=(0.1, 0.2, 0.3), opacity=0.6)
     texels, levels, textures = empty_pack()
-    tab = Tables(np.array([mat]), np.zeros((0, L.LIGHT_FIELDS)), np.zeros(3), texels, levels,
-                 textures)
+    tab = Tables(np.array([mat]), np.zeros((0, L.LIGHT_FIELDS)), np.zeros(3), texels, levels, textures)
     rng = np.random.default_rng(4)
     for u, v in rng.uniform(-2, 2, size=(200, 2)):
         odd = (math.floor(3 * u) + math.floor(3 * v)) % 2 == 1
@@ -260,7 +262,6 @@ def test_the_uv_gradients_of_shapes_are_the_derivatives_of_their_uv(kind):
         near_edge = np.sort(np.abs(q))[-2] > 0.999 if kind == 2 else abs(q[1]) > 0.99
         if np.abs(ahead - behind).max() > 0.5 or near_edge:
             continue  # across the sphere's seam, near a pole or a box edge
-        np.testing.assert_allclose([np.dot(tu, t), np.dot(tv, t)], (ahead - behind) / (2 * h),
-                                   rtol=1e-4, atol=1e-6)
+        np.testing.assert_allclose([np.dot(tu, t), np.dot(tv, t)], (ahead - behind) / (2 * h), rtol=1e-4, atol=1e-6)
         checked += 1
     assert checked > 20

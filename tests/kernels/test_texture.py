@@ -48,8 +48,7 @@ def test_bilinear_is_exact_between_texel_centres():
     assert _red([1 / 3, 0.75], L.FILTER_BILINEAR, L.WRAP_CLAMP)[0] == pytest.approx(0.5)
     assert _red([1 / 3, 0.5], L.FILTER_BILINEAR, L.WRAP_CLAMP)[0] == pytest.approx(2.0)
     # a quarter of the way from texel 4 to 5 horizontally
-    assert _red([(1.5 + 0.25) / 3, 0.25], L.FILTER_BILINEAR, L.WRAP_CLAMP)[0] == \
-        pytest.approx(4.25)
+    assert _red([(1.5 + 0.25) / 3, 0.25], L.FILTER_BILINEAR, L.WRAP_CLAMP)[0] == pytest.approx(4.25)
     # at the left edge: clamp holds texel 0, repeat blends 0 and 2 equally
     assert _red([0.0, 0.75], L.FILTER_BILINEAR, L.WRAP_CLAMP)[0] == pytest.approx(0.0)
     assert _red([0.0, 0.75], L.FILTER_BILINEAR, L.WRAP_REPEAT)[0] == pytest.approx(1.0)
@@ -61,9 +60,11 @@ _coord = st.floats(-2.5, 3.5, allow_nan=False)
 
 
 @settings(max_examples=60, deadline=None)
-@given(st.lists(st.tuples(_coord, _coord), min_size=1, max_size=8),
-       st.sampled_from([L.WRAP_REPEAT, L.WRAP_CLAMP]),
-       st.sampled_from([L.FILTER_NEAREST, L.FILTER_BILINEAR]))
+@given(
+    st.lists(st.tuples(_coord, _coord), min_size=1, max_size=8),
+    st.sampled_from([L.WRAP_REPEAT, L.WRAP_CLAMP]),
+    st.sampled_from([L.FILTER_NEAREST, L.FILTER_BILINEAR]),
+)
 def test_sampling_matches_the_oracle(uv, wrap, filt):
     img = np.random.default_rng(1).random((5, 7, 4)).astype(np.float32)
     pack = pack_textures([img], srgb=[False])
@@ -92,8 +93,7 @@ def test_trilinear_blends_the_two_levels_by_the_fractional_lod():
     np.testing.assert_allclose(got, (1 - t) * 0.2 + t * 1.0, atol=1e-6)
     # nearest and bilinear read level 0 whatever the lod
     for filt in (L.FILTER_NEAREST, L.FILTER_BILINEAR):
-        assert np.all(_red(np.full((7, 2), 0.3), filt, L.WRAP_REPEAT, pack, lam) ==
-                      np.float32(0.2))
+        assert np.all(_red(np.full((7, 2), 0.3), filt, L.WRAP_REPEAT, pack, lam) == np.float32(0.2))
 
 
 def test_trilinear_matches_the_oracle_on_a_real_pyramid():
@@ -104,8 +104,7 @@ def test_trilinear_matches_the_oracle_on_a_real_pyramid():
     lam = rng.uniform(-1, 5, 50)
     got = sample_texture(*pack, 0, uv, filter=L.FILTER_TRILINEAR, wrap=L.WRAP_REPEAT, lod=lam)
     pyr = O.unpack(*pack, 0)
-    want = [O.sample(pyr, u, v, la, L.FILTER_TRILINEAR, L.WRAP_REPEAT)
-            for (u, v), la in zip(uv, lam)]
+    want = [O.sample(pyr, u, v, la, L.FILTER_TRILINEAR, L.WRAP_REPEAT) for (u, v), la in zip(uv, lam)]
     np.testing.assert_allclose(got, want, atol=1e-6)
 
 
@@ -122,8 +121,7 @@ def test_non_finite_coordinates_do_not_read_out_of_bounds():
     uv = np.array([[np.nan, 0.5], [np.inf, -np.inf], [1e300, -1e300]])
     for filt in (L.FILTER_NEAREST, L.FILTER_BILINEAR, L.FILTER_TRILINEAR):
         for wrap in (L.WRAP_REPEAT, L.WRAP_CLAMP):
-            out = sample_texture(*PACK, 0, uv, filter=filt, wrap=wrap,
-                                 lod=np.array([np.nan, 1, 2]))
+            out = sample_texture(*PACK, 0, uv, filter=filt, wrap=wrap, lod=np.array([np.nan, 1, 2]))
             assert np.all(np.isfinite(out)) and np.all((out[:, 0] >= 0) & (out[:, 0] <= 5))
 
 

@@ -33,8 +33,12 @@ def test_window_transform_matches_glm_project():
     win = pl.window_transform(pl.vertex_processing(p, m), width, height)
     proj = m @ np.linalg.inv(view)
     for q, w in zip(p, win, strict=True):
-        g = glm.projectNO(glm.dvec3(*q), glm.dmat4(*[glm.dvec4(*view[:, k]) for k in range(4)]),
-                          glm.dmat4(*[glm.dvec4(*proj[:, k]) for k in range(4)]), glm.dvec4(0, 0, width, height))
+        g = glm.projectNO(
+            glm.dvec3(*q),
+            glm.dmat4(*[glm.dvec4(*view[:, k]) for k in range(4)]),
+            glm.dmat4(*[glm.dvec4(*proj[:, k]) for k in range(4)]),
+            glm.dvec4(0, 0, width, height),
+        )
         # glm's window y grows upward from the bottom row; durer's grows downward from the top
         assert abs(w[0] - g.x) <= 1 / 512 + 1e-9
         assert abs(w[1] - (height - g.y)) <= 1 / 512 + 1e-9

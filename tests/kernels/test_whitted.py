@@ -24,8 +24,7 @@ def test_a_secondary_rays_footprint_is_a_square_across_it():
     params[P_FOOT0], params[P_FOOT1] = 0.002, 0.01
     cam = np.zeros((6, 3))
     rng = np.random.default_rng(0)
-    dirs = [unit(rng.normal(size=3)) for _ in range(50)] + [np.array([0.0, 0.0, -1.0]),
-                                                             np.array([0.0, 0.0, 1.0])]
+    dirs = [unit(rng.normal(size=3)) for _ in range(50)] + [np.array([0.0, 0.0, -1.0]), np.array([0.0, 0.0, 1.0])]
     for d in dirs:
         step, path, t = 0.5, 3.0, 1.5
         f = np.array(_footprint(cam, params, step, False, path, t, 1e300, tuple(d)))

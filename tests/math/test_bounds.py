@@ -6,8 +6,19 @@ import trimesh
 from scipy.spatial.transform import Rotation
 
 from durer.math import (
-    MathError, affine, apply_points, bounding_box, box_center, box_corners, box_diagonal,
-    box_size, perspective, rotate2d, transform_box, translate, union_boxes,
+    MathError,
+    affine,
+    apply_points,
+    bounding_box,
+    box_center,
+    box_corners,
+    box_diagonal,
+    box_size,
+    perspective,
+    rotate2d,
+    transform_box,
+    translate,
+    union_boxes,
 )
 
 SEED = 31337
@@ -43,8 +54,7 @@ def test_transform_box_matches_trimesh_and_holds_every_inner_point():
     rng = np.random.default_rng(SEED)
     b = np.array([[-1.0, 0.0, 2.0], [3.0, 1.0, 5.0]])
     for _ in range(10):
-        m = affine(Rotation.random(random_state=rng).as_matrix() * rng.uniform(0.2, 3.0),
-                   rng.normal(size=3))
+        m = affine(Rotation.random(random_state=rng).as_matrix() * rng.uniform(0.2, 3.0), rng.normal(size=3))
         got = transform_box(m, b)
         box = trimesh.creation.box(bounds=b)
         box.apply_transform(m)
@@ -74,8 +84,7 @@ def test_union():
     np.testing.assert_array_equal(union_boxes(a), a)
     rng = np.random.default_rng(SEED)
     p, q = rng.normal(size=(2, 40, 3))
-    np.testing.assert_array_equal(union_boxes(bounding_box(p), bounding_box(q)),
-                                  bounding_box(np.vstack([p, q])))
+    np.testing.assert_array_equal(union_boxes(bounding_box(p), bounding_box(q)), bounding_box(np.vstack([p, q])))
 
 
 def test_bad_boxes_raise():

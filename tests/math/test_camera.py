@@ -13,8 +13,17 @@ from pyglm import glm
 
 from durer.errors import SceneError
 from durer.math import (
-    apply_points, cv_from_gl, frustum, gl_from_cv, intrinsics_to_frustum, look_at, ortho,
-    perspective, perspective_from_intrinsics, rigid_inverse, viewport,
+    apply_points,
+    cv_from_gl,
+    frustum,
+    gl_from_cv,
+    intrinsics_to_frustum,
+    look_at,
+    ortho,
+    perspective,
+    perspective_from_intrinsics,
+    rigid_inverse,
+    viewport,
 )
 
 SEED = 9001
@@ -65,20 +74,20 @@ def test_look_at_rejects_degenerate_cameras():
         look_at([0.0, 0.0], [0.0, 0.0, 1.0])
 
 
-@pytest.mark.parametrize("fovy,aspect,near,far", [
-    (0.9, 1.5, 0.1, 100.0), (np.pi / 2, 1.0, 1.0, 2.0), (0.2, 0.5, 0.01, 1e4), (3.0, 2.0, 3, 7)])
+@pytest.mark.parametrize(
+    "fovy,aspect,near,far",
+    [(0.9, 1.5, 0.1, 100.0), (np.pi / 2, 1.0, 1.0, 2.0), (0.2, 0.5, 0.01, 1e4), (3.0, 2.0, 3, 7)],
+)
 def test_perspective_matches_pyglm_and_maps_the_clip_planes(fovy, aspect, near, far):
     m = perspective(fovy, aspect, near, far)
-    np.testing.assert_allclose(m, _glm(glm.perspective(fovy, aspect, near, far)),
-                               rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(m, _glm(glm.perspective(fovy, aspect, near, far)), rtol=1e-6, atol=1e-6)
     top = near * np.tan(fovy / 2)
     right = top * aspect
     # the corners of the near window go to NDC (+-1, +-1, -1), the far ones to z = +1
     np.testing.assert_allclose(apply_points(m, [right, top, -near]), [1, 1, -1], atol=1e-9)
     np.testing.assert_allclose(apply_points(m, [-right, -top, -near]), [-1, -1, -1], atol=1e-9)
     s = far / near
-    np.testing.assert_allclose(apply_points(m, [right * s, -top * s, -far]), [1, -1, 1],
-                               atol=1e-9)
+    np.testing.assert_allclose(apply_points(m, [right * s, -top * s, -far]), [1, -1, 1], atol=1e-9)
     np.testing.assert_allclose(m, frustum(-right, right, -top, top, near, far), atol=1e-12)
 
 
@@ -89,8 +98,7 @@ def test_infinite_far_plane_is_the_limit():
     assert apply_points(m, [0.0, 0.0, -1e12])[2] == pytest.approx(1.0, abs=1e-11)
 
 
-@pytest.mark.parametrize("lrbtnf", [(-1.0, 2.0, -0.5, 1.5, 0.5, 50.0),
-                                    (0.1, 0.3, -0.2, -0.1, 0.25, 8.0)])
+@pytest.mark.parametrize("lrbtnf", [(-1.0, 2.0, -0.5, 1.5, 0.5, 50.0), (0.1, 0.3, -0.2, -0.1, 0.25, 8.0)])
 def test_frustum_matches_pyglm_and_its_window(lrbtnf):
     left, right, bottom, top, near, far = lrbtnf
     m = frustum(*lrbtnf)
@@ -99,8 +107,7 @@ def test_frustum_matches_pyglm_and_its_window(lrbtnf):
     np.testing.assert_allclose(apply_points(m, [right, top, -near]), [1, 1, -1], atol=1e-9)
 
 
-@pytest.mark.parametrize("lrbtnf", [(-2.0, 2.0, -1.0, 1.0, 0.1, 10.0),
-                                    (0.0, 640.0, 0.0, 480.0, -1.0, 1.0)])
+@pytest.mark.parametrize("lrbtnf", [(-2.0, 2.0, -1.0, 1.0, 0.1, 10.0), (0.0, 640.0, 0.0, 480.0, -1.0, 1.0)])
 def test_ortho_matches_pyglm_and_maps_its_box(lrbtnf):
     left, right, bottom, top, near, far = lrbtnf
     m = ortho(*lrbtnf)
@@ -126,16 +133,21 @@ def test_viewport_flips_y_and_puts_pixel_centres_at_half_integers():
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
-@given(fx=st.floats(100.0, 2000.0), fy=st.floats(100.0, 2000.0),
-       cx=st.floats(-50.0, 700.0), cy=st.floats(-50.0, 500.0),
-       x=st.floats(-2.0, 2.0), y=st.floats(-2.0, 2.0), z=st.floats(0.5, 40.0))
+@given(
+    fx=st.floats(100.0, 2000.0),
+    fy=st.floats(100.0, 2000.0),
+    cx=st.floats(-50.0, 700.0),
+    cy=st.floats(-50.0, 500.0),
+    x=st.floats(-2.0, 2.0),
+    y=st.floats(-2.0, 2.0),
+    z=st.floats(0.5, 40.0),
+)
 def test_intrinsics_land_points_on_opencvs_pixels(fx, fy, cx, cy, x, y, z):
     width, height, near, far = 640, 480, 0.1, 100.0
     u, v = fx * x / z + cx, fy * y / z + cy  # OpenCV: camera looks down +Z, y down
     p_gl = apply_points(gl_from_cv(), [x, y, z])
     assert p_gl[2] < 0  # in front of durer's camera
-    m = viewport(0, 0, width, height) @ perspective_from_intrinsics(
-        fx, fy, cx, cy, width, height, near, far)
+    m = viewport(0, 0, width, height) @ perspective_from_intrinsics(fx, fy, cx, cy, width, height, near, far)
     win = apply_points(m, p_gl)
     # OpenCV puts pixel centres at integers, durer at integer + 0.5
     np.testing.assert_allclose(win[:2], [u + 0.5, v + 0.5], rtol=1e-12, atol=1e-9)
@@ -153,7 +165,9 @@ def test_intrinsics_of_a_centred_camera_give_a_symmetric_frustum():
     fovy = 2 * np.arctan(height / 2 / fy)
     np.testing.assert_allclose(
         perspective_from_intrinsics(fx, fy, cx, cy, width, height, near, far),
-        perspective(fovy, width / height, near, far), atol=1e-12)
+        perspective(fovy, width / height, near, far),
+        atol=1e-12,
+    )
     with pytest.raises(SceneError):
         intrinsics_to_frustum(0.0, 1.0, 0.0, 0.0, 640, 480, 0.1)
     with pytest.raises(SceneError):
@@ -171,12 +185,20 @@ def test_cv_from_gl_flips_y_and_z_and_is_its_own_inverse():
     assert cv_from_gl()[0, 0] == 1.0
 
 
-@pytest.mark.parametrize("args,match", [
-    ((0.0, 1.0, 0.1, 10.0), "fovy"), ((np.pi, 1.0, 0.1, 10.0), "fovy"),
-    ((1.0, 0.0, 0.1, 10.0), "aspect"), ((1.0, 1.0, 0.0, 10.0), "near"),
-    ((1.0, 1.0, -1.0, 10.0), "near"), ((1.0, 1.0, 1.0, 1.0), "far"),
-    ((1.0, 1.0, 1.0, 0.5), "far"), ((1.0, 1.0, 1.0, np.nan), "far"),
-    ((1.0, 1.0, 1.0, "far"), "far")])
+@pytest.mark.parametrize(
+    "args,match",
+    [
+        ((0.0, 1.0, 0.1, 10.0), "fovy"),
+        ((np.pi, 1.0, 0.1, 10.0), "fovy"),
+        ((1.0, 0.0, 0.1, 10.0), "aspect"),
+        ((1.0, 1.0, 0.0, 10.0), "near"),
+        ((1.0, 1.0, -1.0, 10.0), "near"),
+        ((1.0, 1.0, 1.0, 1.0), "far"),
+        ((1.0, 1.0, 1.0, 0.5), "far"),
+        ((1.0, 1.0, 1.0, np.nan), "far"),
+        ((1.0, 1.0, 1.0, "far"), "far"),
+    ],
+)
 def test_perspective_validates(args, match):
     with pytest.raises(SceneError, match=match):
         perspective(*args)

@@ -5,7 +5,13 @@ import numpy as np
 import pytest
 
 from durer.math import (
-    MathError, from_uint8, from_uint16, linear_from_srgb, srgb_from_linear, to_uint8, to_uint16,
+    MathError,
+    from_uint8,
+    from_uint16,
+    linear_from_srgb,
+    srgb_from_linear,
+    to_uint8,
+    to_uint16,
 )
 
 
@@ -45,8 +51,7 @@ def test_dtypes_and_out_of_range_values():
     assert srgb_from_linear(x32).dtype == np.float32
     assert linear_from_srgb(x32).dtype == np.float32
     assert srgb_from_linear([0, 1]).dtype == np.float64
-    np.testing.assert_allclose(srgb_from_linear(x32), srgb_from_linear(x32.astype(float)),
-                               rtol=1e-7)
+    np.testing.assert_allclose(srgb_from_linear(x32), srgb_from_linear(x32.astype(float)), rtol=1e-7)
     assert srgb_from_linear(-0.1) == pytest.approx(-1.292)  # the linear segment continues
     assert srgb_from_linear(2.0) == pytest.approx(1.055 * 2 ** (1 / 2.4) - 0.055)
     assert np.isnan(srgb_from_linear(np.nan))
@@ -58,10 +63,8 @@ def test_to_uint8_rounds_to_nearest_and_clamps():
     assert to_uint8(0.5).item() == 188  # 0.73536 * 255 = 187.52
     assert to_uint8(0.5, gamma=False).item() == 128  # 127.5 rounds up
     codes = np.arange(256)
-    np.testing.assert_array_equal(to_uint8((codes + 0.49) / 255, gamma=False),
-                                  np.minimum(codes, 255))
-    np.testing.assert_array_equal(to_uint8((codes[:-1] + 0.51) / 255, gamma=False),
-                                  codes[:-1] + 1)
+    np.testing.assert_array_equal(to_uint8((codes + 0.49) / 255, gamma=False), np.minimum(codes, 255))
+    np.testing.assert_array_equal(to_uint8((codes[:-1] + 0.51) / 255, gamma=False), codes[:-1] + 1)
     img = np.array([-1.0, 0.0, 1.0, 7.0, np.nan, np.inf, -np.inf])
     np.testing.assert_array_equal(to_uint8(img), [0, 0, 255, 255, 0, 255, 0])
     assert to_uint8(np.zeros((3, 4, 3))).dtype == np.uint8
@@ -76,12 +79,10 @@ def test_every_code_survives_the_round_trip():
         np.testing.assert_array_equal(to_uint8(from_uint8(c8, gamma), gamma), c8)
     c16 = np.arange(65536, dtype=np.uint16)
     for gamma in (True, False):
-        np.testing.assert_array_equal(
-            to_uint16(from_uint16(c16, gamma, dtype=np.float64), gamma), c16)
+        np.testing.assert_array_equal(to_uint16(from_uint16(c16, gamma, dtype=np.float64), gamma), c16)
     f = from_uint8(c8)
     assert f.dtype == np.float32 and f[0] == 0.0 and f[-1] == 1.0
-    np.testing.assert_allclose(from_uint8(np.array([128])), [linear_from_srgb(128 / 255)],
-                               rtol=1e-7)
+    np.testing.assert_allclose(from_uint8(np.array([128])), [linear_from_srgb(128 / 255)], rtol=1e-7)
 
 
 def test_alpha_stays_linear():

@@ -10,7 +10,13 @@ from scipy.spatial.transform import Rotation
 
 from durer.errors import DurerWarning
 from durer.math import (
-    GimbalLockWarning, MathError, euler_to_matrix, matrix_to_euler, rotate_x, rotate_y, rotate_z,
+    GimbalLockWarning,
+    MathError,
+    euler_to_matrix,
+    matrix_to_euler,
+    rotate_x,
+    rotate_y,
+    rotate_z,
 )
 
 INTRINSIC = ["XYZ", "XZY", "YXZ", "YZX", "ZXY", "ZYX"]
@@ -54,13 +60,11 @@ def test_order_strings_mean_what_the_module_says():
     np.testing.assert_allclose(euler_to_matrix([a, b, c], "XYZ"), rx @ ry @ rz, atol=1e-15)
     np.testing.assert_allclose(euler_to_matrix([a, b, c], "xyz"), rz @ ry @ rx, atol=1e-15)
     # the extrinsic order is the reversed intrinsic one with reversed angles
-    np.testing.assert_allclose(euler_to_matrix([a, b, c], "zyx"),
-                               euler_to_matrix([c, b, a], "XYZ"), atol=1e-15)
+    np.testing.assert_allclose(euler_to_matrix([a, b, c], "zyx"), euler_to_matrix([c, b, a], "XYZ"), atol=1e-15)
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
-@given(order=st.sampled_from(ORDERS),
-       a=st.floats(-3.1, 3.1), b=st.floats(-1.56, 1.56), c=st.floats(-3.1, 3.1))
+@given(order=st.sampled_from(ORDERS), a=st.floats(-3.1, 3.1), b=st.floats(-1.56, 1.56), c=st.floats(-3.1, 3.1))
 def test_round_trip_recovers_angles_in_the_canonical_range(order, a, b, c):
     got = matrix_to_euler(euler_to_matrix([a, b, c], order), order)
     np.testing.assert_allclose(got, [a, b, c], atol=1e-9)

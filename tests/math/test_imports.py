@@ -26,11 +26,11 @@ def test_math_imports_only_numpy_stdlib_config_and_errors():
         for name in _imports(path):
             root = name.split(".")[0]
             assert root != "numba", f"{path.name} imports numba"
-            assert root not in ("scipy", "glm", "pyglm", "PIL", "trimesh"), \
+            assert root not in ("scipy", "glm", "pyglm", "PIL", "trimesh"), (
                 f"{path.name} imports {name}, a test-only dependency"
+            )
             if root == "durer":
-                assert name in ALLOWED_DURER or name.startswith("durer.math"), \
-                    f"{path.name} imports {name}"
+                assert name in ALLOWED_DURER or name.startswith("durer.math"), f"{path.name} imports {name}"
 
 
 def test_all_names_exist_and_are_unique():

@@ -10,14 +10,21 @@ from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation, Slerp
 
 from durer.math import (
-    GimbalLockWarning, MathError, Quaternion, euler_to_matrix, quat_from_matrix, quat_multiply,
-    quat_rotate, quat_slerp, quat_to_matrix, slerp,
+    GimbalLockWarning,
+    MathError,
+    Quaternion,
+    euler_to_matrix,
+    quat_from_matrix,
+    quat_multiply,
+    quat_rotate,
+    quat_slerp,
+    quat_to_matrix,
+    slerp,
 )
 
 SEED = 4242
 component = st.floats(-1.0, 1.0, allow_nan=False)
-quat4 = st.tuples(component, component, component, component).filter(
-    lambda q: np.linalg.norm(q) > 0.1)
+quat4 = st.tuples(component, component, component, component).filter(lambda q: np.linalg.norm(q) > 0.1)
 
 
 def _from_scipy(r: Rotation) -> np.ndarray:
@@ -37,10 +44,22 @@ def _same_rotation(a, b, atol=1e-12):
 def _hamilton(p, q):
     """Product from the multiplication table i^2 = j^2 = k^2 = ijk = -1 (a slow oracle)."""
     table = {  # (unit, unit) -> (sign, unit) over basis 1, i, j, k = 0, 1, 2, 3
-        (0, 0): (1, 0), (0, 1): (1, 1), (0, 2): (1, 2), (0, 3): (1, 3),
-        (1, 0): (1, 1), (1, 1): (-1, 0), (1, 2): (1, 3), (1, 3): (-1, 2),
-        (2, 0): (1, 2), (2, 1): (-1, 3), (2, 2): (-1, 0), (2, 3): (1, 1),
-        (3, 0): (1, 3), (3, 1): (1, 2), (3, 2): (-1, 1), (3, 3): (-1, 0),
+        (0, 0): (1, 0),
+        (0, 1): (1, 1),
+        (0, 2): (1, 2),
+        (0, 3): (1, 3),
+        (1, 0): (1, 1),
+        (1, 1): (-1, 0),
+        (1, 2): (1, 3),
+        (1, 3): (-1, 2),
+        (2, 0): (1, 2),
+        (2, 1): (-1, 3),
+        (2, 2): (-1, 0),
+        (2, 3): (1, 1),
+        (3, 0): (1, 3),
+        (3, 1): (1, 2),
+        (3, 2): (-1, 1),
+        (3, 3): (-1, 0),
     }
     out = np.zeros(4)
     for a in range(4):
@@ -56,8 +75,7 @@ def test_product_is_hamiltons_and_composes_like_matrices(p, q):
     qp, qq = Quaternion(*p), Quaternion(*q)
     np.testing.assert_allclose((qp * qq).array, _hamilton(p, q), atol=1e-14)
     up, uq = qp.normalized(), qq.normalized()
-    np.testing.assert_allclose((up * uq).to_matrix(), up.to_matrix() @ uq.to_matrix(),
-                               atol=1e-12)
+    np.testing.assert_allclose((up * uq).to_matrix(), up.to_matrix() @ uq.to_matrix(), atol=1e-12)
     # scipy composes r1 * r2 the same way (r2 first)
     expected = (_to_scipy(up.array) * _to_scipy(uq.array)).as_matrix()
     np.testing.assert_allclose((up * uq).to_matrix(), expected, atol=1e-12)
@@ -117,8 +135,10 @@ def test_conjugate_inverse_norm_normalized():
 
 
 @settings(max_examples=50, deadline=None, derandomize=True)
-@given(axis=st.tuples(component, component, component).filter(lambda a: np.linalg.norm(a) > .1),
-       angle=st.floats(0.0, np.pi))
+@given(
+    axis=st.tuples(component, component, component).filter(lambda a: np.linalg.norm(a) > 0.1),
+    angle=st.floats(0.0, np.pi),
+)
 def test_axis_angle_and_rotvec_match_scipy(axis, angle):
     a = np.asarray(axis) / np.linalg.norm(axis)
     q = Quaternion.from_axis_angle(axis, angle)
@@ -222,8 +242,6 @@ def test_batched_array_functions_match_the_class_row_by_row():
     prod = quat_multiply(p, q)
     rot = quat_rotate(q, v)
     for i in range(25):
-        np.testing.assert_allclose(prod[i], (Quaternion(*p[i]) * Quaternion(*q[i])).array,
-                                   atol=1e-14)
+        np.testing.assert_allclose(prod[i], (Quaternion(*p[i]) * Quaternion(*q[i])).array, atol=1e-14)
         np.testing.assert_allclose(rot[i], Quaternion(*q[i]).rotate(v[i]), atol=1e-14)
-    np.testing.assert_allclose(quat_multiply(p, q[0]), [_hamilton(x, q[0]) for x in p],
-                               atol=1e-13)
+    np.testing.assert_allclose(quat_multiply(p, q[0]), [_hamilton(x, q[0]) for x in p], atol=1e-13)

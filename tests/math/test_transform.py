@@ -1,16 +1,31 @@
 """durer.math.transform against scipy, PyGLM, numpy.linalg.inv and the classic facts."""
 
-from pyglm import glm
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pyglm import glm
 from scipy.spatial.transform import Rotation
 
 from durer.math import (
-    MathError, affine, apply_points, apply_vectors, compose, frame_to_world, identity,
-    normal_matrix, reflect_plane, rigid_inverse, rotate, rotate_about, rotate_x, rotate_y,
-    rotate_z, scale, shear, translate,
+    MathError,
+    affine,
+    apply_points,
+    apply_vectors,
+    compose,
+    frame_to_world,
+    identity,
+    normal_matrix,
+    reflect_plane,
+    rigid_inverse,
+    rotate,
+    rotate_about,
+    rotate_x,
+    rotate_y,
+    rotate_z,
+    scale,
+    shear,
+    translate,
 )
 
 SEED = 20240501
@@ -81,8 +96,7 @@ def test_compose_is_the_matrix_product_applying_the_last_first():
     np.testing.assert_array_equal(compose(a), a)
     s, t = scale(2.0), translate([1.0, 2.0, 3.0])
     p = rng.normal(size=(10, 3))
-    np.testing.assert_allclose(apply_points(compose(t, s), p),
-                               apply_points(t, apply_points(s, p)), atol=1e-14)
+    np.testing.assert_allclose(apply_points(compose(t, s), p), apply_points(t, apply_points(s, p)), atol=1e-14)
     with pytest.raises(MathError):
         compose()
     with pytest.raises(MathError):
@@ -91,11 +105,9 @@ def test_compose_is_the_matrix_product_applying_the_last_first():
 
 def test_inverse_of_a_composition_is_the_reversed_composition_of_inverses():
     rng = np.random.default_rng(SEED)
-    ms = [compose(_random_rigid(rng), scale(rng.uniform(0.5, 2.0, 3)), shear(xy=0.3))
-          for _ in range(3)]
+    ms = [compose(_random_rigid(rng), scale(rng.uniform(0.5, 2.0, 3)), shear(xy=0.3)) for _ in range(3)]
     inv = np.linalg.inv
-    np.testing.assert_allclose(inv(compose(*ms)), compose(*[inv(m) for m in ms[::-1]]),
-                               atol=1e-10)
+    np.testing.assert_allclose(inv(compose(*ms)), compose(*[inv(m) for m in ms[::-1]]), atol=1e-10)
 
 
 @settings(max_examples=50, deadline=None, derandomize=True)
@@ -124,7 +136,7 @@ def test_shear_adds_the_named_coordinate():
     np.testing.assert_allclose(apply_points(shear(xy=0.5), p), [2.0, 2.0, 3.0])
     np.testing.assert_allclose(apply_points(shear(zx=2.0), p), [1.0, 2.0, 5.0])
     m = shear(xy=0.1, xz=0.2, yx=0.3, yz=0.4, zx=0.5, zy=0.6)
-    np.testing.assert_allclose(m[:3, :3], [[1, .1, .2], [.3, 1, .4], [.5, .6, 1]])
+    np.testing.assert_allclose(m[:3, :3], [[1, 0.1, 0.2], [0.3, 1, 0.4], [0.5, 0.6, 1]])
     assert np.linalg.det(shear(xy=3.0, yz=-2.0)) == pytest.approx(1.0)  # volume kept
 
 
@@ -176,8 +188,7 @@ def test_apply_vectors_ignores_translation():
     m = compose(translate([5.0, 6.0, 7.0]), rotate_y(0.3), scale([1.0, 2.0, 3.0]))
     v = rng.normal(size=(10, 3))
     np.testing.assert_allclose(apply_vectors(m, v), (m[:3, :3] @ v.T).T, rtol=1e-13)
-    np.testing.assert_allclose(apply_vectors(m, v[0]),
-                               (m @ np.append(v[0], 0.0))[:3], rtol=1e-13)
+    np.testing.assert_allclose(apply_vectors(m, v[0]), (m @ np.append(v[0], 0.0))[:3], rtol=1e-13)
 
 
 def test_rigid_inverse_matches_numpy_and_refuses_non_rigid():

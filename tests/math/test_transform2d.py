@@ -6,8 +6,16 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from durer.math import (
-    MathError, apply_points2d, apply_vectors2d, compose, reflect2d, rotate2d, rotate_z, scale2d,
-    shear2d, translate2d,
+    MathError,
+    apply_points2d,
+    apply_vectors2d,
+    compose,
+    reflect2d,
+    rotate2d,
+    rotate_z,
+    scale2d,
+    shear2d,
+    translate2d,
 )
 
 angles = st.floats(-2 * np.pi, 2 * np.pi, allow_nan=False)
@@ -18,8 +26,7 @@ vec2 = st.tuples(coords, coords)
 @settings(max_examples=50, deadline=None, derandomize=True)
 @given(theta=angles)
 def test_rotating_the_x_axis_gives_cos_sin(theta):
-    np.testing.assert_allclose(apply_points2d(rotate2d(theta), [1.0, 0.0]),
-                               [np.cos(theta), np.sin(theta)], atol=1e-15)
+    np.testing.assert_allclose(apply_points2d(rotate2d(theta), [1.0, 0.0]), [np.cos(theta), np.sin(theta)], atol=1e-15)
     # the plane rotation is the 3D rotation about +Z restricted to z = 0
     m3 = rotate_z(theta)
     np.testing.assert_allclose(rotate2d(theta)[:2, :2], m3[:2, :2], atol=1e-15)
@@ -76,8 +83,7 @@ def test_reflect2d_about_axes_and_lines():
 
 def test_projective_2d_divide_and_shapes():
     m = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 1.0]])  # w = x + 1
-    np.testing.assert_allclose(apply_points2d(m, [[1.0, 4.0], [3.0, 8.0]]), [[0.5, 2.0],
-                                                                           [0.75, 2.0]])
+    np.testing.assert_allclose(apply_points2d(m, [[1.0, 4.0], [3.0, 8.0]]), [[0.5, 2.0], [0.75, 2.0]])
     with pytest.raises(MathError):
         apply_points2d(m, [-1.0, 0.0])
     assert apply_points2d(np.eye(3), np.zeros((3, 7, 2))).shape == (3, 7, 2)
@@ -85,5 +91,5 @@ def test_projective_2d_divide_and_shapes():
         apply_points2d(np.eye(4), [1.0, 2.0])
     # composition order matches 3D: compose(T, R) rotates first
     np.testing.assert_allclose(
-        apply_points2d(compose(translate2d([1.0, 0.0]), rotate2d(np.pi / 2)), [1.0, 0.0]),
-        [1.0, 1.0], atol=1e-15)
+        apply_points2d(compose(translate2d([1.0, 0.0]), rotate2d(np.pi / 2)), [1.0, 0.0]), [1.0, 1.0], atol=1e-15
+    )

@@ -47,11 +47,16 @@ def test_normalize_zero_raises_naming_the_row_or_keeps_zeros():
 def test_norm_dot_cross_against_explicit_formulas():
     rng = np.random.default_rng(RNG_SEED)
     a, b = rng.normal(size=(50, 3)), rng.normal(size=(50, 3))
-    np.testing.assert_allclose(norm(a), np.sqrt(a[:, 0]**2 + a[:, 1]**2 + a[:, 2]**2))
+    np.testing.assert_allclose(norm(a), np.sqrt(a[:, 0] ** 2 + a[:, 1] ** 2 + a[:, 2] ** 2))
     np.testing.assert_allclose(dot(a, b), [x @ y for x, y in zip(a, b)], rtol=1e-13)
-    expected = np.stack([a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
-                         a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
-                         a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]], axis=1)
+    expected = np.stack(
+        [
+            a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1],
+            a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2],
+            a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0],
+        ],
+        axis=1,
+    )
     np.testing.assert_allclose(cross(a, b), expected, rtol=1e-13, atol=1e-15)
     # right-handed: x cross y = z
     np.testing.assert_array_equal(cross([1, 0, 0], [0, 1, 0]), [0, 0, 1])
@@ -79,8 +84,7 @@ def test_reflect_mirrors_the_normal_component_only():
     r = reflect(d, n)
     dn = np.sum(d * n, axis=1)
     np.testing.assert_allclose(np.sum(r * n, axis=1), -dn, atol=1e-12)  # angle out = angle in
-    np.testing.assert_allclose(r - np.sum(r * n, 1)[:, None] * n,
-                               d - dn[:, None] * n, atol=1e-12)  # tangent part kept
+    np.testing.assert_allclose(r - np.sum(r * n, 1)[:, None] * n, d - dn[:, None] * n, atol=1e-12)  # tangent part kept
     np.testing.assert_allclose(reflect(r, n), d, atol=1e-12)  # an involution
     np.testing.assert_allclose(reflect(r, -n), d, atol=1e-12)  # either side of the surface
     np.testing.assert_allclose(reflect([1.0, -1.0, 0.0], [0.0, 1.0, 0.0]), [1.0, 1.0, 0.0])
@@ -91,8 +95,7 @@ def _sin_between(a, b):
 
 
 @settings(max_examples=60, deadline=None, derandomize=True)
-@given(theta=st.floats(0.0, 1.5), phi=st.floats(-np.pi, np.pi),
-       eta=st.floats(0.3, 2.5))
+@given(theta=st.floats(0.0, 1.5), phi=st.floats(-np.pi, np.pi), eta=st.floats(0.3, 2.5))
 def test_refract_obeys_snells_law(theta, phi, eta):
     n = np.array([0.0, 0.0, 1.0])
     # incoming from above, at angle theta to the normal, in the plane at azimuth phi

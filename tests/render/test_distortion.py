@@ -21,13 +21,16 @@ def tan_radius(x, y, cx, cy):
 
 def test_distort_is_the_radial_polynomial():
     t = np.array([[0.3, -0.4], [0.0, 0.0], [-0.1, 0.2]])
-    r2 = (t ** 2).sum(1, keepdims=True)
-    np.testing.assert_allclose(dist.distort(t, 0.441, 0.156), t * (1 + 0.441 * r2 + 0.156 * r2 ** 2))
+    r2 = (t**2).sum(1, keepdims=True)
+    np.testing.assert_allclose(dist.distort(t, 0.441, 0.156), t * (1 + 0.441 * r2 + 0.156 * r2**2))
 
 
 @settings(max_examples=300, deadline=None)
-@given(st.floats(0.0, 1.0), st.floats(0.0, 2 * np.pi),
-       st.sampled_from([(0.441, 0.156), (0.22, 0.24), (-0.2, 0.0), (0.0, 0.0)]))
+@given(
+    st.floats(0.0, 1.0),
+    st.floats(0.0, 2 * np.pi),
+    st.sampled_from([(0.441, 0.156), (0.22, 0.24), (-0.2, 0.0), (0.0, 0.0)]),
+)
 def test_undistort_inverts_distort_over_the_lens_disc(u, angle, k):
     r = VM.lens_radius_tan * np.sqrt(u)
     p = np.array([[r * np.cos(angle), r * np.sin(angle)]])
@@ -49,9 +52,9 @@ def test_eye_buffer_region_holds_every_sample():
         x0, y0, x1, y1 = dist.eye_buffer_region(VM, eye)
         vx, vy, vw, vh = VM.viewport(eye)
         cx, cy = VM.lens_center(eye)
-        y, x = np.mgrid[vy:vy + vh:3, vx:vx + vw:3] + 0.5
+        y, x = np.mgrid[vy : vy + vh : 3, vx : vx + vw : 3] + 0.5
         t = np.stack([(x - cx).ravel() * PIXEL_TAN, (y - cy).ravel() * PIXEL_TAN_Y], 1)
-        inside = (t ** 2).sum(1) <= VM.lens_radius_tan ** 2
+        inside = (t**2).sum(1) <= VM.lens_radius_tan**2
         for s in VM.chromatic:
             q = dist.distort(t[inside], VM.k1, VM.k2) * s / (PIXEL_TAN, PIXEL_TAN_Y) + (cx, cy)
             assert q[:, 0].min() >= x0 and q[:, 0].max() <= x1
@@ -70,8 +73,7 @@ def _lines_image(region, xs, sigma=1.2):
 
 
 def _eyes(images):
-    return {e: (img, np.ones(img.shape[:2], np.float32), dist.eye_buffer_region(VM, e))
-            for e, img in images.items()}
+    return {e: (img, np.ones(img.shape[:2], np.float32), dist.eye_buffer_region(VM, e)) for e, img in images.items()}
 
 
 def _line_centres(rgb, x_lo, x_hi, rows, channel=1):
@@ -142,8 +144,12 @@ def test_border_outside_the_lens_and_identity_at_its_centre():
         a, b = int(fx), int(fy)
         wx, wy = fx - a, fy - b
         img = images[e][:, :, 1]
-        want = ((1 - wx) * (1 - wy) * img[b, a] + wx * (1 - wy) * img[b, a + 1]
-                + (1 - wx) * wy * img[b + 1, a] + wx * wy * img[b + 1, a + 1])
+        want = (
+            (1 - wx) * (1 - wy) * img[b, a]
+            + wx * (1 - wy) * img[b, a + 1]
+            + (1 - wx) * wy * img[b + 1, a]
+            + wx * wy * img[b + 1, a + 1]
+        )
         assert rgb[i, j, 1] == pytest.approx(want, abs=2e-6)
 
 
@@ -155,7 +161,7 @@ def test_empty_space_skipping_changes_nothing():
         img = np.full((y1 - y0, x1 - x0, 3), (0.1, 0.2, 0.3), np.float32)
         for _ in range(6):  # a few patches of content, the rest plain background
             a, b = rng.integers(0, img.shape[0] - 60), rng.integers(0, img.shape[1] - 60)
-            img[a:a + rng.integers(1, 60), b:b + rng.integers(1, 60)] = rng.random(3)
+            img[a : a + rng.integers(1, 60), b : b + rng.integers(1, 60)] = rng.random(3)
         images[e] = img
         content[e] = dist.content_blocks(img, fill=(0.1, 0.2, 0.3))
         assert 0 < content[e][0].mean() < 0.5
@@ -172,8 +178,9 @@ def test_per_vertex_and_per_fragment_agree_within_a_level():
     images = {}
     for e, (x0, y0, x1, y1) in regions.items():  # a smooth image: the mesh is exact at its vertices
         y, x = np.mgrid[y0:y1, x0:x1] + 0.5
-        images[e] = np.stack([0.5 + 0.4 * np.sin(x / 37.0), 0.5 + 0.4 * np.cos(y / 29.0),
-                              0.5 + 0.4 * np.sin((x + y) / 53.0)], -1).astype(np.float32)
+        images[e] = np.stack(
+            [0.5 + 0.4 * np.sin(x / 37.0), 0.5 + 0.4 * np.cos(y / 29.0), 0.5 + 0.4 * np.sin((x + y) / 53.0)], -1
+        ).astype(np.float32)
     eyes = _eyes(images)
     a = Framebuffer(*dist.predistort(eyes, VM)).to_uint8().astype(int)
     b = Framebuffer(*dist.predistort_mesh(eyes, VM)).to_uint8().astype(int)

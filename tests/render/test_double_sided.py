@@ -12,16 +12,20 @@ from durer.scene.light import AmbientLight, DirectionalLight
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene
 
-QUAD = TriangleMesh(np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float),
-                    np.array([[0, 1, 2], [0, 2, 3]]))  # faces +Z
+QUAD = TriangleMesh(
+    np.array([[-1, -1, 0], [1, -1, 0], [1, 1, 0], [-1, 1, 0]], float), np.array([[0, 1, 2], [0, 2, 3]])
+)  # faces +Z
 
 
 def scene(double_sided_left, double_sided_right, opacity=1.0):
-    mats = [Material(color=(1, 0, 0), double_sided=double_sided_left, opacity=opacity),
-            Material(color=(0, 1, 0), double_sided=double_sided_right, opacity=opacity)]
+    mats = [
+        Material(color=(1, 0, 0), double_sided=double_sided_left, opacity=opacity),
+        Material(color=(0, 1, 0), double_sided=double_sided_right, opacity=opacity),
+    ]
     return RenderScene.from_instances(
         [Instance(QUAD, mats[0], translate((-1.2, 0, 0))), Instance(QUAD, mats[1], translate((1.2, 0, 0)))],
-        lights=[AmbientLight(intensity=0.2), DirectionalLight(direction=(0, 0, 1))])
+        lights=[AmbientLight(intensity=0.2), DirectionalLight(direction=(0, 0, 1))],
+    )
 
 
 BEHIND = Camera.look_at((0, 0, -6), (0, 0, 0), fov_y_deg=50)  # sees the quads' backs
@@ -32,8 +36,10 @@ def covered(fb):
     return np.isfinite(fb.depth)
 
 
-@pytest.mark.parametrize("camera", [BEHIND, FRONT, Camera.look_at((0, 0, -6), (0, 0, 0), kind="orthographic",
-                                                                 left=-3, right=3, bottom=-2, top=2)])
+@pytest.mark.parametrize(
+    "camera",
+    [BEHIND, FRONT, Camera.look_at((0, 0, -6), (0, 0, 0), kind="orthographic", left=-3, right=3, bottom=-2, top=2)],
+)
 def test_only_single_sided_back_faces_are_culled(camera):
     fb = render_raster(scene(True, False), camera, width=96, height=64)
     left, right = covered(fb)[:, :48], covered(fb)[:, 48:]

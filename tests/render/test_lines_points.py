@@ -28,8 +28,7 @@ RED, BLUE = (1.0, 0.0, 0.0), (0.0, 0.0, 1.0)
 
 def both(scene, **kw):
     """(raster framebuffer, ray traced framebuffer) of one scene and camera."""
-    return (render_raster(scene, CAM, width=W, height=H, **kw),
-            render_raytrace(scene, CAM, width=W, height=H, **kw))
+    return (render_raster(scene, CAM, width=W, height=H, **kw), render_raytrace(scene, CAM, width=W, height=H, **kw))
 
 
 def clip_of(p, camera=CAM):
@@ -97,8 +96,9 @@ def test_a_point_lands_on_the_pixel_the_projection_gives():
         np.testing.assert_allclose(fb.depth[i, j], CAM.view_depth([p])[0], rtol=1e-5)
         assert fb.normal[i, j].tolist() == [0.0, 0.0, 0.0]
     for fb in both(scene, point_size=3):  # a 3 x 3 square centred on that pixel
-        np.testing.assert_array_equal(np.argwhere(fb.object_id == 1),
-                                      [[i + a, j + b] for a in (-1, 0, 1) for b in (-1, 0, 1)])
+        np.testing.assert_array_equal(
+            np.argwhere(fb.object_id == 1), [[i + a, j + b] for a in (-1, 0, 1) for b in (-1, 0, 1)]
+        )
 
 
 def test_points_outside_the_view_volume_are_not_drawn():
@@ -131,9 +131,13 @@ def test_colours_per_segment_and_per_vertex():
 
 
 def test_object_ids_follow_the_scene_graph_order():
-    root = Group([Shape(segment((-1, -0.6, 0), (1, -0.6, 0)), name="low"),
-                  Shape(PointCloud([(0.2, 0.7, 0.0)]), name="dot"),
-                  Shape(segment((-1, 0.3, 0), (1, 0.3, 0)), name="high")])
+    root = Group(
+        [
+            Shape(segment((-1, -0.6, 0), (1, -0.6, 0)), name="low"),
+            Shape(PointCloud([(0.2, 0.7, 0.0)]), name="dot"),
+            Shape(segment((-1, 0.3, 0), (1, 0.3, 0)), name="high"),
+        ]
+    )
     scene = flatten(root, CAM, W, H)
     assert scene.object_names == ("low", "dot", "high")
     assert scene.line_object.tolist() == [0, 2] and scene.point_object.tolist() == [1]
@@ -146,8 +150,9 @@ def test_object_ids_follow_the_scene_graph_order():
 
 def test_flatten_places_lines_and_points_with_their_world_transforms():
     cloud = PointCloud([(0.0, 0.0, 0.0), (1.0, 0.0, 0.0)])
-    move = Transform([Shape(cloud, Material(color=(0.1, 0.2, 0.3)))], translation=(0.0, 2.0, 0.0),
-                     scale=(2.0, 1.0, 1.0))
+    move = Transform(
+        [Shape(cloud, Material(color=(0.1, 0.2, 0.3)))], translation=(0.0, 2.0, 0.0), scale=(2.0, 1.0, 1.0)
+    )
     scene = Scene(Group([move, Shape(segment((0, 0, 0), (0, 0, -1)))]))
     rs = flatten(scene, None)
     np.testing.assert_allclose(rs.point_positions, [[0, 2, 0], [2, 2, 0]])
@@ -155,10 +160,10 @@ def test_flatten_places_lines_and_points_with_their_world_transforms():
     np.testing.assert_array_equal(rs.line_colors, np.ones((1, 2, 3)))  # no material: white
     np.testing.assert_allclose(scene.bounds(), [[0, 0, -1], [2, 2, 0]])
     np.testing.assert_allclose(rs.bounds, [[0, 0, -1], [2, 2, 0]])
-    same = RenderScene.from_instances([Instance(cloud, Material(color=(0.1, 0.2, 0.3)), move.local_matrix),
-                                       segment((0, 0, 0), (0, 0, -1))])
-    for name in ("line_positions", "line_colors", "line_object", "point_positions", "point_colors",
-                 "point_object"):
+    same = RenderScene.from_instances(
+        [Instance(cloud, Material(color=(0.1, 0.2, 0.3)), move.local_matrix), segment((0, 0, 0), (0, 0, -1))]
+    )
+    for name in ("line_positions", "line_colors", "line_object", "point_positions", "point_colors", "point_object"):
         np.testing.assert_array_equal(getattr(rs, name), getattr(same, name))
     # framed automatically, every point of a points-only scene is in the image
     fb = durer.render(Scene(Group([Shape(cloud)])), width=W, height=H)
@@ -207,8 +212,7 @@ def test_supersampling_keeps_lines_and_points_one_pixel_wide():
         np.testing.assert_array_equal(fb.color, plain.color)
     # over a surface: the line is tested against each pixel's nearest sample
     with_quad = RenderScene.from_instances([quad(-1.0)] + items)
-    np.testing.assert_array_equal(render_raster(with_quad, CAM, width=W, height=H, ssaa=2).object_id >= 1,
-                                  plain.mask)
+    np.testing.assert_array_equal(render_raster(with_quad, CAM, width=W, height=H, ssaa=2).object_id >= 1, plain.mask)
 
 
 def test_scenes_without_lines_or_points_keep_the_sparse_fast_path():
@@ -232,9 +236,11 @@ def test_render_accepts_point_clouds_and_a_vertex_only_ply(tmp_path):
     rgb = rng.integers(0, 256, (60, 3))
     path = tmp_path / "points.ply"
     rows = "".join(f"{x!r} {y!r} {z!r} {r} {g} {b}\n" for (x, y, z), (r, g, b) in zip(pts.tolist(), rgb.tolist()))
-    path.write_text("ply\nformat ascii 1.0\nelement vertex 60\nproperty double x\nproperty double y\n"
-                    "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
-                    "end_header\n" + rows)
+    path.write_text(
+        "ply\nformat ascii 1.0\nelement vertex 60\nproperty double x\nproperty double y\n"
+        "property double z\nproperty uchar red\nproperty uchar green\nproperty uchar blue\n"
+        "end_header\n" + rows
+    )
     colours = {tuple(c) for c in (rgb / 255.0).astype(np.float32).tolist()}
     masks = []
     for renderer in ("raster", "raytrace"):
@@ -285,7 +291,8 @@ def test_polylines_and_point_alpha():
         warnings.simplefilter("always")
         RenderScene.from_instances([PointCloud(np.eye(3), colors=[(1, 0, 0, 0.5)] * 3)])
     assert [str(w.message) for w in caught if issubclass(w.category, DurerWarning)] == [
-        "3 points have alpha < 1: points are drawn opaque"]
+        "3 points have alpha < 1: points are drawn opaque"
+    ]
 
 
 def test_a_segment_through_the_near_plane_keeps_its_pixels_and_its_visible_colour():
@@ -293,8 +300,7 @@ def test_a_segment_through_the_near_plane_keeps_its_pixels_and_its_visible_colou
     scene = RenderScene.from_instances([segment(a, b, colors=[RED, BLUE])])
     c = clip_of(np.array([a, b]))
     cover = np.zeros((H, W), np.float32)
-    klines.draw_segments(c[:1], c[1:], np.ones(3, np.float32), np.zeros((H, W, 3), np.float32),
-                         coverage=cover)
+    klines.draw_segments(c[:1], c[1:], np.ones(3, np.float32), np.zeros((H, W, 3), np.float32), coverage=cover)
     t_near = (c[0, 2] + c[0, 3]) / ((c[0, 2] + c[0, 3]) - (c[1, 2] + c[1, 3]))  # z = -w crossing
     for fb in both(scene):
         np.testing.assert_array_equal(fb.mask, cover > 0)

@@ -27,8 +27,7 @@ def test_depth_buffer_holds_metric_view_depth():
     fb = render_raster(scene, FRONT, width=32, height=24)
     assert fb.mask.all()
     np.testing.assert_allclose(fb.depth, 4.0, rtol=1e-5)  # plane z = -1 seen from z = 3
-    empty = render_raster(RenderScene.from_instances([quad(-1.0, (1, 1, 1), size=0.1)]), FRONT,
-                          width=32, height=24)
+    empty = render_raster(RenderScene.from_instances([quad(-1.0, (1, 1, 1), size=0.1)]), FRONT, width=32, height=24)
     assert np.isinf(empty.depth[0, 0]) and empty.object_id[0, 0] == -1
 
 
@@ -48,8 +47,7 @@ def test_transparent_faces_blend_back_to_front_over_the_opaque_ones():
     # back to front: blue, then red over it, then green: 0.5 g + 0.5 (0.5 r + 0.5 b)
     np.testing.assert_allclose(fb.color[20, 20], [0.25, 0.5, 0.25], atol=1e-6)
     # a transparent face behind an opaque one is hidden
-    fb2 = render_raster(RenderScene.from_instances([quad(-2.0, (1, 0, 0), 0.5, 0.5), blue]), FRONT,
-                        width=40, height=40)
+    fb2 = render_raster(RenderScene.from_instances([quad(-2.0, (1, 0, 0), 0.5, 0.5), blue]), FRONT, width=40, height=40)
     np.testing.assert_allclose(fb2.color[20, 20], [0, 0, 1], atol=1e-6)
 
 
@@ -81,8 +79,17 @@ def test_phong_highlight_sits_where_the_mirror_direction_points_at_the_eye():
     assert abs(i - 50) <= 1 and abs(j - 50) <= 1
 
 
-@pytest.mark.parametrize("kwargs", [dict(width=0), dict(height=-4), dict(width=10**6, height=10**6),
-                                    dict(ssaa=0), dict(cull="sideways"), dict(depth_compare="sooner")])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(width=0),
+        dict(height=-4),
+        dict(width=10**6, height=10**6),
+        dict(ssaa=0),
+        dict(cull="sideways"),
+        dict(depth_compare="sooner"),
+    ],
+)
 def test_bad_settings_are_refused_before_allocating(kwargs):
     with pytest.raises(RenderError):
         RasterSettings(**kwargs)

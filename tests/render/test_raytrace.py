@@ -50,6 +50,7 @@ def project(camera, w, h, p):
 
 # --- against the rasterizer -------------------------------------------------------------------------
 
+
 def test_without_recursion_the_tracer_draws_the_rasterizers_phong_image():
     raster = pytest.importorskip("durer.render.raster")
     if not BUNNY.exists():
@@ -59,7 +60,8 @@ def test_without_recursion_the_tracer_draws_the_rasterizers_phong_image():
     mesh = durer.load(BUNNY)
     scene = RenderScene.from_instances(
         [Instance(mesh, Material(color=(0.8, 0.8, 0.8), ka=0.1, kd=0.7, ks=0.2, shininess=32))],
-        [DirectionalLight(direction=(-1, -1, -1)), AmbientLight()])
+        [DirectionalLight(direction=(-1, -1, -1)), AmbientLight()],
+    )
     camera = frame_bounds(scene.bounds)
     w, h = 320, 180
     ref = raster.render_raster(scene, camera, raster.RasterSettings(w, h))
@@ -73,13 +75,26 @@ def test_without_recursion_the_tracer_draws_the_rasterizers_phong_image():
     assert close.mean() > 0.995  # the same surface at the same depth (but a few creases)
 
 
-@pytest.mark.parametrize("camera", [
-    Camera.look_at((0.5, 1.0, 4.0), (0, 0, 0), fov_y_deg=40, near=0.5, far=20),
-    Camera.look_at((0.5, 1.0, 4.0), (0, 0, 0), kind="frustum", left=-0.15, right=0.1,
-                   bottom=-0.08, top=0.1, near=0.5, far=20),
-    Camera.look_at((0.5, 1.0, 4.0), (0, 0, 0), kind="orthographic", left=-1.5, right=1.2,
-                   bottom=-1.0, top=1.3, near=0.5, far=20),
-])
+@pytest.mark.parametrize(
+    "camera",
+    [
+        Camera.look_at((0.5, 1.0, 4.0), (0, 0, 0), fov_y_deg=40, near=0.5, far=20),
+        Camera.look_at(
+            (0.5, 1.0, 4.0), (0, 0, 0), kind="frustum", left=-0.15, right=0.1, bottom=-0.08, top=0.1, near=0.5, far=20
+        ),
+        Camera.look_at(
+            (0.5, 1.0, 4.0),
+            (0, 0, 0),
+            kind="orthographic",
+            left=-1.5,
+            right=1.2,
+            bottom=-1.0,
+            top=1.3,
+            near=0.5,
+            far=20,
+        ),
+    ],
+)
 def test_every_camera_kind_sees_what_the_rasterizer_sees(camera):
     raster = pytest.importorskip("durer.render.raster")
     scene = RenderScene.from_instances([Instance(icosphere(1.0, 3), unlit((1, 1, 1)))])
@@ -91,6 +106,7 @@ def test_every_camera_kind_sees_what_the_rasterizer_sees(camera):
 
 # --- optics -------------------------------------------------------------------------------------------
 
+
 def checker_at(x, y, c0, c1):
     """Colour of a unit checkerboard in (u, v) = (x, y): c0 on the even squares."""
     odd = (np.floor(x) + np.floor(y)) % 2 == 1
@@ -101,12 +117,12 @@ def test_a_glass_slab_shifts_a_ray_by_the_analytic_offset_and_keeps_its_directio
     theta, thick, n_glass = math.radians(40.0), 1.0, 1.5
     c0, c1 = np.array([1.0, 0.2, 0.2]), np.array([0.1, 0.1, 0.9])
     slab = ShapeInstance("box", Material(**GLASS, ior=n_glass), place(s=(50, 50, thick / 2)))
-    target = ShapeInstance("plane", unlit(tuple(c0), checker_color=tuple(c1), checker_scale=1.0),
-                           place((0, 0, -3), rot=rot_x(90)))  # faces +z, uv = (x, y)
+    target = ShapeInstance(
+        "plane", unlit(tuple(c0), checker_color=tuple(c1), checker_scale=1.0), place((0, 0, -3), rot=rot_x(90))
+    )  # faces +z, uv = (x, y)
     scene = RenderScene.from_instances([slab, target])
     d = np.array([0.0, -math.sin(theta), -math.cos(theta)])
-    cam = Camera.look_at(-10 * d, (0, 0, 0), kind="orthographic", left=-1, right=1, bottom=-1,
-                         top=1, near=0.1, far=100)
+    cam = Camera.look_at(-10 * d, (0, 0, 0), kind="orthographic", left=-1, right=1, bottom=-1, top=1, near=0.1, far=100)
     n = 64
     fb = render_raytrace(scene, cam, width=n, height=n)
     o, dirs = primary_rays(cam, n, n)
@@ -143,11 +159,14 @@ def prism(n_glass):
     return Instance(mesh, Material(**GLASS, ior=n_glass))
 
 
-@pytest.mark.parametrize("n_glass, expected", [
-    (math.sqrt(2) * 1.001, (1.0, 0.0, 0.0)),  # critical angle just under 45 degrees: reflected
-    (math.sqrt(2) * 0.999, (0.0, 1.0, 0.0)),  # just over: refracted out of the hypotenuse
-    (1.3, (0.0, 1.0, 0.0)),
-])
+@pytest.mark.parametrize(
+    "n_glass, expected",
+    [
+        (math.sqrt(2) * 1.001, (1.0, 0.0, 0.0)),  # critical angle just under 45 degrees: reflected
+        (math.sqrt(2) * 0.999, (0.0, 1.0, 0.0)),  # just over: refracted out of the hypotenuse
+        (1.3, (0.0, 1.0, 0.0)),
+    ],
+)
 def test_at_the_critical_angle_refraction_turns_into_total_internal_reflection(n_glass, expected):
     # the rays meet the hypotenuse at 45 degrees; totally reflected they leave through the left
     # face towards the red wall at x = -10, refracted they reach the green wall at z = -5
@@ -155,15 +174,17 @@ def test_at_the_critical_angle_refraction_turns_into_total_internal_reflection(n
     red = ShapeInstance("plane", unlit((1, 0, 0)), place((-10, 0, 0), rot=to_x))
     green = ShapeInstance("plane", unlit((0, 1, 0)), place((0, 0, -5), rot=rot_x(90)))
     scene = RenderScene.from_instances([prism(n_glass), red, green])
-    cam = Camera.look_at((0.5, 0, 5), (0.5, 0, 0), kind="orthographic", left=-0.3, right=0.3,
-                         bottom=-0.3, top=0.3, near=0.1, far=100)
+    cam = Camera.look_at(
+        (0.5, 0, 5), (0.5, 0, 0), kind="orthographic", left=-0.3, right=0.3, bottom=-0.3, top=0.3, near=0.1, far=100
+    )
     fb = render_raytrace(scene, cam, width=9, height=9)
     np.testing.assert_allclose(fb.color.reshape(-1, 3), np.tile(expected, (81, 1)), atol=1e-6)
 
 
 def test_a_mirror_facing_the_camera_shows_what_is_behind_the_camera():
-    mirror = ShapeInstance("plane", Material(color=(1, 1, 1), ka=0, kd=0, ks=0, kr=1.0),
-                           place((0, 0, -5), rot=rot_x(90)))
+    mirror = ShapeInstance(
+        "plane", Material(color=(1, 1, 1), ka=0, kd=0, ks=0, kr=1.0), place((0, 0, -5), rot=rot_x(90))
+    )
     ball = ShapeInstance("sphere", unlit((1, 0, 0)), place((0.5, 0.3, 4.0), 0.5))
     scene = RenderScene.from_instances([mirror, ball])
     cam = Camera.look_at((0, 0, 0), (0, 0, -1), fov_y_deg=60, near=0.1, far=100)
@@ -180,8 +201,8 @@ def test_a_mirror_facing_the_camera_shows_what_is_behind_the_camera():
 def shadow_scene(ball):
     floor = ShapeInstance("plane", Material(color=(1, 1, 1), ka=0.1, kd=0.8, ks=0.0))
     return RenderScene.from_instances(
-        [floor, ShapeInstance("sphere", ball, place((0, 1, 0), 0.5))],
-        [PointLight(position=(0, 5, 0)), AmbientLight()])
+        [floor, ShapeInstance("sphere", ball, place((0, 1, 0), 0.5))], [PointLight(position=(0, 5, 0)), AmbientLight()]
+    )
 
 
 SHADOW_CAM = Camera.look_at((0, 2, 4), (0, 0, 0), fov_y_deg=40, near=0.1, far=100)
@@ -220,9 +241,11 @@ def test_a_translucent_sheet_lying_on_the_floor_shows_the_floor_through_it():
     sheet = TriangleMesh(corners, np.array([[0, 2, 1], [0, 3, 2]]))
     for floor_kind in ("shape", "mesh"):
         floor_mat = unlit((1, 1, 1))
-        floor = (ShapeInstance("plane", floor_mat) if floor_kind == "shape"
-                 else Instance(TriangleMesh(4 * corners, np.array([[0, 2, 1], [0, 3, 2]])),
-                               floor_mat))
+        floor = (
+            ShapeInstance("plane", floor_mat)
+            if floor_kind == "shape"
+            else Instance(TriangleMesh(4 * corners, np.array([[0, 2, 1], [0, 3, 2]])), floor_mat)
+        )
         scene = RenderScene.from_instances([floor, Instance(sheet, unlit((1, 0, 0), opacity=0.5))])
         x, z = rng.uniform(-0.2, 0.2, 2)
         cam = Camera.look_at((x, 3.0, z), (x, 0, z), (0, 0, -1), fov_y_deg=20, near=0.1, far=10)
@@ -236,35 +259,38 @@ def test_a_translucent_sheet_lying_on_the_floor_shows_the_floor_through_it():
 
 # --- against the textbook tracer -------------------------------------------------------------------
 
+
 def whitted_spec():
     """WHITTED-like: a checkered floor, a mirror ball, a glass ball, a red ball, two lights."""
     floor = orc.Mat((0.2, 0.2, 0.2), 0.1, 0.8, 0.0, checker=(0.9, 0.9, 0.9))
-    spheres = [((-1.2, 1, 0), 1.0, orc.Mat((1, 1, 1), 0.1, 0.1, 0.5, 64, kr=0.8)),
-               ((1.2, 1, 0.5), 1.0, orc.Mat((1, 1, 1), 0.1, 0.05, 0.5, 128, kt=0.9, ior=1.5)),
-               ((0, 0.5, -2), 0.5, orc.Mat((0.9, 0.1, 0.1), 0.1, 0.8, 0.3, 16))]
+    spheres = [
+        ((-1.2, 1, 0), 1.0, orc.Mat((1, 1, 1), 0.1, 0.1, 0.5, 64, kr=0.8)),
+        ((1.2, 1, 0.5), 1.0, orc.Mat((1, 1, 1), 0.1, 0.05, 0.5, 128, kt=0.9, ior=1.5)),
+        ((0, 0.5, -2), 0.5, orc.Mat((0.9, 0.1, 0.1), 0.1, 0.8, 0.3, 16)),
+    ]
     lights = [((5, 8, 5), (0.7, 0.7, 0.7)), ((-5, 6, 3), (0.7, 0.7, 0.7))]
     return floor, spheres, lights
 
 
 def as_durer(m):
     extra = {"checker_color": m.checker, "checker_scale": 1.0} if m.checker else {}
-    return Material(color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess, kr=m.kr,
-                    kt=m.kt, ior=m.ior, **extra)
+    return Material(
+        color=m.color, ka=m.ka, kd=m.kd, ks=m.ks, shininess=m.shininess, kr=m.kr, kt=m.kt, ior=m.ior, **extra
+    )
 
 
-@pytest.mark.parametrize("options", [{}, {"fresnel": True}, {"transparent_shadows": True},
-                                     {"max_depth": 2}])
+@pytest.mark.parametrize("options", [{}, {"fresnel": True}, {"transparent_shadows": True}, {"max_depth": 2}])
 def test_the_tracer_agrees_with_the_textbook_recursion(options):
     floor, spheres, lights = whitted_spec()
     inst = [ShapeInstance("plane", as_durer(floor), extent=1e5)]  # the textbook's is infinite
     inst += [ShapeInstance("sphere", as_durer(m), place(c, r)) for c, r, m in spheres]
-    scene = RenderScene.from_instances(inst, [PointLight(position=p, color=c) for p, c in lights]
-                                       + [AmbientLight()])
+    scene = RenderScene.from_instances(inst, [PointLight(position=p, color=c) for p, c in lights] + [AmbientLight()])
     eye, target, fov, w, h = (0, 2.5, 7), (0, 1, 0), 45.0, 40, 24
     cam = Camera.look_at(eye, target, fov_y_deg=fov, near=1e-3, far=1e4)
     fb = render_raytrace(scene, cam, width=w, height=h, **options)
-    world = orc.World([orc.Plane(0.0, floor)] + [orc.Sphere(c, r, m) for c, r, m in spheres],
-                      lights, eps=1e-8 * 7.0, **options)
+    world = orc.World(
+        [orc.Plane(0.0, floor)] + [orc.Sphere(c, r, m) for c, r, m in spheres], lights, eps=1e-8 * 7.0, **options
+    )
     ref = orc.render(world, eye, target, fov, w, h)
     diff = np.abs(fb.color - ref).max(axis=2)
     assert np.mean(diff < 1e-5) >= 0.995  # the same rays: equal but for a grazing hit or so
@@ -272,6 +298,7 @@ def test_the_tracer_agrees_with_the_textbook_recursion(options):
 
 
 # --- anti-aliasing ----------------------------------------------------------------------------------
+
 
 def edge_scene():
     ball = ShapeInstance("sphere", unlit((1, 1, 1)), place((0, 0, 0), 1.0))
@@ -323,6 +350,7 @@ def test_a_regular_grid_of_samples_gives_fractional_coverage_on_edges():
 
 # --- buffers, stats, odd scenes --------------------------------------------------------------------
 
+
 def test_depth_normal_object_and_background():
     wall = ShapeInstance("plane", unlit((0.5, 0.5, 0.5)), place((0, 0, -3), rot=rot_x(90)))
     ball = ShapeInstance("sphere", unlit((1, 0, 0)), place((0, 0, 0), 0.5))
@@ -333,8 +361,13 @@ def test_depth_normal_object_and_background():
     np.testing.assert_allclose(fb.normal[20, 20], [0, 0, 1], atol=1e-6)
     assert fb.object_id[2, 2] == 0 and fb.depth[2, 2] == pytest.approx(7.0, abs=1e-5)
     # the wall is 7 units away along the view axis: beyond a far plane at 6.9, as in a rasterizer
-    far = render_raytrace(scene, Camera.look_at((0, 0, 4), (0, 0, 0), fov_y_deg=40, near=0.1,
-                                                far=6.9), width=41, height=41, background=(0, 0, 0.25))
+    far = render_raytrace(
+        scene,
+        Camera.look_at((0, 0, 4), (0, 0, 0), fov_y_deg=40, near=0.1, far=6.9),
+        width=41,
+        height=41,
+        background=(0, 0, 0.25),
+    )
     assert far.object_id[2, 2] == -1 and np.isinf(far.depth[2, 2]) and far.alpha[2, 2] == 0
     np.testing.assert_allclose(far.color[2, 2], [0, 0, 0.25])
 
@@ -352,10 +385,12 @@ def test_depth_normals_and_ids_are_traced_only_when_read():
 def test_the_cutoff_stops_rays_of_negligible_weight():
     _, cam = edge_scene()
     dim = RenderScene.from_instances(
-        [ShapeInstance("sphere", Material(kr=0.003), place((0, 0, 0), 1.0))], [AmbientLight()])
+        [ShapeInstance("sphere", Material(kr=0.003), place((0, 0, 0), 1.0))], [AmbientLight()]
+    )
     assert render_raytrace(dim, cam, width=16, height=16).stats["secondary_rays"] == 0
     bright = RenderScene.from_instances(
-        [ShapeInstance("sphere", Material(kr=0.01), place((0, 0, 0), 1.0))], [AmbientLight()])
+        [ShapeInstance("sphere", Material(kr=0.01), place((0, 0, 0), 1.0))], [AmbientLight()]
+    )
     assert render_raytrace(bright, cam, width=16, height=16).stats["secondary_rays"] > 0
 
 
@@ -382,20 +417,23 @@ def test_degenerate_triangles_and_an_empty_scene_render():
         render_raytrace(empty, cam, width=8, height=8, background=(0.2, 0.3, 0.4))
 
 
-@pytest.mark.parametrize("bad, match", [
-    ({"max_depth": 65}, "max_depth must be at most 64"),
-    ({"max_depth": 0}, "max_depth"),
-    ({"samples": 0}, "samples"),
-    ({"sampling": "random"}, "sampling"),
-    ({"cutoff": -0.1}, "cutoff"),
-    ({"cutoff": 1.0}, "cutoff"),
-    ({"seed": -1}, "seed"),
-    ({"background": (1, 2)}, "background"),
-    ({"width": 0}, "width"),
-    ({"width": 100000}, "too large"),
-    ({"threads": 0}, "threads"),
-    ({"bogus": 1}, "unknown"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        ({"max_depth": 65}, "max_depth must be at most 64"),
+        ({"max_depth": 0}, "max_depth"),
+        ({"samples": 0}, "samples"),
+        ({"sampling": "random"}, "sampling"),
+        ({"cutoff": -0.1}, "cutoff"),
+        ({"cutoff": 1.0}, "cutoff"),
+        ({"seed": -1}, "seed"),
+        ({"background": (1, 2)}, "background"),
+        ({"width": 0}, "width"),
+        ({"width": 100000}, "too large"),
+        ({"threads": 0}, "threads"),
+        ({"bogus": 1}, "unknown"),
+    ],
+)
 def test_bad_settings_are_refused(bad, match):
     scene, cam = edge_scene()
     with pytest.raises(RenderError, match=match):
@@ -422,6 +460,7 @@ def test_bad_inputs_are_refused():
 
 # --- the rasterizer's options --------------------------------------------------------------------
 
+
 def test_the_rasterizers_options_are_ray_tracing_settings_with_its_defaults_and_checks():
     from dataclasses import fields
 
@@ -433,9 +472,8 @@ def test_the_rasterizers_options_are_ray_tracing_settings_with_its_defaults_and_
     for name in shared:
         assert name in names
         assert getattr(rt.raster_view(), name) == getattr(ra, name)
-    for bad in ({"cull": "sideways"}, {"shading": "toon"}, {"wireframe": "dotted"},
-                {"line_color": (1, 2)}):
-        (name, _value), = bad.items()
+    for bad in ({"cull": "sideways"}, {"shading": "toon"}, {"wireframe": "dotted"}, {"line_color": (1, 2)}):
+        ((name, _value),) = bad.items()
         with pytest.raises(RenderError, match=name) as raster_error:
             RasterSettings(**bad)
         with pytest.raises(RenderError, match=name) as tracer_error:
@@ -462,14 +500,12 @@ def test_a_transparent_background_gives_rgba_with_alpha_zero_where_rays_miss():
     from durer.render.raster import RasterSettings, render_raster
 
     scene, cam = edge_scene()
-    fb = render_raytrace(scene, cam, width=24, height=18, transparent_background=True,
-                         background=(0.2, 0.3, 0.4))
+    fb = render_raytrace(scene, cam, width=24, height=18, transparent_background=True, background=(0.2, 0.3, 0.4))
     img = fb.to_uint8()
     assert img.shape == (18, 24, 4)
     np.testing.assert_array_equal(img[..., 3] == 0, ~fb.mask)
     assert (img[..., 3][fb.mask] == 255).all()
-    ref = render_raster(scene, cam, RasterSettings(24, 18, transparent_background=True,
-                                                   background=(0.2, 0.3, 0.4)))
+    ref = render_raster(scene, cam, RasterSettings(24, 18, transparent_background=True, background=(0.2, 0.3, 0.4)))
     assert (ref.to_uint8()[..., 3] != img[..., 3]).sum() <= 4  # silhouette ties
     assert render_raytrace(scene, cam, width=8, height=8).to_uint8().shape == (8, 8, 3)
 
@@ -479,8 +515,7 @@ def test_a_shading_override_applies_to_every_material_as_in_the_rasterizer(shadi
     from durer.render.raster import RasterSettings, render_raster
 
     ball = Instance(icosphere(1.0, 3), Material(color=(0.9, 0.5, 0.2), ka=0.1, kd=0.8, ks=0.3))
-    scene = RenderScene.from_instances([ball], [DirectionalLight(direction=(-1, -1, -1)),
-                                                AmbientLight()])
+    scene = RenderScene.from_instances([ball], [DirectionalLight(direction=(-1, -1, -1)), AmbientLight()])
     cam = Camera.look_at((0, 0, 4), (0, 0, 0), fov_y_deg=40, near=2.0, far=6.0)
     w = h = 48
     fb = render_raytrace(scene, cam, width=w, height=h, shading=shading)
@@ -507,8 +542,9 @@ def open_sheet(double_sided=False):
     return RenderScene.from_instances([Instance(sheet, unlit((1, 1, 1), double_sided=double_sided))])
 
 
-@pytest.mark.parametrize("cull, front_seen, back_seen", [("back", True, False), ("front", False, True),
-                                                         ("none", True, True)])
+@pytest.mark.parametrize(
+    "cull, front_seen, back_seen", [("back", True, False), ("front", False, True), ("none", True, True)]
+)
 def test_culling_of_camera_rays_matches_the_rasterizer(cull, front_seen, back_seen):
     from durer.render.raster import RasterSettings, render_raster
 
@@ -522,12 +558,12 @@ def test_culling_of_camera_rays_matches_the_rasterizer(cull, front_seen, back_se
             assert fb.mask[8, 8] == (seen or sided)  # double-sided faces are never culled
             assert (fb.object_id[8, 8] == 0) == (seen or sided)
             np.testing.assert_array_equal(fb.mask, ref.mask)
-    mirror = ShapeInstance("plane", Material(color=(1, 1, 1), ka=0, kd=0, ks=0, kr=1.0),
-                           place((0, 0, -5), rot=rot_x(90)))
+    mirror = ShapeInstance(
+        "plane", Material(color=(1, 1, 1), ka=0, kd=0, ks=0, kr=1.0), place((0, 0, -5), rot=rot_x(90))
+    )
     ball = ShapeInstance("sphere", unlit((1, 0, 0)), place((0, 0, 4.0), 0.5))
     cam = Camera.look_at((0, 0, 0), (0, 0, -1), fov_y_deg=30)  # the ball is behind the camera
-    seen = render_raytrace(RenderScene.from_instances([mirror, ball]), cam, width=15, height=15,
-                           cull=cull)
+    seen = render_raytrace(RenderScene.from_instances([mirror, ball]), cam, width=15, height=15, cull=cull)
     if front_seen:  # reflected rays are never culled: the mirror shows the ball's back
         np.testing.assert_allclose(seen.color[7, 7], [1, 0, 0])
 
@@ -554,7 +590,9 @@ def test_wireframe_edges_are_the_rasterizers_drawn_over_the_traced_image(mode):
     else:
         np.testing.assert_array_equal(fb.color[~ours], plain.color[~ours])
     if mode in ("visible", "hidden-line"):  # the edges of the far side are hidden
-        assert ours.sum() < 0.75 * line(render_raytrace(scene, cam, width=w, height=h,
-                                                        wireframe="over",
-                                                        line_color=(1, 0, 1)).color).sum()
+        assert (
+            ours.sum()
+            < 0.75
+            * line(render_raytrace(scene, cam, width=w, height=h, wireframe="over", line_color=(1, 0, 1)).color).sum()
+        )
     np.testing.assert_array_equal(fb.object_id, plain.object_id)  # the buffers stay the surfaces'

@@ -27,11 +27,12 @@ def dark_speckles(color, drop=0.05):
     y = np.asarray(color, float).mean(axis=2)
     h, w = y.shape
     core = y[1:-1, 1:-1]
-    around = [y[1 + i:h - 1 + i, 1 + j:w - 1 + j] for i in (-1, 0, 1) for j in (-1, 0, 1) if i or j]
+    around = [y[1 + i : h - 1 + i, 1 + j : w - 1 + j] for i in (-1, 0, 1) for j in (-1, 0, 1) if i or j]
     return int(np.all([a - core > drop for a in around], axis=0).sum())
 
 
 # --- the shadow terminator ----------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("subdivisions", [1, 2])
 def test_the_lit_side_of_a_smooth_low_poly_sphere_is_lambert_of_its_interpolated_normal(subdivisions):
@@ -42,8 +43,7 @@ def test_the_lit_side_of_a_smooth_low_poly_sphere_is_lambert_of_its_interpolated
     sphere = Instance(icosphere(1.0, subdivisions), Material(**MATTE))
     to_light = np.array([0.9, 0.25, 0.35])
     to_light /= np.linalg.norm(to_light)  # the terminator runs across the visible half
-    scene = RenderScene.from_instances([sphere], [DirectionalLight(direction=-to_light),
-                                                  AmbientLight()])
+    scene = RenderScene.from_instances([sphere], [DirectionalLight(direction=-to_light), AmbientLight()])
     cam = Camera.look_at((0, 0, 4), (0, 0, 0), fov_y_deg=35)
     w = h = 96
     fb = render_raytrace(scene, cam, width=w, height=h)
@@ -69,8 +69,7 @@ def test_the_terminator_point_still_receives_the_shadows_of_other_objects():
     edge): a small ball just above the top of a smooth sphere still shades it."""
     receiver = Instance(icosphere(1.0, 2), Material(**MATTE))
     occluder = ShapeInstance("sphere", Material(**MATTE), _translate(0, 1.5, 0) @ np.diag([0.15, 0.15, 0.15, 1]))
-    scene = RenderScene.from_instances([receiver, occluder],
-                                       [PointLight(position=(0, 6, 0)), AmbientLight()])
+    scene = RenderScene.from_instances([receiver, occluder], [PointLight(position=(0, 6, 0)), AmbientLight()])
     cam = Camera.look_at((0, 3, 3), (0, 1, 0), fov_y_deg=30)
     fb = render_raytrace(scene, cam, width=41, height=41)  # pixel (20, 20) sees the top
     assert fb.object_id[20, 20] == 0
@@ -98,12 +97,14 @@ def test_a_scanned_mesh_has_few_shadow_specks(light):
         pytest.skip(f"{path} is not there")
     import durer
 
-    scene = RenderScene.from_instances([Instance(durer.load(path), Material(**MATTE))],
-                                       [DirectionalLight(direction=light), AmbientLight()])
+    scene = RenderScene.from_instances(
+        [Instance(durer.load(path), Material(**MATTE))], [DirectionalLight(direction=light), AmbientLight()]
+    )
     lo, hi = scene.bounds
     size = float(np.linalg.norm(hi - lo))
-    cam = Camera.look_at(0.5 * (lo + hi) + size * np.array([0, 0.2, 1.5]), 0.5 * (lo + hi),
-                         fov_y_deg=40, near=0.01 * size, far=10 * size)
+    cam = Camera.look_at(
+        0.5 * (lo + hi) + size * np.array([0, 0.2, 1.5]), 0.5 * (lo + hi), fov_y_deg=40, near=0.01 * size, far=10 * size
+    )
     w, h = 400, 300
     fb = render_raytrace(scene, cam, width=w, height=h)
     lit = render_raytrace(scene, cam, width=w, height=h, shadows=False)
@@ -116,6 +117,7 @@ def test_a_scanned_mesh_has_few_shadow_specks(light):
 
 
 # --- self-intersection ---------------------------------------------------------------------------
+
 
 @pytest.mark.parametrize("far", [0.0, 1e6])
 def test_a_small_scene_far_from_the_origin_keeps_its_contact_shadow(far):
@@ -130,7 +132,8 @@ def test_a_small_scene_far_from_the_origin_keeps_its_contact_shadow(far):
     floor = ShapeInstance("plane", Material(**MATTE), place)
     scene = RenderScene.from_instances(
         [floor, ShapeInstance("sphere", Material(color=(1, 0, 0)), ball)],
-        [PointLight(position=(far, 5 * s, 0)), AmbientLight()])
+        [PointLight(position=(far, 5 * s, 0)), AmbientLight()],
+    )
     cam = Camera.look_at((far, 2 * s, 4 * s), (far, 0, 0), fov_y_deg=40, near=0.1 * s, far=100 * s)
     fb = render_raytrace(scene, cam, width=33, height=33)  # pixel (16, 16) sees the origin
     np.testing.assert_allclose(fb.color[16, 16], [0.1, 0.1, 0.1], atol=1e-6)  # ka C Ia
@@ -138,6 +141,7 @@ def test_a_small_scene_far_from_the_origin_keeps_its_contact_shadow(far):
 
 
 # --- texture filtering ---------------------------------------------------------------------------
+
 
 def checker(n=256, squares=32):
     i = np.arange(n) * squares // n
@@ -150,8 +154,7 @@ def grazing_plane(kind, filter="trilinear"):
     mat = Material(color=(1, 1, 1), shading="unlit", texture=checker(32, 4), filter=filter)
     if kind == "mesh":
         grid = plane_grid(40.0, 40.0, 1, 1)
-        floor = Instance(TriangleMesh(grid.vertices, grid.faces, normals=grid.normals,
-                                      uvs=grid.uvs * 10.0), mat)
+        floor = Instance(TriangleMesh(grid.vertices, grid.faces, normals=grid.normals, uvs=grid.uvs * 10.0), mat)
     else:  # the analytic plane: uv = (x, -z) / 4, a texture repeat every 4 units
         floor = ShapeInstance("plane", mat, np.diag([4.0, 1.0, 4.0, 1.0]), extent=5.0)
     cam = Camera.look_at((0, 1.0, 19.5), (0, 0, 0), fov_y_deg=30, near=0.1, far=100)
@@ -188,15 +191,18 @@ def test_a_mirror_filters_what_it_reflects_by_the_length_of_the_path():
     """Seen in a flat mirror, a texture is as far as the path through the mirror: its level of
     detail there is that of the texture seen straight at that distance."""
     tex = Material(color=(1, 1, 1), shading="unlit", texture=checker(256, 64))
-    wall = TriangleMesh(np.array([[-4, -4, 0], [4, -4, 0], [4, 4, 0], [-4, 4, 0]], float),
-                        np.array([[0, 1, 2], [0, 2, 3]]), uvs=np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float))
+    wall = TriangleMesh(
+        np.array([[-4, -4, 0], [4, -4, 0], [4, 4, 0], [-4, 4, 0]], float),
+        np.array([[0, 1, 2], [0, 2, 3]]),
+        uvs=np.array([[0, 0], [1, 0], [1, 1], [0, 1]], float),
+    )
     mirror = Material(color=(1, 1, 1), ka=0, kd=0, ks=0, kr=1.0)
-    quad = TriangleMesh(np.array([[-20, -20, 0], [20, -20, 0], [20, 20, 0], [-20, 20, 0]], float),
-                        np.array([[0, 1, 2], [0, 2, 3]]))
+    quad = TriangleMesh(
+        np.array([[-20, -20, 0], [20, -20, 0], [20, 20, 0], [-20, 20, 0]], float), np.array([[0, 1, 2], [0, 2, 3]])
+    )
     # the camera at z = 10 looks down -z at a mirror at z = 0; the wall behind it, at z = 30,
     # faces the mirror: its image lies 40 away, as far as the wall seen straight from z = -10
-    seen = RenderScene.from_instances([Instance(quad, mirror),
-                                       Instance(wall, tex, _turn_y(30.0))])
+    seen = RenderScene.from_instances([Instance(quad, mirror), Instance(wall, tex, _turn_y(30.0))])
     cam = Camera.look_at((0, 0, 10), (0, 0, 0), fov_y_deg=20, near=0.1, far=100)
     direct = RenderScene.from_instances([Instance(wall, tex)])
     cam_direct = Camera.look_at((0, 0, 40), (0, 0, 0), fov_y_deg=20, near=0.1, far=100)
@@ -218,9 +224,7 @@ def _turn_y(z):
 def test_grazing_footprint_gives_the_coarsest_level_not_a_division_by_zero():
     from durer.kernels.texture import footprint_duv
 
-    duv = footprint_duv((0.01, 0, 0, 0, 0.01, 0, 1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (1.0, 0, 0),
-                        (0, 0, 1.0))
+    duv = footprint_duv((0.01, 0, 0, 0, 0.01, 0, 1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (1.0, 0, 0), (0, 0, 1.0))
     assert all(math.isfinite(x) for x in duv)
-    straight = footprint_duv((0.01, 0, 0, 0, 0, 0.01, 0.0, -1.0, 0.0), (0.0, 1.0, 0.0),
-                             (1.0, 0, 0), (0, 0, 1.0))
+    straight = footprint_duv((0.01, 0, 0, 0, 0, 0.01, 0.0, -1.0, 0.0), (0.0, 1.0, 0.0), (1.0, 0, 0), (0, 0, 1.0))
     assert straight == pytest.approx((0.01, 0.0, 0.0, 0.01))  # head-on: the offsets themselves

@@ -25,19 +25,21 @@ def quad(x0, x1, y0, y1, z):
 
 
 def both(scene, camera, w, h, **options):
-    return (render_raster(scene, camera, RasterSettings(w, h, **options)),
-            render_raytrace(scene, camera, width=w, height=h, **options))
+    return (
+        render_raster(scene, camera, RasterSettings(w, h, **options)),
+        render_raytrace(scene, camera, width=w, height=h, **options),
+    )
 
 
 def test_a_transparent_surface_writes_colour_and_alpha_but_never_the_buffers():
     """The rule, in both renderers: depth, normal and object id are the first opaque surface's
     (a transparent one in front never writes them); alpha is the coverage by opacity."""
     wall = Instance(quad(-2, 0, -2, 2, -1.0), Material(color=(1, 0, 0), shading="unlit"), name="wall")
-    sheet = Instance(quad(-1, 1, -1, 1, 0.0), Material(color=(0, 0, 1), shading="unlit", opacity=0.4),
-                     name="sheet")
+    sheet = Instance(quad(-1, 1, -1, 1, 0.0), Material(color=(0, 0, 1), shading="unlit", opacity=0.4), name="sheet")
     scene = RenderScene.from_instances([wall, sheet])
-    cam = Camera.look_at((0, 0, 5), (0, 0, 0), kind="orthographic", left=-2, right=2, bottom=-2,
-                         top=2, near=0.5, far=20)
+    cam = Camera.look_at(
+        (0, 0, 5), (0, 0, 0), kind="orthographic", left=-2, right=2, bottom=-2, top=2, near=0.5, far=20
+    )
     w = h = 40
     x = (np.arange(w) + 0.5) / w * 4 - 2  # pixel centres in world x (and y, downwards)
     y = -x
@@ -53,8 +55,7 @@ def test_a_transparent_surface_writes_colour_and_alpha_but_never_the_buffers():
         over_wall = on_sheet & on_wall
         np.testing.assert_allclose(fb.color[over_wall], [[0.6, 0, 0.4]] * over_wall.sum(), atol=1e-5)
         over_nothing = on_sheet & ~on_wall
-        np.testing.assert_allclose(fb.color[over_nothing], [[0, 0.6, 0.4]] * over_nothing.sum(),
-                                   atol=1e-5)
+        np.testing.assert_allclose(fb.color[over_nothing], [[0, 0.6, 0.4]] * over_nothing.sum(), atol=1e-5)
         np.testing.assert_array_equal(fb.normal[~on_wall], 0.0)
 
 
@@ -101,8 +102,7 @@ def test_the_buffers_agree_on_real_meshes(name):
     import durer
 
     mesh = durer.load(path)
-    scene = RenderScene.from_instances([Instance(mesh)], [DirectionalLight(direction=(-1, -1, -1)),
-                                                           AmbientLight()])
+    scene = RenderScene.from_instances([Instance(mesh)], [DirectionalLight(direction=(-1, -1, -1)), AmbientLight()])
     cam = frame_bounds(scene.bounds)
     ra, rt = both(scene, cam, 160, 120)
     assert ra.mask.mean() > 0.05
@@ -128,8 +128,10 @@ def test_the_buffers_agree_with_culling_off_and_on_front_faces():
     box = prim.box(1.0)
     keep = np.flatnonzero(box.vertices[box.faces].mean(axis=1)[:, 1] < 0.49)  # drop the lid
     mesh = TriangleMesh(box.vertices, box.faces[keep], normals=box.normals)
-    scene = RenderScene.from_instances([Instance(mesh, Material(color=(0.8, 0.7, 0.6)))],
-                                       [DirectionalLight(direction=(-0.3, -1, -0.5)), AmbientLight()])
+    scene = RenderScene.from_instances(
+        [Instance(mesh, Material(color=(0.8, 0.7, 0.6)))],
+        [DirectionalLight(direction=(-0.3, -1, -0.5)), AmbientLight()],
+    )
     cam = Camera.look_at((0.6, 2.0, 1.4), (0, 0, 0), fov_y_deg=40)
     for cull in ("back", "front", "none"):
         ra, rt = both(scene, cam, 80, 60, cull=cull)

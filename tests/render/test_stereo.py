@@ -36,8 +36,9 @@ def ball(center, radius, color=(0.8, 0.8, 0.8)):
 
 
 def scene_of(*instances):
-    return RenderScene.from_instances(list(instances), lights=[
-        AmbientLight(intensity=1.0), DirectionalLight(direction=(-0.3, -0.5, -1.0))])
+    return RenderScene.from_instances(
+        list(instances), lights=[AmbientLight(intensity=1.0), DirectionalLight(direction=(-0.3, -0.5, -1.0))]
+    )
 
 
 def relative_to_lens(hmd, eye, xy):
@@ -109,7 +110,7 @@ def test_the_composed_frame_and_each_eye():
         # metric depth of the ball's nearest point, in the eye's frame: about 0.75 m
         assert fb.depth[fb.mask].min() == pytest.approx(np.hypot(1.0, SMALL.eye_offset(eye)) - 0.25, abs=0.01)
     # the ball shows in both halves, inside the lenses
-    assert frame.mask[:, : W // 2].any() and frame.mask[:, W // 2:].any()
+    assert frame.mask[:, : W // 2].any() and frame.mask[:, W // 2 :].any()
     assert repr(frame).startswith("<StereoFrame 384x216")
 
 
@@ -165,8 +166,7 @@ def test_screen_mode_has_no_parallax_at_the_convergence_distance():
     cams = stereo_cameras(SMALL, HEAD, mode="screen", convergence=2.0)
     w, h = SMALL.viewport("left")[2:]
     p = [(0.1, -0.2, -2.0)]
-    np.testing.assert_allclose(project_pixels(p, cams["left"], w, h), project_pixels(p, cams["right"], w, h),
-                               atol=1e-9)
+    np.testing.assert_allclose(project_pixels(p, cams["left"], w, h), project_pixels(p, cams["right"], w, h), atol=1e-9)
 
 
 def test_refused_options():
@@ -197,7 +197,8 @@ def test_the_short_way_in_and_a_scene_files_hmd(tmp_path):
         "    translation: [0, 0, -4]\n"
         "    children: [{type: shape, geometry: sphere, material: {color: [1, 1, 1]}}]\n"
         "  - type: transform\n"
-        "    children: [{type: camera, near: 0.05, far: 50}]\n")
+        "    children: [{type: camera, near: 0.05, far: 50}]\n"
+    )
     frame = durer.render_stereo(path)
     assert frame.hmd.ipd == 62.0 and (frame.width, frame.height) == (256, 144)
     assert frame.left.mask.any() and frame.right.mask.any()
@@ -226,7 +227,7 @@ def test_a_rendered_straight_bar_is_seen_straight_through_the_lens():
     centres = (band * (np.arange(lo, hi) + 0.5)).sum(1) / band.sum(1)
     fit = np.polyval(np.polyfit(rows, centres, 1), rows)
     assert np.abs(centres - fit).max() < 0.5 and np.abs(centres - x_at).max() < 0.5
-    shown = frame.color[rows, int(x_at) - 120:hi, 1].astype(np.float64)  # on the screen: bowed
+    shown = frame.color[rows, int(x_at) - 120 : hi, 1].astype(np.float64)  # on the screen: bowed
     on_screen = (shown * (np.arange(int(x_at) - 120, hi) + 0.5)).sum(1) / shown.sum(1)
     assert np.ptp(on_screen) > 10
 

@@ -21,13 +21,16 @@ def test_srgb_decoding_matches_the_standard():
     np.testing.assert_allclose(got, [0.0, 0.04045 / 12.92, 0.21404114, 1, 1, 1], rtol=1e-6)
 
 
-@pytest.mark.parametrize("image, want", [
-    (np.array([[255]], np.uint8), [1, 1, 1, 1]),
-    (np.array([[[0, 128]]], np.uint8), [0, 0, 0, 128 / 255]),  # grey + alpha
-    (np.array([[[65535, 0, 65535]]], np.uint16), [1, 0, 1, 1]),
-    (np.array([[[0.25, 0.5, 1.0, 0.5]]], np.float32), [0.25, 0.5, 1.0, 0.5]),
-    (np.array([[[0.3]]]), [0.3, 0.3, 0.3, 1.0]),
-])
+@pytest.mark.parametrize(
+    "image, want",
+    [
+        (np.array([[255]], np.uint8), [1, 1, 1, 1]),
+        (np.array([[[0, 128]]], np.uint8), [0, 0, 0, 128 / 255]),  # grey + alpha
+        (np.array([[[65535, 0, 65535]]], np.uint16), [1, 0, 1, 1]),
+        (np.array([[[0.25, 0.5, 1.0, 0.5]]], np.float32), [0.25, 0.5, 1.0, 0.5]),
+        (np.array([[[0.3]]]), [0.3, 0.3, 0.3, 1.0]),
+    ],
+)
 def test_images_become_linear_rgba(image, want):
     got = to_linear_rgba(image, srgb=False)
     assert got.shape == (1, 1, 4) and got.dtype == np.float32
@@ -40,12 +43,15 @@ def test_colour_textures_decode_rgb_but_not_alpha():
     assert got[3] == pytest.approx(128 / 255)
 
 
-@pytest.mark.parametrize("bad, match", [
-    (np.zeros((2, 2, 5)), "shape"),
-    (np.zeros((0, 3)), "shape"),
-    (np.zeros((2, 2), np.int32), "uint8, uint16 or float"),
-    (np.full((2, 2), np.nan), "NaN"),
-])
+@pytest.mark.parametrize(
+    "bad, match",
+    [
+        (np.zeros((2, 2, 5)), "shape"),
+        (np.zeros((0, 3)), "shape"),
+        (np.zeros((2, 2), np.int32), "uint8, uint16 or float"),
+        (np.full((2, 2), np.nan), "NaN"),
+    ],
+)
 def test_bad_images_raise(bad, match):
     with pytest.raises(RenderError, match=match):
         build_mipmaps(bad)
@@ -80,8 +86,7 @@ def test_odd_levels_are_exact_area_averages_and_keep_the_mean():
         want = _area_average(prev.astype(np.float64), *lv.shape[:2])
         np.testing.assert_allclose(lv, want, atol=1e-6)
     means = [lv[..., :3].astype(np.float64).mean(axis=(0, 1)) for lv in levels]
-    np.testing.assert_allclose(means, np.repeat([img.mean(axis=(0, 1))], len(levels), 0),
-                               atol=1e-6)
+    np.testing.assert_allclose(means, np.repeat([img.mean(axis=(0, 1))], len(levels), 0), atol=1e-6)
 
 
 def _checker(n, square, dtype=np.float64, hi=1.0):
@@ -113,8 +118,11 @@ def test_a_distant_checker_floor_does_not_shimmer():
 
 def test_pack_lays_levels_out_one_after_the_other():
     rng = np.random.default_rng(3)
-    imgs = [rng.random((4, 8, 3)), (rng.random((3, 5)) * 255).astype(np.uint8),
-            rng.random((1, 1, 4)).astype(np.float32)]
+    imgs = [
+        rng.random((4, 8, 3)),
+        (rng.random((3, 5)) * 255).astype(np.uint8),
+        rng.random((1, 1, 4)).astype(np.float32),
+    ]
     texels, levels, textures = pack_textures(imgs)
     assert texels.dtype == np.float32 and levels.dtype == np.int64 and textures.dtype == np.int64
     np.testing.assert_array_equal(textures, [[0, 4], [4, 3], [7, 1]])
@@ -122,7 +130,7 @@ def test_pack_lays_levels_out_one_after_the_other():
     np.testing.assert_array_equal(levels[1:, 0], np.cumsum(levels[:-1, 1] * levels[:-1, 2]))
     # default srgb: integer images are decoded, float ones kept linear
     expect_uint8 = to_linear_rgba(imgs[1], srgb=True).reshape(-1, 4)
-    np.testing.assert_allclose(texels[levels[4, 0]:levels[4, 0] + 15], expect_uint8)
+    np.testing.assert_allclose(texels[levels[4, 0] : levels[4, 0] + 15], expect_uint8)
     np.testing.assert_allclose(texels[:32, :3], imgs[0].reshape(-1, 3), rtol=1e-6)
     single = pack_textures(imgs[:1], mipmaps=False)
     assert single[1].tolist() == [[0, 8, 4]] and single[2].tolist() == [[0, 1]]

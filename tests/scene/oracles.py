@@ -65,9 +65,25 @@ def build_render_scene(instances) -> dict:
     """
     default = Material(name="default")
     table = _Table()
-    out = {k: [] for k in ("positions", "normals", "uvs", "colors", "faces", "face_material",
-                           "face_object", "face_shape", "line_positions", "line_colors",
-                           "line_object", "point_positions", "point_colors", "point_object")}
+    out = {
+        k: []
+        for k in (
+            "positions",
+            "normals",
+            "uvs",
+            "colors",
+            "faces",
+            "face_material",
+            "face_object",
+            "face_shape",
+            "line_positions",
+            "line_colors",
+            "line_object",
+            "point_positions",
+            "point_colors",
+            "point_object",
+        )
+    }
     shapes = {"type": [], "world": [], "material": [], "object": []}
     names, has_uvs = [], False
     for k, inst in enumerate(instances):
@@ -149,5 +165,7 @@ def _arrays(out, shapes, materials, names, has_uvs):
         "point_positions": arr(out["point_positions"], (-1, 3), np.float64),
         "point_colors": arr(out["point_colors"], (-1, 3), np.float32),
         "point_object": arr(out["point_object"], (-1,), np.int32),
-        "materials": materials, "object_names": names, "has_uvs": has_uvs,
+        "materials": materials,
+        "object_names": names,
+        "has_uvs": has_uvs,
     }

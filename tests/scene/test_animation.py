@@ -39,8 +39,7 @@ def test_linear_is_exact_at_keys_and_midpoints():
 
 def test_step_holds_each_key_until_the_next():
     k = Keyframes(TIMES, VALUES, "step")
-    np.testing.assert_array_equal(k(np.array([0.0, 0.99, 1.0, 2.4, 2.5, 3.99, 4.0])),
-                                  VALUES[[0, 0, 1, 1, 2, 2, 3]])
+    np.testing.assert_array_equal(k(np.array([0.0, 0.99, 1.0, 2.4, 2.5, 3.99, 4.0])), VALUES[[0, 0, 1, 1, 2, 2, 3]])
 
 
 def test_hermite_equals_scipy_and_catmull_rom_passes_through_the_keys():
@@ -105,13 +104,18 @@ def _scene():
 def test_tracks_drive_transforms_and_parameters():
     scene, car = _scene()
     q1 = Rotation.from_euler("y", 90, degrees=True).as_quat()[[3, 0, 1, 2]]
-    scene.animations.append(Animation([
-        TranslationTrack("car", [0.0, 2.0], [[0, 0, 0], [4, 0, 0]]),
-        RotationTrack("root/car", [0.0, 2.0], [(1, 0, 0, 0), q1]),
-        ScaleTrack(car, [0.0, 2.0], [1.0, 3.0]),
-        ParameterTrack(("key_light", "intensity"), [0.0, 2.0], [1.0, 0.0]),
-        ParameterTrack(("paint", "color"), [0.0, 2.0], [[1, 0, 0], [0, 0, 1]]),
-    ], name="drive"))
+    scene.animations.append(
+        Animation(
+            [
+                TranslationTrack("car", [0.0, 2.0], [[0, 0, 0], [4, 0, 0]]),
+                RotationTrack("root/car", [0.0, 2.0], [(1, 0, 0, 0), q1]),
+                ScaleTrack(car, [0.0, 2.0], [1.0, 3.0]),
+                ParameterTrack(("key_light", "intensity"), [0.0, 2.0], [1.0, 0.0]),
+                ParameterTrack(("paint", "color"), [0.0, 2.0], [[1, 0, 0], [0, 0, 1]]),
+            ],
+            name="drive",
+        )
+    )
     assert scene.animations[0].duration == 2.0
     scene.advance(1.0)
     np.testing.assert_allclose(car.translation, [2, 0, 0])
@@ -126,9 +130,11 @@ def test_tracks_drive_transforms_and_parameters():
 
 def test_track_errors_are_scene_errors():
     scene, _ = _scene()
-    for track in (ParameterTrack(("key_light", "brightness"), [0, 1], [0, 1]),
-                  TranslationTrack("key_light", [0, 1], [[0, 0, 0], [1, 1, 1]]),
-                  ParameterTrack(("ghost", "intensity"), [0, 1], [0, 1])):
+    for track in (
+        ParameterTrack(("key_light", "brightness"), [0, 1], [0, 1]),
+        TranslationTrack("key_light", [0, 1], [[0, 0, 0], [1, 1, 1]]),
+        ParameterTrack(("ghost", "intensity"), [0, 1], [0, 1]),
+    ):
         with pytest.raises(SceneError):
             track.apply(scene, 0.5)
     with pytest.raises(SceneError):

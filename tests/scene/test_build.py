@@ -104,8 +104,17 @@ def test_nodes_names_and_paths(scene):
     assert isinstance(scene.find("rig"), Transform) and isinstance(scene.find("eye"), CameraNode)
     assert scene.find("root/right/ball_b") is scene.find("ball_b")
     kinds = [type(n).__name__ for n in scene.root.children]
-    assert kinds == ["Transform", "LightNode", "MaterialNode", "Transform", "Transform", "Switch",
-                     "LOD", "TextureNode", "Shape"]
+    assert kinds == [
+        "Transform",
+        "LightNode",
+        "MaterialNode",
+        "Transform",
+        "Transform",
+        "Switch",
+        "LOD",
+        "TextureNode",
+        "Shape",
+    ]
     assert scene.render_settings == {"width": 64, "height": 48, "background": [0.1, 0.2, 0.3]}
 
 
@@ -157,15 +166,24 @@ def test_flatten_draws_the_file(scene):
 
 # --- errors from the node classes keep the line ------------------------------------------------
 def test_constructor_errors_name_the_line(tmp_path):
-    desc = {"type": "scene", "_source": "hand.yaml", "root": {"type": "group", "children": [
-        {"type": "light", "_line": 7, "light": {"type": "point", "attenuation": [0, 0, 0]}}]}}
+    desc = {
+        "type": "scene",
+        "_source": "hand.yaml",
+        "root": {
+            "type": "group",
+            "children": [{"type": "light", "_line": 7, "light": {"type": "point", "attenuation": [0, 0, 0]}}],
+        },
+    }
     with pytest.raises(SceneError, match=r"^hand.yaml:7: light: point light: attenuation must be"):
         build_scene(desc)
     bad = write(tmp_path, "nodes:\n  - {type: shape, file: nowhere.obj}\n")
     with pytest.raises(SceneError, match=r"scene.yaml:2: shape: mesh file 'nowhere.obj' not found"):
         load_scene(bad)
-    bad = write(tmp_path, "nodes:\n  - {type: shape, geometry: {type: torus, major_radius: 1,\n"
-                          "      minor_radius: 0.3, major_segments: 2}}\n")
+    bad = write(
+        tmp_path,
+        "nodes:\n  - {type: shape, geometry: {type: torus, major_radius: 1,\n"
+        "      minor_radius: 0.3, major_segments: 2}}\n",
+    )
     with pytest.raises(SceneError, match=r"scene.yaml:3: shape torus: major_segments must be an integer >= 3"):
         load_scene(bad)
 
@@ -224,7 +242,9 @@ def test_yaml_round_trip_keeps_the_graph(scene, tmp_path):
 def test_gltf_to_yaml_and_back(tmp_path):
     shutil.copy(DATA / "spot.obj", tmp_path)
     shutil.copy(DATA / "spot_texture.png", tmp_path)
-    src = write(tmp_path, """\
+    src = write(
+        tmp_path,
+        """\
         nodes:
           - type: transform
             name: cow
@@ -232,7 +252,8 @@ def test_gltf_to_yaml_and_back(tmp_path):
             children:
               - {type: shape, file: spot.obj, material: {texture: spot_texture.png, color: 1}}
           - {type: light, kind: directional, direction: [0, -1, -1]}
-        """)
+        """,
+    )
     first = load_scene(src)
     texture = first.find("cow").children[0].material.texture
     assert texture.shape[:2] == (1024, 1024)
@@ -266,11 +287,15 @@ def test_lod_example_picks_levels_by_distance():
 
 
 def test_vrml_scene_loads(tmp_path):
-    path = write(tmp_path, """#VRML V2.0 utf8
+    path = write(
+        tmp_path,
+        """#VRML V2.0 utf8
         Viewpoint { position 0 0 5 }
         PointLight { location 0 2 2 }
         Transform { translation 1 0 0 children Shape { geometry Sphere { radius 0.5 } } }
-        """, "w.wrl")
+        """,
+        "w.wrl",
+    )
     scene = load_scene(path)
     assert scene.camera().fov_y_deg == pytest.approx(math.degrees(0.785398))
     assert np.allclose(scene.bounds(), [[0.5, -0.5, -0.5], [1.5, 0.5, 0.5]])
@@ -278,9 +303,13 @@ def test_vrml_scene_loads(tmp_path):
 
 def test_parameter_track_reaches_the_node_it_names_among_namesakes():
     lamp = {"type": "light", "name": "lamp", "light": {"type": "point", "intensity": 1.0}}
-    desc = {"type": "scene", "root": {"type": "group", "children": [dict(lamp, id="a"), dict(lamp, id="b")]},
-            "animations": [{"tracks": [{"target": "b", "property": "intensity", "times": [0, 1],
-                                        "values": [[2.0], [4.0]]}]}]}
+    desc = {
+        "type": "scene",
+        "root": {"type": "group", "children": [dict(lamp, id="a"), dict(lamp, id="b")]},
+        "animations": [
+            {"tracks": [{"target": "b", "property": "intensity", "times": [0, 1], "values": [[2.0], [4.0]]}]}
+        ],
+    }
     scene = build_scene(desc)
     scene.advance(0.5)
     first, second = scene.root.children
@@ -289,7 +318,9 @@ def test_parameter_track_reaches_the_node_it_names_among_namesakes():
 
 @pytest.mark.parametrize("target", ["cam.glb", "cam.yaml"])
 def test_cameras_project_the_same_after_a_file(tmp_path, target):
-    path = write(tmp_path, """\
+    path = write(
+        tmp_path,
+        """\
         camera: side
         nodes:
           - type: transform
@@ -299,7 +330,8 @@ def test_cameras_project_the_same_after_a_file(tmp_path, target):
               - {type: camera, name: side, kind: orthographic, left: 0, right: 4, bottom: -1, top: 2,
                  near: 0.5, far: 30}
           - {type: shape, geometry: box}
-        """)
+        """,
+    )
     scene = load_scene(path)
     save_scene(scene, tmp_path / target)
     back = load_scene(tmp_path / target)
@@ -321,21 +353,35 @@ def test_gltf_cubicspline_follows_the_spec_formula(tmp_path):
     v0, m0, v1, m1 = np.array([1.0, 0, 0]), np.array([2.0, 1, 0]), np.array([4.0, 2, 0]), np.array([0.0, 3, 1])
     out = np.array([m0, v0, m0, m1, v1, m1], np.float32)  # (in-tangent, value, out-tangent) per key
     data = times.tobytes() + out.tobytes()
-    doc = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"name": "mover"}],
-           "buffers": [{"byteLength": len(data), "uri": "data:;base64," + base64.b64encode(data).decode()}],
-           "bufferViews": [{"buffer": 0, "byteLength": 8}, {"buffer": 0, "byteOffset": 8, "byteLength": 72}],
-           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR"},
-                         {"bufferView": 1, "componentType": 5126, "count": 6, "type": "VEC3"}],
-           "animations": [{"samplers": [{"input": 0, "output": 1, "interpolation": "CUBICSPLINE"}],
-                           "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}]}
+    doc = {
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"name": "mover"}],
+        "buffers": [{"byteLength": len(data), "uri": "data:;base64," + base64.b64encode(data).decode()}],
+        "bufferViews": [{"buffer": 0, "byteLength": 8}, {"buffer": 0, "byteOffset": 8, "byteLength": 72}],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR"},
+            {"bufferView": 1, "componentType": 5126, "count": 6, "type": "VEC3"},
+        ],
+        "animations": [
+            {
+                "samplers": [{"input": 0, "output": 1, "interpolation": "CUBICSPLINE"}],
+                "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}],
+            }
+        ],
+    }
     path = tmp_path / "spline.gltf"
     path.write_text(json.dumps(doc))
     scene = load_scene(path)
     td = 2.0
     for t in (0.0, 0.5, 1.0, 1.7, 2.0):
         s = t / td
-        want = ((2 * s**3 - 3 * s**2 + 1) * v0 + td * (s**3 - 2 * s**2 + s) * m0
-                + (-2 * s**3 + 3 * s**2) * v1 + td * (s**3 - s**2) * m1)
+        want = (
+            (2 * s**3 - 3 * s**2 + 1) * v0
+            + td * (s**3 - 2 * s**2 + s) * m0
+            + (-2 * s**3 + 3 * s**2) * v1
+            + td * (s**3 - s**2) * m1
+        )
         scene.advance(t)
         assert np.allclose(scene.find("mover").translation, want, atol=1e-6), t
 
@@ -343,14 +389,18 @@ def test_gltf_cubicspline_follows_the_spec_formula(tmp_path):
 def test_switch_out_of_range_is_an_error_naming_file_and_line(tmp_path):
     """A switch whose which is past its children would draw nothing, silently; a scene whose
     only geometry is under it would fail later with no file or line."""
-    path = write(tmp_path, """\
+    path = write(
+        tmp_path,
+        """\
         nodes:
           - {type: light, kind: ambient}
           - type: switch
             name: lamps
             children: [{type: shape, geometry: box}, {type: shape, geometry: sphere}]
             which: 3
-        """, "s.yaml")
+        """,
+        "s.yaml",
+    )
     with pytest.raises(SceneError) as info:
         load_scene(path)
     assert str(info.value) == f"{path}:6: switch 'lamps': which 3 is out of range (2 children); -1 draws none"

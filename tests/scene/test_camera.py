@@ -60,10 +60,19 @@ def test_intrinsics_match_opencv_pinhole_projection():
     np.testing.assert_allclose(_project(cam, world, w, h), np.c_[u, v] + 0.5, atol=1e-7)
 
 
-@pytest.mark.parametrize("kwargs", [
-    dict(near=0.0), dict(near=-1.0), dict(near=1.0, far=1.0), dict(fov_y_deg=0.0),
-    dict(fov_y_deg=180.0), dict(fov_y_deg=-5.0), dict(kind="fisheye"), dict(aspect=0.0),
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(near=0.0),
+        dict(near=-1.0),
+        dict(near=1.0, far=1.0),
+        dict(fov_y_deg=0.0),
+        dict(fov_y_deg=180.0),
+        dict(fov_y_deg=-5.0),
+        dict(kind="fisheye"),
+        dict(aspect=0.0),
+    ],
+)
 def test_degenerate_cameras_are_refused(kwargs):
     with pytest.raises(SceneError):
         Camera.look_at((0, 0, 1), (0, 0, 0), **kwargs)
@@ -79,8 +88,9 @@ def test_eye_equal_to_target_and_parallel_up_are_refused():
 
 
 def test_orthographic_keeps_sizes():
-    cam = Camera.look_at((0, 0, 10), (0, 0, 0), kind="orthographic", left=-2, right=2, bottom=-1, top=1,
-                         near=0.1, far=50)
+    cam = Camera.look_at(
+        (0, 0, 10), (0, 0, 0), kind="orthographic", left=-2, right=2, bottom=-1, top=1, near=0.1, far=50
+    )
     near_pt, far_pt = _project(cam, np.array([[1.0, 0.5, 5.0], [1.0, 0.5, -20.0]]), 400, 200)
     np.testing.assert_allclose(near_pt, far_pt, atol=1e-9)
     np.testing.assert_allclose(near_pt, [300, 50], atol=1e-9)
@@ -90,8 +100,7 @@ def test_frame_bounds_keeps_the_benchmark_direction_and_fits_the_box():
     b = np.array([[-1.0, 0.0, -2.0], [3.0, 2.0, 0.0]])
     cam = frame_bounds(b)
     # it looks along the benchmark rule's direction, -(0, 0.2, 1.5), from in front of the box
-    np.testing.assert_allclose(cam.forward, -np.array([0, 0.2, 1.5]) / np.linalg.norm([0, 0.2, 1.5]),
-                               atol=1e-12)
+    np.testing.assert_allclose(cam.forward, -np.array([0, 0.2, 1.5]) / np.linalg.norm([0, 0.2, 1.5]), atol=1e-12)
     assert cam.eye[2] > b[1, 2]
     with pytest.raises(SceneError):
         frame_bounds(np.full((2, 3), np.nan))
@@ -116,8 +125,14 @@ def test_frame_bounds_fits_every_corner_and_is_tight(ortho):
         aspect = rng.uniform(0.3, 3.0)
         direction = rng.normal(size=3)
         fov = rng.uniform(10, 100)
-        cam = frame_bounds(b, fov, aspect, direction, (0, 1, 0) if abs(direction[1]) < 0.9 * np.linalg.norm(direction)
-                           else (1, 0, 0), ortho=ortho)
+        cam = frame_bounds(
+            b,
+            fov,
+            aspect,
+            direction,
+            (0, 1, 0) if abs(direction[1]) < 0.9 * np.linalg.norm(direction) else (1, 0, 0),
+            ortho=ortho,
+        )
         ndc = _ndc(cam, _corners(b), aspect)
         # inside 95 % of the half-image (the margin), between the clip planes
         assert np.abs(ndc[:, :2]).max() <= 0.95 + 1e-9
@@ -159,8 +174,15 @@ def test_a_single_point_is_framed_in_a_unit_neighbourhood():
 
 
 def test_named_views_look_from_the_expected_side():
-    expected = {"front": (0, 0, 1), "back": (0, 0, -1), "right": (1, 0, 0), "left": (-1, 0, 0),
-                "top": (0, 1, 0), "bottom": (0, -1, 0), "iso": np.ones(3) / math.sqrt(3)}
+    expected = {
+        "front": (0, 0, 1),
+        "back": (0, 0, -1),
+        "right": (1, 0, 0),
+        "left": (-1, 0, 0),
+        "top": (0, 1, 0),
+        "bottom": (0, -1, 0),
+        "iso": np.ones(3) / math.sqrt(3),
+    }
     assert set(expected) == set(VIEWS)
     for name, want in expected.items():
         d, up = view_direction(name)
@@ -184,8 +206,11 @@ def test_azimuth_turns_counter_clockwise_seen_from_above_and_elevation_lifts():
 
 
 def test_z_up_views_put_plus_z_up_and_the_front_at_minus_y():
-    for name, want_d, want_up in (("front", (0, -1, 0), (0, 0, 1)), ("right", (1, 0, 0), (0, 0, 1)),
-                                  ("top", (0, 0, 1), (0, 1, 0))):
+    for name, want_d, want_up in (
+        ("front", (0, -1, 0), (0, 0, 1)),
+        ("right", (1, 0, 0), (0, 0, 1)),
+        ("top", (0, 0, 1), (0, 1, 0)),
+    ):
         d, up = view_direction(name, up_axis="z")
         np.testing.assert_allclose(d, want_d, atol=1e-12)
         np.testing.assert_allclose(up, want_up, atol=1e-12)
@@ -193,8 +218,9 @@ def test_z_up_views_put_plus_z_up_and_the_front_at_minus_y():
     for az, el in ((10, 20), (200, -40)):
         d, up = view_direction(azimuth_deg=az, elevation_deg=el, up_axis="z")
         dy, upy = view_direction(azimuth_deg=az, elevation_deg=el)
-        np.testing.assert_allclose(np.cross(d, up), np.cross(dy, upy) @ np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]]),
-                                   atol=1e-12)
+        np.testing.assert_allclose(
+            np.cross(d, up), np.cross(dy, upy) @ np.array([[1, 0, 0], [0, 0, 1], [0, -1, 0]]), atol=1e-12
+        )
 
 
 def test_bad_views_are_refused():

@@ -17,10 +17,26 @@ from durer.scene.node import Group, LightNode, MaterialNode, Shape, Transform
 from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 from tests.scene.oracles import build_render_scene
 
-ARRAYS = ("positions", "normals", "uvs", "colors", "faces", "face_material", "face_object",
-          "face_shape", "shape_type", "shape_world_from_object", "shape_material", "shape_object",
-          "line_positions", "line_colors", "line_object", "point_positions", "point_colors",
-          "point_object")
+ARRAYS = (
+    "positions",
+    "normals",
+    "uvs",
+    "colors",
+    "faces",
+    "face_material",
+    "face_object",
+    "face_shape",
+    "shape_type",
+    "shape_world_from_object",
+    "shape_material",
+    "shape_object",
+    "line_positions",
+    "line_colors",
+    "line_object",
+    "point_positions",
+    "point_colors",
+    "point_object",
+)
 
 
 def assert_matches_oracle(got: RenderScene, instances):
@@ -44,11 +60,18 @@ def _file_mesh():
     g = plane_grid(2.0, 2.0, 2, 2)
     groups = np.arange(g.n_faces) % 2
     rng = np.random.default_rng(3)
-    return TriangleMesh(g.vertices, g.faces, uvs=rng.uniform(size=(g.n_vertices, 2)),
-                        colors=rng.uniform(size=(g.n_vertices, 4)), face_groups=groups,
-                        materials=[MeshMaterial("clay", kd=(0.7, 0.4, 0.3)),
-                                   MeshMaterial("ink", kd=(0.1, 0.1, 0.1), ks=(0.5, 0.5, 0.5), ns=20)],
-                        name="tile")
+    return TriangleMesh(
+        g.vertices,
+        g.faces,
+        uvs=rng.uniform(size=(g.n_vertices, 2)),
+        colors=rng.uniform(size=(g.n_vertices, 4)),
+        face_groups=groups,
+        materials=[
+            MeshMaterial("clay", kd=(0.7, 0.4, 0.3)),
+            MeshMaterial("ink", kd=(0.1, 0.1, 0.1), ks=(0.5, 0.5, 0.5), ns=20),
+        ],
+        name="tile",
+    )
 
 
 def test_flatten_and_from_instances_match_the_oracle():
@@ -56,18 +79,23 @@ def test_flatten_and_from_instances_match_the_oracle():
     red, blue = Material(color=(1, 0, 0), name="red"), Material(color=(0, 0, 1), name="blue")
     m_a = translate((1.0, 2.0, 3.0)) @ rotate_y(0.4)
     m_b = scale((-1.0, 2.0, 0.5))  # a mirror: windings must flip
-    root = Group([
-        Shape(ball, name="ball0"),
-        Transform(matrix=m_a, children=[
-            Shape(tile),
-            MaterialNode(red),
-            Shape(ball, name="ball1"),
-            Transform(matrix=m_b, children=[Shape(ball), Shape("sphere", blue), Shape(cube)]),
-            Shape("plane", extent=3.0, name="floor"),
-        ]),
-        Shape(tile, name="tile2"),
-        LightNode(PointLight(position=(0, 3, 0))),
-    ])
+    root = Group(
+        [
+            Shape(ball, name="ball0"),
+            Transform(
+                matrix=m_a,
+                children=[
+                    Shape(tile),
+                    MaterialNode(red),
+                    Shape(ball, name="ball1"),
+                    Transform(matrix=m_b, children=[Shape(ball), Shape("sphere", blue), Shape(cube)]),
+                    Shape("plane", extent=3.0, name="floor"),
+                ],
+            ),
+            Shape(tile, name="tile2"),
+            LightNode(PointLight(position=(0, 3, 0))),
+        ]
+    )
     drawn = [
         Instance(ball, None, np.eye(4), "ball0"),
         Instance(tile, None, m_a, None),
@@ -88,8 +116,10 @@ def test_flatten_and_from_instances_match_the_oracle():
 def test_many_placements_of_one_mesh_match_one_at_a_time():
     rng = np.random.default_rng(11)
     ball = icosphere(0.5, 1)
-    mats = [translate(rng.normal(size=3) * 5) @ rotate_y(rng.uniform(0, 6)) @ scale(rng.uniform(0.5, 2, 3))
-            for _ in range(300)]
+    mats = [
+        translate(rng.normal(size=3) * 5) @ rotate_y(rng.uniform(0, 6)) @ scale(rng.uniform(0.5, 2, 3))
+        for _ in range(300)
+    ]
     root = Group([Transform(matrix=m, children=[Shape(ball)]) for m in mats])
     assert_matches_oracle(flatten(root, cull=False), [Instance(ball, None, m) for m in mats])
 
@@ -107,8 +137,12 @@ def _frustum_camera():
 def _brute_force_outside(camera, aspect, box_min, box_max):
     """Per-vertex: True when every corner fails the same clip inequality."""
     clip = camera.clip_from_world(aspect)
-    corners = [np.array([x, y, z, 1.0]) for x in (box_min[0], box_max[0])
-               for y in (box_min[1], box_max[1]) for z in (box_min[2], box_max[2])]
+    corners = [
+        np.array([x, y, z, 1.0])
+        for x in (box_min[0], box_max[0])
+        for y in (box_min[1], box_max[1])
+        for z in (box_min[2], box_max[2])
+    ]
     h = [clip @ c for c in corners]
     for axis in range(3):
         if all(v[axis] < -v[3] for v in h) or all(v[axis] > v[3] for v in h):
@@ -133,11 +167,18 @@ def test_culling_removes_exactly_the_boxes_outside_and_never_a_visible_one():
     cube = box(1.0)
     centres = rng.uniform(-14, 14, size=(400, 3))
     sizes = rng.uniform(0.2, 3.0, size=(400, 3))
-    root = Group([Transform(translation=c, scale=s, children=[Shape(cube, name=f"box{i}")])
-                  for i, (c, s) in enumerate(zip(centres, sizes))])
+    root = Group(
+        [
+            Transform(translation=c, scale=s, children=[Shape(cube, name=f"box{i}")])
+            for i, (c, s) in enumerate(zip(centres, sizes))
+        ]
+    )
     kept = set(flatten(root, cam, width, height).object_names)
-    outside = {f"box{i}" for i, (c, s) in enumerate(zip(centres, sizes))
-               if _brute_force_outside(cam, width / height, c - s / 2, c + s / 2)}
+    outside = {
+        f"box{i}"
+        for i, (c, s) in enumerate(zip(centres, sizes))
+        if _brute_force_outside(cam, width / height, c - s / 2, c + s / 2)
+    }
     assert kept == {f"box{i}" for i in range(400)} - outside
     assert 50 < len(outside) < 350  # the draw tests both sides
     for i, (c, s) in enumerate(zip(centres, sizes)):
@@ -153,12 +194,14 @@ def test_a_whole_group_outside_is_skipped_and_inside_kept(monkeypatch):
     monkeypatch.setattr(fl, "outside_frustum", lambda m, b: tested.append(np.shape(b)) or real(m, b))
     cam = _frustum_camera()
     cube = box(0.5)
-    far_group = Transform(translation=(0.0, 40.0, 0.0),
-                          children=[Transform(translation=(i, 0, 0), children=[Shape(cube)]) for i in range(5)])
-    near_group = Group([Transform(translation=(i - 2.0, 0, 0), children=[Shape(cube, name=f"n{i}")])
-                        for i in range(5)])
-    lamp = Transform(translation=(0.0, -40.0, 0.0), children=[
-        Shape(cube), Shape(cube), LightNode(PointLight(name="lamp"))])  # a light is never culled
+    far_group = Transform(
+        translation=(0.0, 40.0, 0.0),
+        children=[Transform(translation=(i, 0, 0), children=[Shape(cube)]) for i in range(5)],
+    )
+    near_group = Group([Transform(translation=(i - 2.0, 0, 0), children=[Shape(cube, name=f"n{i}")]) for i in range(5)])
+    lamp = Transform(
+        translation=(0.0, -40.0, 0.0), children=[Shape(cube), Shape(cube), LightNode(PointLight(name="lamp"))]
+    )  # a light is never culled
     rs = flatten(Group([far_group, near_group, lamp]), cam, 64, 48)
     assert rs.object_names == tuple(f"n{i}" for i in range(5))
     assert [light.name for light in rs.lights] == ["lamp"]
@@ -202,10 +245,25 @@ def test_points_lines_and_shapes_in_a_tree_match_the_oracle():
     lines = LineSet(rng.normal(size=(6, 3)), [[0, 1], [2, 3], [4, 5]])
     green = Material(color=(0, 1, 0), emissive=(0.5, 0.5, 0.0))
     m = translate((0.5, -1.0, 2.0)) @ scale((1.0, -1.0, 3.0))
-    root = Group([Transform(matrix=m, children=[
-        Shape(cloud), MaterialNode(green), Shape(lines, name="wires"), Shape("box"),
-        Shape(_file_mesh())])])
-    drawn = [Instance(cloud, None, m), Instance(lines, green, m, "wires"),
-             ShapeInstance("box", green, m), Instance(root.children[0].children[4].geometry, green, m)]
+    root = Group(
+        [
+            Transform(
+                matrix=m,
+                children=[
+                    Shape(cloud),
+                    MaterialNode(green),
+                    Shape(lines, name="wires"),
+                    Shape("box"),
+                    Shape(_file_mesh()),
+                ],
+            )
+        ]
+    )
+    drawn = [
+        Instance(cloud, None, m),
+        Instance(lines, green, m, "wires"),
+        ShapeInstance("box", green, m),
+        Instance(root.children[0].children[4].geometry, green, m),
+    ]
     assert_matches_oracle(flatten(root, cull=False), drawn)
     assert_matches_oracle(RenderScene.from_instances(drawn), drawn)

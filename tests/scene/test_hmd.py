@@ -80,11 +80,13 @@ def test_dispersion_of_an_acrylic_lens():
     assert VM.chromatic == (red, green, blue)
 
 
-@pytest.mark.parametrize("k1,k2,r_max", [(-1.0, 0.0, 0.7), (-1.0, 0.0, 0.5), (0.441, 0.156, 0.714),
-                                         (0.5, -0.6, 0.9), (0.5, -0.6, 0.5), (-0.2, 0.01, 3.0)])
+@pytest.mark.parametrize(
+    "k1,k2,r_max",
+    [(-1.0, 0.0, 0.7), (-1.0, 0.0, 0.5), (0.441, 0.156, 0.714), (0.5, -0.6, 0.9), (0.5, -0.6, 0.5), (-0.2, 0.01, 3.0)],
+)
 def test_monotonic_check_agrees_with_sampling(k1, k2, r_max):
     t = np.linspace(0.0, r_max, 20001)
-    increasing = bool(np.all(np.diff(t * (1 + k1 * t ** 2 + k2 * t ** 4)) > 0))
+    increasing = bool(np.all(np.diff(t * (1 + k1 * t**2 + k2 * t**4)) > 0))
     if increasing:
         check_radial_monotonic(k1, k2, r_max)
     else:
@@ -92,20 +94,23 @@ def test_monotonic_check_agrees_with_sampling(k1, k2, r_max):
             check_radial_monotonic(k1, k2, r_max)
 
 
-@pytest.mark.parametrize("changes,words", [
-    ({"ipd": 140.0}, "ipd"),
-    ({"lens_to_screen": 45.0}, "lens_to_screen"),
-    ({"lens_to_screen": 50.0}, "virtual image"),
-    ({"lens_diameter": 70.0}, "lens_diameter"),
-    ({"focal_length": 0.0}, "focal_length must be a positive"),
-    ({"screen_height": -3.0}, "screen_height must be a positive"),
-    ({"eye_relief": float("nan")}, "eye_relief"),
-    ({"k1": -3.0}, "non-monotonic"),
-    ({"resolution": (1921, 1080)}, "resolution width must be even"),
-    ({"resolution": (0, 1080)}, "resolution"),
-    ({"chromatic": (1.0, 0.0, 1.0)}, "chromatic"),
-    ({"colour": 1}, "unknown parameter 'colour'"),
-])
+@pytest.mark.parametrize(
+    "changes,words",
+    [
+        ({"ipd": 140.0}, "ipd"),
+        ({"lens_to_screen": 45.0}, "lens_to_screen"),
+        ({"lens_to_screen": 50.0}, "virtual image"),
+        ({"lens_diameter": 70.0}, "lens_diameter"),
+        ({"focal_length": 0.0}, "focal_length must be a positive"),
+        ({"screen_height": -3.0}, "screen_height must be a positive"),
+        ({"eye_relief": float("nan")}, "eye_relief"),
+        ({"k1": -3.0}, "non-monotonic"),
+        ({"resolution": (1921, 1080)}, "resolution width must be even"),
+        ({"resolution": (0, 1080)}, "resolution"),
+        ({"chromatic": (1.0, 0.0, 1.0)}, "chromatic"),
+        ({"colour": 1}, "unknown parameter 'colour'"),
+    ],
+)
 def test_bad_parameters_are_named(changes, words):
     with pytest.raises(SceneError, match=words):
         VM.replace(**changes)
@@ -128,8 +133,9 @@ def test_frustum_of_a_larger_region():
     # an eye buffer of twice the viewport about the lens centre has twice the bounds
     cx, cy = VM.lens_center("left")
     region = (cx - 2 * cx, cy - 2 * 540, cx + 2 * (960 - cx), cy + 2 * 540)
-    np.testing.assert_allclose(VM.frustum_bounds("left", 1.0, region),
-                               2 * np.array(VM.frustum_bounds("left", 1.0)), rtol=1e-12)
+    np.testing.assert_allclose(
+        VM.frustum_bounds("left", 1.0, region), 2 * np.array(VM.frustum_bounds("left", 1.0)), rtol=1e-12
+    )
     assert math.isclose(VM.frustum_bounds("left", 1.0)[3], -VM.frustum_bounds("left", 1.0)[2])
 
 
@@ -158,14 +164,17 @@ def test_a_scene_files_hmd_block_is_read_and_written_back(tmp_path):
     assert load_scene(tmp_path / "none.yaml").hmd is None
 
 
-@pytest.mark.parametrize("block,words", [
-    ("hmd: {ipd: 300}", r"s.yaml:1: hmd 'viewmaster'|s.yaml:1: hmd: ipd"),
-    ("hmd: {focal_lenght: 40}", r"s.yaml:1: hmd: unknown key 'focal_lenght' \(did you mean 'focal_length'\?\)"),
-    ("hmd: {ipd: -2}", r"s.yaml:1: hmd: ipd must be > 0"),
-    ("hmd: {resolution: [640.5, 480]}", r"s.yaml:1: hmd: resolution must be two whole numbers"),
-    ("hmd: {preset: rift}", r"s.yaml:1: unknown hmd preset 'rift'"),
-    ("hmd: [1, 2]", r"s.yaml:1: scene: hmd must be a mapping"),
-])
+@pytest.mark.parametrize(
+    "block,words",
+    [
+        ("hmd: {ipd: 300}", r"s.yaml:1: hmd 'viewmaster'|s.yaml:1: hmd: ipd"),
+        ("hmd: {focal_lenght: 40}", r"s.yaml:1: hmd: unknown key 'focal_lenght' \(did you mean 'focal_length'\?\)"),
+        ("hmd: {ipd: -2}", r"s.yaml:1: hmd: ipd must be > 0"),
+        ("hmd: {resolution: [640.5, 480]}", r"s.yaml:1: hmd: resolution must be two whole numbers"),
+        ("hmd: {preset: rift}", r"s.yaml:1: unknown hmd preset 'rift'"),
+        ("hmd: [1, 2]", r"s.yaml:1: scene: hmd must be a mapping"),
+    ],
+)
 def test_bad_hmd_blocks_name_the_file_and_line(tmp_path, block, words):
     from durer.scene.build import load_scene
 

@@ -23,15 +23,18 @@ def test_lights_move_with_a_matrix():
     np.testing.assert_allclose(s.position, [1, 2, 3], atol=1e-12)
 
 
-@pytest.mark.parametrize("make", [
-    lambda: SpotLight(cutoff_deg=120, name="key"),
-    lambda: SpotLight(cutoff_deg=0),
-    lambda: PointLight(attenuation=(0, 0, 0)),
-    lambda: PointLight(attenuation=(1, -1, 0)),
-    lambda: DirectionalLight(direction=(0, 0, 0)),
-    lambda: AmbientLight(intensity=-1),
-    lambda: AmbientLight(color=(1, 1)),
-])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: SpotLight(cutoff_deg=120, name="key"),
+        lambda: SpotLight(cutoff_deg=0),
+        lambda: PointLight(attenuation=(0, 0, 0)),
+        lambda: PointLight(attenuation=(1, -1, 0)),
+        lambda: DirectionalLight(direction=(0, 0, 0)),
+        lambda: AmbientLight(intensity=-1),
+        lambda: AmbientLight(color=(1, 1)),
+    ],
+)
 def test_bad_lights_are_refused(make):
     with pytest.raises(SceneError):
         make()
@@ -42,10 +45,19 @@ def test_spot_error_names_the_light_and_the_range():
         SpotLight(cutoff_deg=120, name="key")
 
 
-@pytest.mark.parametrize("kwargs", [
-    dict(opacity=1.5), dict(ka=-0.1), dict(shading="toon"), dict(ior=0), dict(color=(1, 2)),
-    dict(filter="cubic"), dict(texture=np.zeros((4, 4, 7))), dict(shininess=float("nan")),
-])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        dict(opacity=1.5),
+        dict(ka=-0.1),
+        dict(shading="toon"),
+        dict(ior=0),
+        dict(color=(1, 2)),
+        dict(filter="cubic"),
+        dict(texture=np.zeros((4, 4, 7))),
+        dict(shininess=float("nan")),
+    ],
+)
 def test_bad_materials_are_refused(kwargs):
     with pytest.raises(SceneError):
         Material(**kwargs)

@@ -14,7 +14,6 @@ from durer.scene.lod import LOD, decimate, projected_diameter
 from durer.scene.node import Group, Shape, Transform
 
 
-
 def _needs_decimation():
     pytest.importorskip("fast_simplification")
 
@@ -118,10 +117,19 @@ def test_decimate_keeps_each_material_group():
     _needs_decimation()
     a, b = icosphere(1.0, 3), icosphere(1.0, 3).transformed(np.diag([1.0, 1.0, 1.0, 1.0]))
     moved = TriangleMesh(b.vertices + [3, 0, 0], b.faces)
-    mesh = concatenate([TriangleMesh(a.vertices, a.faces, face_groups=np.zeros(a.n_faces),
-                                     materials=[MeshMaterial("red", kd=(1, 0, 0))]),
-                        TriangleMesh(moved.vertices, moved.faces, face_groups=np.zeros(b.n_faces),
-                                     materials=[MeshMaterial("blue", kd=(0, 0, 1))])])
+    mesh = concatenate(
+        [
+            TriangleMesh(
+                a.vertices, a.faces, face_groups=np.zeros(a.n_faces), materials=[MeshMaterial("red", kd=(1, 0, 0))]
+            ),
+            TriangleMesh(
+                moved.vertices,
+                moved.faces,
+                face_groups=np.zeros(b.n_faces),
+                materials=[MeshMaterial("blue", kd=(0, 0, 1))],
+            ),
+        ]
+    )
     low = decimate(mesh, 0.25)
     assert [m.name for m in low.materials] == ["red", "blue"]
     for g, cx in ((0, 0.0), (1, 3.0)):  # each group's faces stay on its own sphere

@@ -2,7 +2,8 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.spatial.transform import Rotation
 
 from durer.errors import SceneError
@@ -12,8 +13,7 @@ from durer.scene.flatten import flatten
 from durer.scene.graph import Scene, node_from_dict
 from durer.scene.light import DirectionalLight, PointLight
 from durer.scene.material import Material
-from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Shape, Switch,
-                              TextureNode, Transform)
+from durer.scene.node import CameraNode, Group, LightNode, MaterialNode, Shape, Switch, TextureNode, Transform
 
 RNG_SEED = 20240607
 
@@ -49,15 +49,14 @@ def test_world_matrix_is_the_product_of_local_matrices_from_the_root():
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
-       st.sampled_from(["XYZ", "ZYX", "YXZ", "xyz", "zxy", "yzx"]))
+@given(
+    st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3), st.sampled_from(["XYZ", "ZYX", "YXZ", "xyz", "zxy", "yzx"])
+)
 def test_euler_angles_convert_like_scipy(angles, order):
     t = Transform().set_euler(angles, order)
-    np.testing.assert_allclose(t.local_matrix[:3, :3], Rotation.from_euler(order, angles).as_matrix(),
-                               atol=1e-12)
+    np.testing.assert_allclose(t.local_matrix[:3, :3], Rotation.from_euler(order, angles).as_matrix(), atol=1e-12)
     back = t.euler(order)  # a conversion of the stored quaternion, the same rotation
-    np.testing.assert_allclose(Rotation.from_euler(order, back).as_matrix(),
-                               t.local_matrix[:3, :3], atol=1e-9)
+    np.testing.assert_allclose(Rotation.from_euler(order, back).as_matrix(), t.local_matrix[:3, :3], atol=1e-9)
 
 
 def test_rotation_is_stored_once_as_a_quaternion():
@@ -67,15 +66,16 @@ def test_rotation_is_stored_once_as_a_quaternion():
     assert t.rotation.allclose((w, x, y, z), atol=1e-12)
     np.testing.assert_allclose(t.euler("xyz", degrees=True), expected.as_euler("xyz", degrees=True), atol=1e-9)
     t.set_axis_angle((0.0, 0.0, 2.0), 90.0, degrees=True)
-    np.testing.assert_allclose(t.local_matrix[:3, :3], Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix(),
-                               atol=1e-12)
+    np.testing.assert_allclose(t.local_matrix[:3, :3], Rotation.from_rotvec([0, 0, np.pi / 2]).as_matrix(), atol=1e-12)
     axis, angle = t.axis_angle()
     np.testing.assert_allclose(axis, [0, 0, 1], atol=1e-12)
     assert angle == pytest.approx(np.pi / 2)
     aa = Transform(axis_angle=(1.0, 1.0, 0.0, 120.0), degrees=True)
-    np.testing.assert_allclose(aa.local_matrix[:3, :3],
-                               Rotation.from_rotvec(np.radians(120) * np.array([1, 1, 0]) / np.sqrt(2)).as_matrix(),
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        aa.local_matrix[:3, :3],
+        Rotation.from_rotvec(np.radians(120) * np.array([1, 1, 0]) / np.sqrt(2)).as_matrix(),
+        atol=1e-12,
+    )
 
 
 def test_a_matrix_decomposes_into_the_same_parts():
@@ -110,7 +110,7 @@ def test_a_sheared_matrix_is_kept_general():
     t.translation = (4.0, 5.0, 6.0)
     np.testing.assert_array_equal(t.local_matrix[:3, 3], [4.0, 5.0, 6.0])
     with pytest.raises(SceneError, match="general matrix"):
-        t.rotation
+        _ = t.rotation
     with pytest.raises(SceneError, match="general matrix"):
         t.scale = 2.0
 
@@ -153,7 +153,7 @@ def test_instancing_shares_the_mesh():
     rs = flatten(group)
     assert rs.n_faces == 4 * mesh.n_faces
     for i in range(4):  # each copy is the mesh moved, the mesh itself untouched
-        part = rs.positions[i * mesh.n_vertices:(i + 1) * mesh.n_vertices]
+        part = rs.positions[i * mesh.n_vertices : (i + 1) * mesh.n_vertices]
         np.testing.assert_allclose(part, mesh.vertices + [3.0 * i, 0, 0], atol=1e-12)
 
 
@@ -196,27 +196,33 @@ def test_lookup_by_name_path_and_index():
 
 def _face_materials(rs):
     """{object name: the material of its faces}."""
-    return {rs.object_names[o]: rs.materials[int(rs.face_material[rs.face_object == o][0])]
-            for o in range(len(rs.object_names))}
+    return {
+        rs.object_names[o]: rs.materials[int(rs.face_material[rs.face_object == o][0])]
+        for o in range(len(rs.object_names))
+    }
 
 
 def test_properties_affect_following_siblings_until_a_group_ends():
-    a, b, c = (Material(color=col, name=n) for n, col in
-               (("a", (1, 0, 0)), ("b", (0, 1, 0)), ("c", (0, 0, 1))))
-    root = Group([
-        Shape("box", name="before"),
-        MaterialNode(a),
-        Shape("box", name="s1"),
-        Transform(translation=(0, 1, 0), children=[
-            Shape("box", name="s2"),  # inherits a from above
+    a, b, c = (Material(color=col, name=n) for n, col in (("a", (1, 0, 0)), ("b", (0, 1, 0)), ("c", (0, 0, 1))))
+    root = Group(
+        [
+            Shape("box", name="before"),
+            MaterialNode(a),
+            Shape("box", name="s1"),
+            Transform(
+                translation=(0, 1, 0),
+                children=[
+                    Shape("box", name="s2"),  # inherits a from above
+                    MaterialNode(b),
+                    Shape("box", name="s3"),  # overridden inside the group
+                ],
+            ),
+            Shape("box", name="s4"),  # the group was a separator: a again
+            Shape("box", c, name="s5"),  # its own material wins
             MaterialNode(b),
-            Shape("box", name="s3"),  # overridden inside the group
-        ]),
-        Shape("box", name="s4"),  # the group was a separator: a again
-        Shape("box", c, name="s5"),  # its own material wins
-        MaterialNode(b),
-        Shape("box", name="s6"),
-    ])
+            Shape("box", name="s6"),
+        ]
+    )
     got = _face_materials(flatten(root))
     assert got["before"].name == "default"
     assert [got[k] for k in ("s1", "s2", "s3", "s4", "s5", "s6")] == [a, a, b, a, c, b]
@@ -227,9 +233,16 @@ def test_a_texture_node_textures_the_inherited_material():
     tex[::2] = 255
     red = Material(color=(1, 0, 0), name="red")
     own = Material(color=(0, 1, 0), name="own")
-    root = Group([TextureNode(tex, filter="nearest", name="bricks"), Shape("box", name="white"),
-                  MaterialNode(red), Shape("box", name="red1"), Shape("box", name="red2"),
-                  Shape("box", own, name="own")])
+    root = Group(
+        [
+            TextureNode(tex, filter="nearest", name="bricks"),
+            Shape("box", name="white"),
+            MaterialNode(red),
+            Shape("box", name="red1"),
+            Shape("box", name="red2"),
+            Shape("box", own, name="own"),
+        ]
+    )
     rs = flatten(root)
     got = _face_materials(rs)
     assert got["white"].texture is tex and got["white"].color == (1.0, 1.0, 1.0)
@@ -256,8 +269,9 @@ def test_switch_draws_the_chosen_child_or_none():
 
 def test_cameras_and_lights_are_placed_by_the_transforms_above():
     scene = Scene()
-    rig = scene.add(Transform(translation=(1.0, 2.0, 3.0), euler=(0.0, 90.0, 0.0), degrees=True,
-                              scale=3.0))  # scale is ignored for the view
+    rig = scene.add(
+        Transform(translation=(1.0, 2.0, 3.0), euler=(0.0, 90.0, 0.0), degrees=True, scale=3.0)
+    )  # scale is ignored for the view
     rig.add(CameraNode(name="cam", fov_y_deg=30.0))
     rig.add(LightNode(PointLight(position=(0.0, 0.0, -1.0), name="lamp")))
     rig.add(LightNode(DirectionalLight(direction=(0.0, 0.0, -1.0), name="sun")))
@@ -292,8 +306,7 @@ def test_life_cycle_start_once_then_update_every_frame():
     assert calls[0] == ("start", "a")
     assert [c for c in calls if c[0] == "start"] == [("start", "a")]  # once only
     ups = [c for c in calls if c[0] == "update"]
-    assert ups == [("update", n, t, dt) for t, dt in ((1.0, 0.0), (1.25, 0.25), (1.5, 0.25))
-                   for n in ("a", "b")]
+    assert ups == [("update", n, t, dt) for t, dt in ((1.0, 0.0), (1.25, 0.25), (1.5, 0.25)) for n in ("a", "b")]
     assert calls.index(("late", "b", 1.0)) > calls.index(("update", "b", 1.0, 0.0))
     late = scene.add(Spinner(name="late"))  # joins the clock at its next frame
     scene.advance(2.0)
@@ -303,14 +316,22 @@ def test_life_cycle_start_once_then_update_every_frame():
 
 def test_nodes_round_trip_through_dicts():
     mesh = icosphere(1.0, 1)
-    root = Group(name="root", children=[
-        MaterialNode(Material(color=(0.2, 0.3, 0.4), name="m")),
-        Transform(name="t", translation=(1, 2, 3), euler=(0.1, 0.2, 0.3), scale=(1, 2, 3),
-                  children=[Shape(mesh, name="ball"), Switch([Shape("box")], which=0)]),
-        Transform(matrix=shear(xy=0.3), children=[Shape("plane", extent=5.0)]),
-        LightNode(PointLight(position=(0, 4, 0), intensity=2.0, name="key")),
-        CameraNode(name="cam", kind="orthographic", left=-1, right=1, bottom=-1, top=1),
-    ])
+    root = Group(
+        name="root",
+        children=[
+            MaterialNode(Material(color=(0.2, 0.3, 0.4), name="m")),
+            Transform(
+                name="t",
+                translation=(1, 2, 3),
+                euler=(0.1, 0.2, 0.3),
+                scale=(1, 2, 3),
+                children=[Shape(mesh, name="ball"), Switch([Shape("box")], which=0)],
+            ),
+            Transform(matrix=shear(xy=0.3), children=[Shape("plane", extent=5.0)]),
+            LightNode(PointLight(position=(0, 4, 0), intensity=2.0, name="key")),
+            CameraNode(name="cam", kind="orthographic", left=-1, right=1, bottom=-1, top=1),
+        ],
+    )
     d = root.to_dict()
     assert d["type"] == "group" and d["children"][1]["type"] == "transform"
     back = node_from_dict(d)
@@ -332,24 +353,27 @@ def test_nodes_round_trip_through_dicts():
         node_from_dict({"type": "shape", "geometry": "box", "children": []})
 
 
-@pytest.mark.parametrize("make", [
-    lambda: Transform(translation="abc"),
-    lambda: Transform(translation=(1, 2)),
-    lambda: Transform(rotation=(0, 0, 0, 0)),
-    lambda: Transform(rotation=(1, 0, 0, 0), euler=(0, 0, 0)),
-    lambda: Transform(matrix=np.zeros((4, 4))),
-    lambda: Transform(scale=np.nan),
-    lambda: Transform(euler=(0, 0, 0), order="XXY"),
-    lambda: Transform(euler=(0, 0, 0), order="XyZ"),
-    lambda: Shape("teapot"),
-    lambda: Shape(np.zeros((3, 3))),
-    lambda: Shape("plane", extent=0),
-    lambda: Shape("box", material="red"),
-    lambda: MaterialNode("red"),
-    lambda: LightNode("sun"),
-    lambda: CameraNode(fov_y_deg=200),
-    lambda: Transform().set_axis_angle((0, 0, 0), 1.0),
-])
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: Transform(translation="abc"),
+        lambda: Transform(translation=(1, 2)),
+        lambda: Transform(rotation=(0, 0, 0, 0)),
+        lambda: Transform(rotation=(1, 0, 0, 0), euler=(0, 0, 0)),
+        lambda: Transform(matrix=np.zeros((4, 4))),
+        lambda: Transform(scale=np.nan),
+        lambda: Transform(euler=(0, 0, 0), order="XXY"),
+        lambda: Transform(euler=(0, 0, 0), order="XyZ"),
+        lambda: Shape("teapot"),
+        lambda: Shape(np.zeros((3, 3))),
+        lambda: Shape("plane", extent=0),
+        lambda: Shape("box", material="red"),
+        lambda: MaterialNode("red"),
+        lambda: LightNode("sun"),
+        lambda: CameraNode(fov_y_deg=200),
+        lambda: Transform().set_axis_angle((0, 0, 0), 1.0),
+    ],
+)
 def test_bad_input_raises_scene_errors(make):
     with pytest.raises(SceneError):
         make()

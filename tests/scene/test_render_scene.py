@@ -40,8 +40,8 @@ def test_instances_share_materials_and_concatenate():
     tri = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0]], [[0, 1, 2]])
     red = Material(color=(1, 0, 0))
     rs = RenderScene.from_instances(
-        [Instance(tri, red), Instance(tri, red, translate((0, 0, -1))), Instance(tri)],
-        lights=[DirectionalLight()])
+        [Instance(tri, red), Instance(tri, red, translate((0, 0, -1))), Instance(tri)], lights=[DirectionalLight()]
+    )
     assert rs.faces.tolist() == [[0, 1, 2], [3, 4, 5], [6, 7, 8]]
     assert rs.face_material.tolist() == [0, 0, 1]
     assert rs.face_object.tolist() == [0, 1, 2]
@@ -52,9 +52,12 @@ def test_instances_share_materials_and_concatenate():
 
 
 def test_file_materials_follow_face_groups():
-    tri2 = TriangleMesh([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]], [[0, 1, 2], [1, 3, 2]],
-                        face_groups=[1, 0], materials=[MeshMaterial(name="a", kd=(1, 0, 0)),
-                                                       MeshMaterial(name="b", kd=(0, 1, 0))])
+    tri2 = TriangleMesh(
+        [[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0]],
+        [[0, 1, 2], [1, 3, 2]],
+        face_groups=[1, 0],
+        materials=[MeshMaterial(name="a", kd=(1, 0, 0)), MeshMaterial(name="b", kd=(0, 1, 0))],
+    )
     rs = RenderScene.from_instances([tri2])
     colors = [rs.materials[i].color for i in rs.face_material]
     assert colors == [(0.0, 1.0, 0.0), (1.0, 0.0, 0.0)]
@@ -70,7 +73,7 @@ def test_bad_instances_are_refused():
     with pytest.raises(SceneError):
         RenderScene.from_instances(["not a mesh"])
     with pytest.raises(SceneError, match="no geometry"):
-        RenderScene.from_instances([]).bounds
+        _ = RenderScene.from_instances([]).bounds
 
 
 def test_coordinates_too_large_to_render_are_one_clear_error():

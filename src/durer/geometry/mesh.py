@@ -12,7 +12,9 @@ from functools import cached_property
 import numpy as np
 
 from durer.errors import DurerError
-from durer.geometry import measure, normals as _normals, topology as _topology
+from durer.geometry import measure
+from durer.geometry import normals as _normals
+from durer.geometry import topology as _topology
 from durer.math._arrays import readonly
 
 __all__ = ["TriangleMesh", "MeshMaterial", "concatenate"]
@@ -59,9 +61,20 @@ class TriangleMesh:
     keeps views of the arrays it was given, so do not modify those afterwards.
     """
 
-    def __init__(self, vertices, faces, *, normals=None, uvs=None, colors=None,
-                 face_groups=None, group_names=None, materials=None, name=None,
-                 _faces_in_range=False):
+    def __init__(
+        self,
+        vertices,
+        faces,
+        *,
+        normals=None,
+        uvs=None,
+        colors=None,
+        face_groups=None,
+        group_names=None,
+        materials=None,
+        name=None,
+        _faces_in_range=False,
+    ):
         # _faces_in_range: private, for file readers that have just checked every index of
         # integer ``faces`` against len(vertices); it skips only the min / max scan.
         v = np.ascontiguousarray(vertices, dtype=np.float64)
@@ -82,8 +95,8 @@ class TriangleMesh:
         f = np.ascontiguousarray(f, dtype=itype)
         if f.size and not checked and (f.min() < 0 or f.max() >= len(v)):
             raise DurerError(
-                f"face index out of range: indices span [{f.min()}, {f.max()}] "
-                f"but there are {len(v)} vertices")
+                f"face index out of range: indices span [{f.min()}, {f.max()}] but there are {len(v)} vertices"
+            )
         self.vertices = readonly(v)
         self.faces = readonly(f)
         self.normals = self._per_vertex(normals, 3, "normals")
@@ -197,7 +210,7 @@ class TriangleMesh:
         return self._weld[1]
 
     @cached_property
-    def welded(self) -> "TriangleMesh":
+    def welded(self) -> TriangleMesh:
         """This mesh with vertices of equal position merged (faces, groups and materials kept).
 
         Per-vertex attributes (normals, UVs, colours) are dropped, as merged vertices may
@@ -206,9 +219,14 @@ class TriangleMesh:
         keep, inverse = self._weld
         if len(keep) == self.n_vertices:
             return self
-        return TriangleMesh(self.vertices[keep], inverse[self.faces], face_groups=self.face_groups,
-                            group_names=self.group_names, materials=self.materials,
-                            name=self.name)
+        return TriangleMesh(
+            self.vertices[keep],
+            inverse[self.faces],
+            face_groups=self.face_groups,
+            group_names=self.group_names,
+            materials=self.materials,
+            name=self.name,
+        )
 
     @cached_property
     def topology(self) -> _topology.MeshTopology:
@@ -265,22 +283,37 @@ class TriangleMesh:
 
     # --- new meshes -------------------------------------------------------------------------
 
-    def _replace(self, **changes) -> "TriangleMesh":
-        args = dict(vertices=self.vertices, faces=self.faces, normals=self.normals,
-                    uvs=self.uvs, colors=self.colors, face_groups=self.face_groups,
-                    group_names=self.group_names, materials=self.materials, name=self.name)
+    def _replace(self, **changes) -> TriangleMesh:
+        args = dict(
+            vertices=self.vertices,
+            faces=self.faces,
+            normals=self.normals,
+            uvs=self.uvs,
+            colors=self.colors,
+            face_groups=self.face_groups,
+            group_names=self.group_names,
+            materials=self.materials,
+            name=self.name,
+        )
         args.update(changes)
         return TriangleMesh(args.pop("vertices"), args.pop("faces"), **args)
 
-    def copy(self) -> "TriangleMesh":
+    def copy(self) -> TriangleMesh:
         """A mesh with copies of every array (materials are shared)."""
+
         def dup(a):
             return None if a is None else a.copy()
-        return self._replace(vertices=self.vertices.copy(), faces=self.faces.copy(),
-                             normals=dup(self.normals), uvs=dup(self.uvs),
-                             colors=dup(self.colors), face_groups=dup(self.face_groups))
 
-    def transformed(self, matrix) -> "TriangleMesh":
+        return self._replace(
+            vertices=self.vertices.copy(),
+            faces=self.faces.copy(),
+            normals=dup(self.normals),
+            uvs=dup(self.uvs),
+            colors=dup(self.colors),
+            face_groups=dup(self.face_groups),
+        )
+
+    def transformed(self, matrix) -> TriangleMesh:
         """This mesh moved by an affine transform.
 
         matrix : (4, 4) float64 ``new_from_old`` acting on column vectors, bottom row
@@ -295,12 +328,10 @@ class TriangleMesh:
             raise DurerError(f"transform is not affine: bottom row is {m[3].tolist()}")
         normal_from_old = _normals.normal_matrix(m)  # validates: finite, not singular
         faces = self.faces[:, ::-1] if np.linalg.det(m[:3, :3]) < 0 else self.faces
-        n = None if self.normals is None else _normals.normalize_rows(
-            self.normals @ normal_from_old.T)
-        return self._replace(vertices=self.vertices @ m[:3, :3].T + m[:3, 3], faces=faces,
-                             normals=n)
+        n = None if self.normals is None else _normals.normalize_rows(self.normals @ normal_from_old.T)
+        return self._replace(vertices=self.vertices @ m[:3, :3].T + m[:3, 3], faces=faces, normals=n)
 
-    def triangle_soup(self, flat_normals: bool = False) -> "TriangleMesh":
+    def triangle_soup(self, flat_normals: bool = False) -> TriangleMesh:
         """A mesh where every face has its own three vertices (3m vertices, faces 0..3m-1).
 
         Attributes are copied to the corners.  Normals are this mesh's ``vertex_normals`` at
@@ -314,9 +345,14 @@ class TriangleMesh:
 
         def pick(a):
             return None if a is None else a[corners]
-        return self._replace(vertices=self.vertices[corners],
-                             faces=np.arange(len(corners)).reshape(-1, 3), normals=n,
-                             uvs=pick(self.uvs), colors=pick(self.colors))
+
+        return self._replace(
+            vertices=self.vertices[corners],
+            faces=np.arange(len(corners)).reshape(-1, 3),
+            normals=n,
+            uvs=pick(self.uvs),
+            colors=pick(self.colors),
+        )
 
 
 def _groups_of(mesh):
@@ -350,8 +386,7 @@ def concatenate(meshes, name=None) -> TriangleMesh:
     if any(m.normals is not None for m in meshes):
         normals = np.concatenate([m.vertex_normals for m in meshes])
     if any(m.uvs is not None for m in meshes):
-        uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((m.n_vertices, 2))
-                              for m in meshes])
+        uvs = np.concatenate([m.uvs if m.uvs is not None else np.zeros((m.n_vertices, 2)) for m in meshes])
     if any(m.colors is not None for m in meshes):
         k = max(m.colors.shape[1] for m in meshes if m.colors is not None)
         parts = []
@@ -370,6 +405,14 @@ def concatenate(meshes, name=None) -> TriangleMesh:
             names += n
             materials += mat
         face_groups = np.concatenate(parts)
-    return TriangleMesh(np.concatenate([m.vertices for m in meshes]), faces, normals=normals,
-                        uvs=uvs, colors=colors, face_groups=face_groups, group_names=names,
-                        materials=materials, name=name)
+    return TriangleMesh(
+        np.concatenate([m.vertices for m in meshes]),
+        faces,
+        normals=normals,
+        uvs=uvs,
+        colors=colors,
+        face_groups=face_groups,
+        group_names=names,
+        materials=materials,
+        name=name,
+    )

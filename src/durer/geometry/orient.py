@@ -28,7 +28,7 @@ def is_inside_out(mesh: TriangleMesh) -> bool:
         return False
     with np.errstate(over="ignore", invalid="ignore"):  # huge coordinates: not this test's to refuse
         volume = measure.signed_volume(mesh.vertices, mesh.faces)  # cheap: asked before topology
-        if not volume < -1e-12 * mesh.diagonal ** 3:
+        if not volume < -1e-12 * mesh.diagonal**3:
             return False
     return bool(mesh.is_closed and mesh.topology.is_consistently_oriented)
 
@@ -48,6 +48,14 @@ def orient_outward(mesh: TriangleMesh) -> TriangleMesh:
         corner = np.asarray(mesh.normals)[mesh.faces]  # (m, 3, 3) stored normal at each corner
         agree = np.einsum("mj,mkj->", mesh.face_normals, corner)
         normals = -normals if agree > 0 else normals
-    return TriangleMesh(mesh.vertices, mesh.faces[:, [0, 2, 1]], normals=normals, uvs=mesh.uvs,
-                        colors=mesh.colors, face_groups=mesh.face_groups,
-                        group_names=mesh.group_names, materials=mesh.materials, name=mesh.name)
+    return TriangleMesh(
+        mesh.vertices,
+        mesh.faces[:, [0, 2, 1]],
+        normals=normals,
+        uvs=mesh.uvs,
+        colors=mesh.colors,
+        face_groups=mesh.face_groups,
+        group_names=mesh.group_names,
+        materials=mesh.materials,
+        name=mesh.name,
+    )

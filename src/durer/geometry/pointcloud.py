@@ -48,8 +48,7 @@ class PointCloud:
         if colors is not None:
             c = np.ascontiguousarray(colors, dtype=np.float64)
             if c.ndim != 2 or len(c) != len(p) or c.shape[1] not in (3, 4):
-                raise DurerError(f"colors must have shape ({len(p)}, 3) or ({len(p)}, 4), "
-                                 f"got {c.shape}")
+                raise DurerError(f"colors must have shape ({len(p)}, 3) or ({len(p)}, 4), got {c.shape}")
             self.colors = readonly(c)
 
     @classmethod
@@ -78,7 +77,7 @@ class PointCloud:
             raise DurerError("the centroid of an empty point cloud is undefined")
         return self.points.mean(axis=0)
 
-    def transformed(self, matrix) -> "PointCloud":
+    def transformed(self, matrix) -> PointCloud:
         """The cloud moved by an affine (4, 4) ``new_from_old``; normals by its normal matrix."""
         m = np.asarray(matrix, dtype=np.float64)
         if m.shape != (4, 4) or not np.allclose(m[3], (0, 0, 0, 1), rtol=0.0, atol=1e-12):
@@ -127,19 +126,20 @@ class LineSet:
         if e.size == 0:
             e = np.zeros((0, 2), np.int64)
         if e.ndim != 2 or e.shape[1] != 2 or not np.issubdtype(e.dtype, np.integer):
-            raise DurerError(f"line set segments must be an (e, 2) integer array, got "
-                             f"{e.shape} {e.dtype}")
+            raise DurerError(f"line set segments must be an (e, 2) integer array, got {e.shape} {e.dtype}")
         if e.size and (e.min() < 0 or e.max() >= len(p)):
             bad = int(np.argmax((e < 0).any(axis=1) | (e >= len(p)).any(axis=1)))
-            raise DurerError(f"line set segment {bad} refers to point {e[bad].tolist()}, out of "
-                             f"range ({len(p)} points)")
+            raise DurerError(
+                f"line set segment {bad} refers to point {e[bad].tolist()}, out of range ({len(p)} points)"
+            )
         if colors is not None and segment_colors is not None:
             raise DurerError("a line set has colours per point or per segment, not both")
         self.points = readonly(p)
         self.segments = readonly(np.ascontiguousarray(e, dtype=np.int64))
         self.colors = None if colors is None else _rgb(colors, len(p), "line set colors")
-        self.segment_colors = (None if segment_colors is None else
-                               _rgb(segment_colors, len(e), "line set segment_colors"))
+        self.segment_colors = (
+            None if segment_colors is None else _rgb(segment_colors, len(e), "line set segment_colors")
+        )
         self.name = name
 
     @classmethod
@@ -175,8 +175,7 @@ class LineSet:
         m = np.asarray(matrix, dtype=np.float64)
         if m.shape != (4, 4) or not np.allclose(m[3], (0, 0, 0, 1), rtol=0.0, atol=1e-12):
             raise DurerError("transform must be an affine (4, 4) matrix")
-        return LineSet(self.points @ m[:3, :3].T + m[:3, 3], self.segments, self.colors,
-                       self.segment_colors, self.name)
+        return LineSet(self.points @ m[:3, :3].T + m[:3, 3], self.segments, self.colors, self.segment_colors, self.name)
 
     def __repr__(self) -> str:
         return f"<LineSet: {self.n_segments} segments, {self.n_points} points>"

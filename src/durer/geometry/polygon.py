@@ -26,8 +26,7 @@ __all__ = [
 def _points(points, dims, what="polygon"):
     p = np.asarray(points, dtype=np.float64)
     if p.ndim != 2 or p.shape[1] not in dims:
-        raise DurerError(f"{what} must have shape (n, {' or '.join(map(str, dims))}), "
-                         f"got {p.shape}")
+        raise DurerError(f"{what} must have shape (n, {' or '.join(map(str, dims))}), got {p.shape}")
     if not np.all(np.isfinite(p)):
         raise DurerError(f"{what} has non-finite coordinates")
     return p
@@ -129,8 +128,7 @@ def point_in_triangle(p, a, b, c, tol=1e-12):
         inside = np.all(w >= -tol, axis=-1)
     if dim == 3:
         proj = w[..., 0:1] * a + w[..., 1:2] * b + w[..., 2:3] * c
-        edge = np.max([np.linalg.norm(x - y, axis=-1) for x, y in ((a, b), (b, c), (c, a))],
-                      axis=0)
+        edge = np.max([np.linalg.norm(x - y, axis=-1) for x, y in ((a, b), (b, c), (c, a))], axis=0)
         with np.errstate(invalid="ignore"):
             inside &= np.linalg.norm(p - proj, axis=-1) <= tol * edge
     return inside
@@ -183,9 +181,10 @@ def _proper_crossing(p):
         if not pairs.any():
             continue
         ii, jj = np.broadcast_to(i, pairs.shape)[pairs], np.broadcast_to(j, pairs.shape)[pairs]
+
         def orient(o, u, v):
-            return np.sign((u[:, 0] - o[:, 0]) * (v[:, 1] - o[:, 1])
-                           - (u[:, 1] - o[:, 1]) * (v[:, 0] - o[:, 0]))
+            return np.sign((u[:, 0] - o[:, 0]) * (v[:, 1] - o[:, 1]) - (u[:, 1] - o[:, 1]) * (v[:, 0] - o[:, 0]))
+
         d1, d2 = orient(a[ii], b[ii], a[jj]), orient(a[ii], b[ii], b[jj])
         d3, d4 = orient(a[jj], b[jj], a[ii]), orient(a[jj], b[jj], b[ii])
         if np.any((d1 * d2 < 0) & (d3 * d4 < 0)):
@@ -221,8 +220,9 @@ class _EarClipper:
         # A vertex at one of the corners' positions (a polygon touching itself) does not block.
         same = np.all(r == qa, axis=1) | np.all(r == qb, axis=1) | np.all(r == qc, axis=1)
         r = r[~same]
-        inside = ((_cross(qa, qb, r.T) >= -self.tol) & (_cross(qb, qc, r.T) >= -self.tol)
-                  & (_cross(qc, qa, r.T) >= -self.tol))
+        inside = (
+            (_cross(qa, qb, r.T) >= -self.tol) & (_cross(qb, qc, r.T) >= -self.tol) & (_cross(qc, qa, r.T) >= -self.tol)
+        )
         return not inside.any()
 
     def _clip(self, i):
@@ -239,8 +239,7 @@ class _EarClipper:
         while self.next[ring[-1]] != i:
             ring.append(int(self.next[ring[-1]]))
         if abs(polygon_area_2d(self.q[ring])) > self.tol * len(ring):
-            raise DurerError("polygon cannot be triangulated: it is not simple "
-                             "(self-intersecting or overlapping)")
+            raise DurerError("polygon cannot be triangulated: it is not simple (self-intersecting or overlapping)")
         return [(ring[0], ring[k], ring[k + 1]) for k in range(1, len(ring) - 1)]
 
     def run(self):

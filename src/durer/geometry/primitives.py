@@ -20,8 +20,7 @@ __all__ = ["box", "uv_sphere", "icosphere", "cylinder", "cone", "torus", "plane_
 
 
 def _positive(name, value):
-    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value) \
-            or value <= 0:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value) or value <= 0:
         raise DurerError(f"{name} must be a positive finite number, got {value!r}")
     return float(value)
 
@@ -61,9 +60,14 @@ def _grid_faces(rows, cols, start=0):
 #: Each side of a box: (outward normal, u direction, v direction), with u x v = normal so the
 #: corner square is counter-clockwise from outside; the sides' images stand upright (v up, or
 #: v towards -Z on the top, as a map seen from above).
-_BOX_SIDES = [((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
-              ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
-              ((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0))]
+_BOX_SIDES = [
+    ((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+    ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+    ((0, 1, 0), (1, 0, 0), (0, 0, -1)),
+    ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+    ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
+    ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+]
 
 
 def box(size=1.0, center=(0.0, 0.0, 0.0)):
@@ -86,9 +90,13 @@ def box(size=1.0, center=(0.0, 0.0, 0.0)):
     n, u, v = sides[:, None, 0], sides[:, None, 1], sides[:, None, 2]
     unit = n + square[None, :, :1] * u + square[None, :, 1:] * v  # (6, 4, 3) in [-1, 1]^3
     faces = np.array([[0, 1, 2], [0, 2, 3]]) + 4 * np.arange(6)[:, None, None]
-    return TriangleMesh(unit.reshape(-1, 3) * (s / 2.0) + c, faces.reshape(-1, 3),
-                        normals=np.repeat(sides[:, 0], 4, axis=0),
-                        uvs=np.tile((square + 1.0) / 2.0, (6, 1)), name="box")
+    return TriangleMesh(
+        unit.reshape(-1, 3) * (s / 2.0) + c,
+        faces.reshape(-1, 3),
+        normals=np.repeat(sides[:, 0], 4, axis=0),
+        uvs=np.tile((square + 1.0) / 2.0, (6, 1)),
+        name="box",
+    )
 
 
 def uv_sphere(radius=1.0, segments=32, rings=16, uvs=False):
@@ -110,11 +118,11 @@ def uv_sphere(radius=1.0, segments=32, rings=16, uvs=False):
     sin_t, cos_t = np.sin(theta), np.cos(theta)
     if rings % 2 == 0:
         sin_t[rings // 2 - 1], cos_t[rings // 2 - 1] = 1.0, 0.0  # the equator exactly
-    ring = np.stack(np.broadcast_arrays(sin_t[:, None] * c[None, :cols], cos_t[:, None],
-                                        -sin_t[:, None] * s[None, :cols]), axis=-1).reshape(-1, 3)
+    ring = np.stack(
+        np.broadcast_arrays(sin_t[:, None] * c[None, :cols], cos_t[:, None], -sin_t[:, None] * s[None, :cols]), axis=-1
+    ).reshape(-1, 3)
     n_poles = seg if uvs else 1
-    unit = np.concatenate([np.tile([0.0, 1.0, 0.0], (n_poles, 1)), ring,
-                           np.tile([0.0, -1.0, 0.0], (n_poles, 1))])
+    unit = np.concatenate([np.tile([0.0, 1.0, 0.0], (n_poles, 1)), ring, np.tile([0.0, -1.0, 0.0], (n_poles, 1))])
     first, last = n_poles, n_poles + (rings - 2) * cols  # first vertex of the top / bottom ring
     j = np.arange(seg)
     jn = j + 1 if uvs else (j + 1) % seg
@@ -132,22 +140,57 @@ def uv_sphere(radius=1.0, segments=32, rings=16, uvs=False):
         u = np.arange(cols) / seg
         grid = np.stack(np.broadcast_arrays(u[None, :], 1.0 - theta[:, None] / np.pi), -1)
         pole_u = (j + 0.5) / seg
-        uv = np.concatenate([np.stack([pole_u, np.ones(seg)], 1), grid.reshape(-1, 2),
-                             np.stack([pole_u, np.zeros(seg)], 1)])
+        uv = np.concatenate(
+            [np.stack([pole_u, np.ones(seg)], 1), grid.reshape(-1, 2), np.stack([pole_u, np.zeros(seg)], 1)]
+        )
     return TriangleMesh(unit * r, faces, normals=unit, uvs=uv, name="uv_sphere")
 
 
-_ICOSAHEDRON_FACES = np.array([
-    [0, 11, 5], [0, 5, 1], [0, 1, 7], [0, 7, 10], [0, 10, 11], [1, 5, 9], [5, 11, 4],
-    [11, 10, 2], [10, 7, 6], [7, 1, 8], [3, 9, 4], [3, 4, 2], [3, 2, 6], [3, 6, 8], [3, 8, 9],
-    [4, 9, 5], [2, 4, 11], [6, 2, 10], [8, 6, 7], [9, 8, 1]])
+_ICOSAHEDRON_FACES = np.array(
+    [
+        [0, 11, 5],
+        [0, 5, 1],
+        [0, 1, 7],
+        [0, 7, 10],
+        [0, 10, 11],
+        [1, 5, 9],
+        [5, 11, 4],
+        [11, 10, 2],
+        [10, 7, 6],
+        [7, 1, 8],
+        [3, 9, 4],
+        [3, 4, 2],
+        [3, 2, 6],
+        [3, 6, 8],
+        [3, 8, 9],
+        [4, 9, 5],
+        [2, 4, 11],
+        [6, 2, 10],
+        [8, 6, 7],
+        [9, 8, 1],
+    ]
+)
 
 
 def _icosahedron():
-    t = (1.0 + 5.0 ** 0.5) / 2.0  # golden ratio: vertices on three orthogonal golden rectangles
-    v = np.array([[-1, t, 0], [1, t, 0], [-1, -t, 0], [1, -t, 0], [0, -1, t], [0, 1, t],
-                  [0, -1, -t], [0, 1, -t], [t, 0, -1], [t, 0, 1], [-t, 0, -1], [-t, 0, 1]],
-                 dtype=np.float64)
+    t = (1.0 + 5.0**0.5) / 2.0  # golden ratio: vertices on three orthogonal golden rectangles
+    v = np.array(
+        [
+            [-1, t, 0],
+            [1, t, 0],
+            [-1, -t, 0],
+            [1, -t, 0],
+            [0, -1, t],
+            [0, 1, t],
+            [0, -1, -t],
+            [0, 1, -t],
+            [t, 0, -1],
+            [t, 0, 1],
+            [-t, 0, -1],
+            [-t, 0, 1],
+        ],
+        dtype=np.float64,
+    )
     return v / np.linalg.norm(v, axis=1, keepdims=True), _ICOSAHEDRON_FACES.copy()
 
 
@@ -159,9 +202,14 @@ def _subdivide(v, f):
     a, b = uniq // len(v), uniq % len(v)
     mid = 0.5 * (v[a] + v[b])
     m = len(v) + inv.reshape(3, -1).T  # midpoint vertex of edges (0,1), (1,2), (2,0) per face
-    f2 = np.concatenate([np.stack([f[:, 0], m[:, 0], m[:, 2]], 1),
-                         np.stack([m[:, 0], f[:, 1], m[:, 1]], 1),
-                         np.stack([m[:, 2], m[:, 1], f[:, 2]], 1), m])
+    f2 = np.concatenate(
+        [
+            np.stack([f[:, 0], m[:, 0], m[:, 2]], 1),
+            np.stack([m[:, 0], f[:, 1], m[:, 1]], 1),
+            np.stack([m[:, 2], m[:, 1], f[:, 2]], 1),
+            m,
+        ]
+    )
     return np.concatenate([v, mid]), f2
 
 
@@ -205,8 +253,9 @@ def _assemble(parts, name):
     for v, n, uv, f in parts:
         vs.append(v), ns.append(n), uvs.append(uv), fs.append(f + start)
         start += len(v)
-    return TriangleMesh(np.concatenate(vs), np.concatenate(fs), normals=np.concatenate(ns),
-                        uvs=np.concatenate(uvs), name=name)
+    return TriangleMesh(
+        np.concatenate(vs), np.concatenate(fs), normals=np.concatenate(ns), uvs=np.concatenate(uvs), name=name
+    )
 
 
 def cylinder(radius=1.0, height=2.0, segments=32, capped=True):
@@ -222,9 +271,12 @@ def cylinder(radius=1.0, height=2.0, segments=32, capped=True):
     radial = np.stack([c, np.zeros_like(c), -s], axis=1)  # (seg + 1, 3), last = first
     top, bottom = radial * r + [0, h / 2, 0], radial * r - [0, h / 2, 0]
     u = np.arange(seg + 1) / seg
-    side = (np.concatenate([top, bottom]), np.concatenate([radial, radial]),
-            np.concatenate([np.stack([u, np.ones_like(u)], 1), np.stack([u, 0 * u], 1)]),
-            _grid_faces(1, seg))
+    side = (
+        np.concatenate([top, bottom]),
+        np.concatenate([radial, radial]),
+        np.concatenate([np.stack([u, np.ones_like(u)], 1), np.stack([u, 0 * u], 1)]),
+        _grid_faces(1, seg),
+    )
     parts = [side]
     if capped:
         parts += [_cap(top[:seg], h / 2, True, 0), _cap(bottom[:seg], -h / 2, False, 0)]
@@ -248,10 +300,12 @@ def cone(radius=1.0, height=2.0, segments=32, capped=True):
     apex = np.tile([0.0, h / 2, 0.0], (seg, 1))
     j = np.arange(seg)
     u = np.arange(seg + 1) / seg
-    side = (np.concatenate([apex, ring]), np.concatenate([n_apex, n_ring]),
-            np.concatenate([np.stack([(j + 0.5) / seg, np.ones(seg)], 1),
-                            np.stack([u, 0 * u], 1)]),
-            np.stack([j, seg + j, seg + j + 1], axis=1))
+    side = (
+        np.concatenate([apex, ring]),
+        np.concatenate([n_apex, n_ring]),
+        np.concatenate([np.stack([(j + 0.5) / seg, np.ones(seg)], 1), np.stack([u, 0 * u], 1)]),
+        np.stack([j, seg + j, seg + j + 1], axis=1),
+    )
     parts = [side] + ([_cap(ring[:seg], -h / 2, False, 0)] if capped else [])
     return _assemble(parts, "cone")
 
@@ -276,8 +330,13 @@ def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments
     normal = np.stack(np.broadcast_arrays(ct * cp, st, -ct * sp), axis=-1).reshape(-1, 3)
     ring = np.stack(np.broadcast_arrays(big * cp, 0.0 * st, -big * sp), axis=-1).reshape(-1, 3)
     u, v = np.meshgrid(np.arange(mseg + 1) / mseg, 1.0 - np.arange(nseg + 1) / nseg)
-    return TriangleMesh(ring + small * normal, _grid_faces(nseg, mseg), normals=normal,
-                        uvs=np.stack([u.reshape(-1), v.reshape(-1)], axis=1), name="torus")
+    return TriangleMesh(
+        ring + small * normal,
+        _grid_faces(nseg, mseg),
+        normals=normal,
+        uvs=np.stack([u.reshape(-1), v.reshape(-1)], axis=1),
+        name="torus",
+    )
 
 
 def plane_grid(width=1.0, depth=1.0, nx=1, nz=1):
@@ -292,5 +351,4 @@ def plane_grid(width=1.0, depth=1.0, nx=1, nz=1):
     u, v = u.reshape(-1), v.reshape(-1)
     vertices = np.stack([(u - 0.5) * w, np.zeros_like(u), (0.5 - v) * d], axis=1)
     normals = np.tile([0.0, 1.0, 0.0], (len(u), 1))
-    return TriangleMesh(vertices, _grid_faces(nz, nx), normals=normals,
-                        uvs=np.stack([u, v], axis=1), name="plane_grid")
+    return TriangleMesh(vertices, _grid_faces(nz, nx), normals=normals, uvs=np.stack([u, v], axis=1), name="plane_grid")

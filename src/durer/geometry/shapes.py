@@ -37,5 +37,10 @@ def _tessellation(kind: str, extent: float) -> TriangleMesh:
     if kind == "box":
         return prim.box(2.0)
     grid = prim.plane_grid(2.0 * extent, 2.0 * extent, 1, 1)
-    return TriangleMesh(grid.vertices, grid.faces, normals=grid.normals,
-                        uvs=np.c_[grid.vertices[:, 0], -grid.vertices[:, 2]], name="plane")
+    return TriangleMesh(
+        grid.vertices,
+        grid.faces,
+        normals=grid.normals,
+        uvs=np.c_[grid.vertices[:, 0], -grid.vertices[:, 2]],
+        name="plane",
+    )

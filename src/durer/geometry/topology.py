@@ -225,9 +225,11 @@ class MeshTopology:
         if not self.is_manifold:
             raise DurerError("genus is defined only for an oriented manifold mesh; this one is not")
         n, root, used, b = self.n, self.vertex_root, self.used_vertices, self.boundary
-        chi = (np.bincount(root[used], minlength=n)  # V - E + F per piece
-               - np.bincount(root[self.edges[:, 0]], minlength=n)
-               + np.bincount(root[self.faces[:, 0]], minlength=n))
+        chi = (
+            np.bincount(root[used], minlength=n)  # V - E + F per piece
+            - np.bincount(root[self.edges[:, 0]], minlength=n)
+            + np.bincount(root[self.faces[:, 0]], minlength=n)
+        )
         loops = np.zeros(n, dtype=np.int64)
         if len(b):
             loop_root = vertex_components(n, b[:, 0], b[:, 1])

@@ -21,10 +21,14 @@ __all__ = ["triangulate_polygons", "ear_clip"]
 def _newell(p: np.ndarray) -> np.ndarray:
     """(k, 3) Newell normals (twice the vector area) of polygons ``p`` : (k, n, 3)."""
     q = np.roll(p, -1, axis=1)
-    return np.stack([
-        np.sum((p[..., 1] - q[..., 1]) * (p[..., 2] + q[..., 2]), axis=1),
-        np.sum((p[..., 2] - q[..., 2]) * (p[..., 0] + q[..., 0]), axis=1),
-        np.sum((p[..., 0] - q[..., 0]) * (p[..., 1] + q[..., 1]), axis=1)], axis=1)
+    return np.stack(
+        [
+            np.sum((p[..., 1] - q[..., 1]) * (p[..., 2] + q[..., 2]), axis=1),
+            np.sum((p[..., 2] - q[..., 2]) * (p[..., 0] + q[..., 0]), axis=1),
+            np.sum((p[..., 0] - q[..., 0]) * (p[..., 1] + q[..., 1]), axis=1),
+        ],
+        axis=1,
+    )
 
 
 def _project(p: np.ndarray, normal: np.ndarray) -> np.ndarray:
@@ -38,8 +42,10 @@ def _project(p: np.ndarray, normal: np.ndarray) -> np.ndarray:
 
 def _inside(a, b, c, pts) -> np.ndarray:
     """Which of ``pts`` : (k, 2) lie in or on the counter-clockwise triangle (a, b, c)."""
+
     def side(p, q):
         return (q[0] - p[0]) * (pts[:, 1] - p[1]) - (q[1] - p[1]) * (pts[:, 0] - p[0])
+
     return (side(a, b) >= 0) & (side(b, c) >= 0) & (side(c, a) >= 0)
 
 
@@ -134,8 +140,7 @@ def triangulate_polygons(sizes: np.ndarray, points: np.ndarray) -> tuple[np.ndar
         if n == 3:
             tris, rows = base[:, None] + np.arange(3), np.arange(len(ids))
         elif n == 4:
-            tris, rows = _quads(base, points[base[:, None] + np.arange(4)]), np.repeat(
-                np.arange(len(ids)), 2)
+            tris, rows = _quads(base, points[base[:, None] + np.arange(4)]), np.repeat(np.arange(len(ids)), 2)
         else:
             tris, rows = _same_size(base, points[base[:, None] + np.arange(n)])
         all_tris.append(tris)

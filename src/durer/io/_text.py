@@ -15,8 +15,20 @@ import numpy as np
 
 from durer.errors import DurerWarning, MeshFormatError
 
-__all__ = ["IS_SPACE", "LineIndex", "blank_comments", "check_utf8", "count_tokens", "not_utf8", "parse_block",
-           "read_bytes", "read_file", "read_reused", "token_layout", "utf8_or_latin1"]
+__all__ = [
+    "IS_SPACE",
+    "LineIndex",
+    "blank_comments",
+    "check_utf8",
+    "count_tokens",
+    "not_utf8",
+    "parse_block",
+    "read_bytes",
+    "read_file",
+    "read_reused",
+    "token_layout",
+    "utf8_or_latin1",
+]
 
 #: True for the bytes that separate tokens in every text format here (space, \t, \n, \v, \f, \r).
 IS_SPACE = np.zeros(256, dtype=bool)
@@ -72,6 +84,7 @@ def read_reused(path) -> np.ndarray:
     between reads, so a read skips the page faults of fresh memory, which cost a PLY reader
     more than the read itself. MeshFormatError as :func:`read_bytes`.
     """
+
     def into(f):
         st = os.fstat(f.fileno())
         if not stat.S_ISREG(st.st_mode):  # a pipe or device: its size is not known up front
@@ -83,13 +96,14 @@ def read_reused(path) -> np.ndarray:
             buf = _scratch.array = np.empty(st.st_size, np.uint8)
         got, view = 0, memoryview(buf)
         while got < st.st_size:  # the size at open: a file that grows meanwhile is cut there
-            k = f.readinto(view[got:st.st_size])
+            k = f.readinto(view[got : st.st_size])
             if not k:
                 break
             got += k
         out = buf[:got]
         out.flags.writeable = False
         return out
+
     return read_file(path, into)
 
 
@@ -101,8 +115,8 @@ def check_utf8(data: bytes, path, start: int = 0) -> None:
         at = start + e.start
         line = data.count(b"\n", 0, at) + 1
         raise MeshFormatError(
-            f"byte 0x{data[at]:02x} at offset {at} is not UTF-8 text (is this a binary file?)",
-            path, line=line) from None
+            f"byte 0x{data[at]:02x} at offset {at} is not UTF-8 text (is this a binary file?)", path, line=line
+        ) from None
 
 
 def blank_comments(data: bytes, inline_only: bool = False) -> bytes:
@@ -161,7 +175,7 @@ class LineIndex:
         return len(self.starts)
 
     def line(self, i: int) -> bytes:
-        return self.data[self.starts[i]:self.ends[i]]
+        return self.data[self.starts[i] : self.ends[i]]
 
     def text(self, i: int) -> str:
         return self.line(i).decode("utf-8", "replace")
@@ -191,7 +205,7 @@ class LineIndex:
         last = (np.concatenate((brk, [len(idx)])) - 1).tolist()
         d = self.data
         sl, el = s.tolist(), e.tolist()
-        joined = b"\n".join([d[sl[a]:el[b]] for a, b in zip(first, last)]) + b"\n"
+        joined = b"\n".join([d[sl[a] : el[b]] for a, b in zip(first, last)]) + b"\n"
         buf = np.frombuffer(joined, dtype=np.uint8).copy()
         lengths = e - s
         line_starts = np.concatenate(([0], np.cumsum(lengths + 1)[:-1])).astype(np.int64)
@@ -311,6 +325,9 @@ def utf8_or_latin1(data: bytes, path, stacklevel: int = 3) -> bytes:
             bad.append(i + 1)
     pieces.append(data[pos:])
     n = len(bad)
-    warnings.warn(f"{path}:{bad[0]}: text that is not UTF-8 read as Latin-1 ({n} "
-                  f"line{'s' * (n > 1)})", DurerWarning, stacklevel=stacklevel)
+    warnings.warn(
+        f"{path}:{bad[0]}: text that is not UTF-8 read as Latin-1 ({n} line{'s' * (n > 1)})",
+        DurerWarning,
+        stacklevel=stacklevel,
+    )
     return b"".join(pieces)

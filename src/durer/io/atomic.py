@@ -48,8 +48,7 @@ def _fsync_dir(folder: str) -> None:
 
 
 @contextlib.contextmanager
-def atomic_write(path, mode: str = "wb", *, encoding: str | None = None,
-                 newline: str | None = None):
+def atomic_write(path, mode: str = "wb", *, encoding: str | None = None, newline: str | None = None):
     """Open ``path`` for writing so that it is replaced only when the ``with`` block succeeds.
 
     path : str or os.PathLike, the file to create or replace.
@@ -68,8 +67,11 @@ def atomic_write(path, mode: str = "wb", *, encoding: str | None = None,
     try:
         fd, tmp = tempfile.mkstemp(prefix="." + os.path.basename(path) + ".", suffix=".tmp", dir=folder)
     except OSError as e:  # name the file asked for, not the temporary one
-        why = f"the folder {folder} does not exist" if not os.path.isdir(folder) else \
-            f"cannot write in {folder} ({e.strerror})"
+        why = (
+            f"the folder {folder} does not exist"
+            if not os.path.isdir(folder)
+            else f"cannot write in {folder} ({e.strerror})"
+        )
         raise OSError(e.errno, why, path) from None
     try:
         with os.fdopen(fd, "wb" if binary else "w", encoding=encoding, newline=newline) as f:

@@ -90,8 +90,9 @@ def write_png(path, image) -> None:
     if a.dtype == np.uint16:
         if a.ndim != 2:
             raise DurerError("16-bit PNGs are written for grey images only, shape (h, w)")
-        img = Image.frombuffer("I;16", (a.shape[1], a.shape[0]),
-                               np.ascontiguousarray(a, dtype="<u2").tobytes(), "raw", "I;16", 0, 1)
+        img = Image.frombuffer(
+            "I;16", (a.shape[1], a.shape[0]), np.ascontiguousarray(a, dtype="<u2").tobytes(), "raw", "I;16", 0, 1
+        )
     elif a.dtype == np.uint8:
         a = np.ascontiguousarray(a)
         if a.ndim == 3 and a.shape[2] == 2:  # fromarray has no grey+alpha mode of its own
@@ -134,8 +135,7 @@ def write_image(path, image) -> None:
     if a.ndim == 3 and a.shape[2] == 2:
         raise DurerError("grey+alpha images can only be written as PNG")
     if fmt == "JPEG" and a.ndim == 3 and a.shape[2] == 4:
-        raise DurerError(f"{path}: JPEG has no alpha channel: write .png, .tif or .webp for a "
-                         "transparent background")
+        raise DurerError(f"{path}: JPEG has no alpha channel: write .png, .tif or .webp for a transparent background")
     with atomic_write(path, "wb") as f:
         Image.fromarray(np.ascontiguousarray(a)).save(f, format=fmt)
 

@@ -35,8 +35,21 @@ from durer.io.atomic import atomic_write
 __all__ = ["load_texture", "read_mtl", "token_name", "write_mtl"]
 
 # map options and how many arguments each takes (-o, -s, -t take one to three numbers)
-_OPTION_ARGS = {"-blendu": 1, "-blendv": 1, "-bm": 1, "-boost": 1, "-cc": 1, "-clamp": 1,
-                "-imfchan": 1, "-mm": 2, "-texres": 1, "-type": 1, "-o": 3, "-s": 3, "-t": 3}
+_OPTION_ARGS = {
+    "-blendu": 1,
+    "-blendv": 1,
+    "-bm": 1,
+    "-boost": 1,
+    "-cc": 1,
+    "-clamp": 1,
+    "-imfchan": 1,
+    "-mm": 2,
+    "-texres": 1,
+    "-type": 1,
+    "-o": 3,
+    "-s": 3,
+    "-t": 3,
+}
 _COLOURS = {"ka": "ka", "kd": "kd", "ks": "ks", "ke": "ke"}
 
 
@@ -74,8 +87,11 @@ def load_texture(path: str, cache: dict | None = None) -> np.ndarray | None:
     try:
         img = read_image(path)
         if img.dtype != np.uint8:  # 16-bit or float textures: keep 8 bits, as MeshMaterial holds
-            img = (img >> 8).astype(np.uint8) if img.dtype == np.uint16 else \
-                np.clip(np.rint(img * 255.0), 0, 255).astype(np.uint8)
+            img = (
+                (img >> 8).astype(np.uint8)
+                if img.dtype == np.uint16
+                else np.clip(np.rint(img * 255.0), 0, 255).astype(np.uint8)
+            )
     except MeshFormatError as e:
         warnings.warn(f"texture not loaded: {e}", DurerWarning, stacklevel=3)
     if cache is not None:
@@ -142,13 +158,16 @@ def _finish(mat: MeshMaterial, seen: dict, notes: dict) -> None:
 
 
 def _warn_notes(notes: dict, path) -> None:
-    messages = {"disagree": "'Tr' is not 1 - 'd'; d is used",
-                "tr1": "'Tr 1' alone read as opaque (the exporters that write Tr as opacity)"}
+    messages = {
+        "disagree": "'Tr' is not 1 - 'd'; d is used",
+        "tr1": "'Tr 1' alone read as opaque (the exporters that write Tr as opacity)",
+    }
     for kind, lines in notes.items():
         if lines:
             n = len(lines)
-            warnings.warn(f"{path}:{lines[0]}: {messages[kind]} ({n} material{'s' * (n > 1)})",
-                          DurerWarning, stacklevel=3)
+            warnings.warn(
+                f"{path}:{lines[0]}: {messages[kind]} ({n} material{'s' * (n > 1)})", DurerWarning, stacklevel=3
+            )
 
 
 def read_mtl(path, *, textures: bool = True, cache: dict | None = None) -> dict[str, MeshMaterial]:
@@ -213,9 +232,17 @@ def write_mtl(path, materials, *, texture_names: dict | None = None) -> None:
     texture_names = texture_names or {}
     out = ["# written by durer"]
     for m in materials:
-        out += ["", f"newmtl {token_name(m.name)}", f"Ka {_fmt(m.ka)}", f"Kd {_fmt(m.kd)}",
-                f"Ks {_fmt(m.ks)}", f"Ke {_fmt(m.ke)}", f"Ns {float(m.ns)!r}",
-                f"d {float(m.opacity)!r}", f"illum {int(m.illum)}"]
+        out += [
+            "",
+            f"newmtl {token_name(m.name)}",
+            f"Ka {_fmt(m.ka)}",
+            f"Kd {_fmt(m.kd)}",
+            f"Ks {_fmt(m.ks)}",
+            f"Ke {_fmt(m.ke)}",
+            f"Ns {float(m.ns)!r}",
+            f"d {float(m.opacity)!r}",
+            f"illum {int(m.illum)}",
+        ]
         kd = texture_names.get(m.name) or (m.diffuse_map and _rel(m.diffuse_map, folder))
         if kd:
             out.append(f"map_Kd {kd}")

@@ -34,17 +34,47 @@ from durer.io._text import (
     read_bytes,
     resolve,
     token_layout,
+    utf8_or_latin1,
 )
-from durer.io._text import utf8_or_latin1
 from durer.io.mtl import read_mtl
 
 __all__ = ["read_obj"]
 
 _SKIP, _V, _VT, _VN, _F, _OTHER = range(6)
 # statements that are valid OBJ but carry nothing a triangle mesh keeps
-_IGNORED = {"s", "l", "p", "vp", "mg", "cstype", "deg", "bmat", "step", "curv", "curv2", "surf",
-            "parm", "trim", "hole", "scrv", "sp", "end", "con", "bevel", "c_interp", "d_interp",
-            "lod", "shadow_obj", "trace_obj", "ctech", "stech", "maplib", "usemap", "call", "csh"}
+_IGNORED = {
+    "s",
+    "l",
+    "p",
+    "vp",
+    "mg",
+    "cstype",
+    "deg",
+    "bmat",
+    "step",
+    "curv",
+    "curv2",
+    "surf",
+    "parm",
+    "trim",
+    "hole",
+    "scrv",
+    "sp",
+    "end",
+    "con",
+    "bevel",
+    "c_interp",
+    "d_interp",
+    "lod",
+    "shadow_obj",
+    "trace_obj",
+    "ctech",
+    "stech",
+    "maplib",
+    "usemap",
+    "call",
+    "csh",
+}
 
 
 def _prepare(data: bytes, path) -> LineIndex:
@@ -102,11 +132,16 @@ def _vertices(lines, kind, path):
     """(positions (n, 3), colours (n, 3|4) or None) from the ``v`` lines."""
     idx = np.flatnonzero(kind == _V)
     values, counts = numbers_of_lines(lines, idx, 1, np.float64, path, "vertex")
-    _bad_count(lines, idx, counts, np.isin(counts, (3, 4, 6, 7)), path,
-               "'v' needs x y z [w] or x y z r g b [a], got {n} numbers")
+    _bad_count(
+        lines,
+        idx,
+        counts,
+        np.isin(counts, (3, 4, 6, 7)),
+        path,
+        "'v' needs x y z [w] or x y z r g b [a], got {n} numbers",
+    )
     table = _rows(values, counts, 7, np.nan)
-    _bad_count(lines, idx, counts, np.all(np.isfinite(table[:, :3]), axis=1), path,
-               "a vertex position must be finite")
+    _bad_count(lines, idx, counts, np.all(np.isfinite(table[:, :3]), axis=1), path, "a vertex position must be finite")
     colours = None
     if np.any(counts >= 6):
         colours = np.where(np.isnan(table[:, 3:7]), 1.0, table[:, 3:7])
@@ -122,8 +157,7 @@ def _attributes(lines, kind, which, path):
     what = "texture coordinate" if which == _VT else "normal"
     values, counts = numbers_of_lines(lines, idx, 2, np.float64, path, what)
     if which == _VT:
-        _bad_count(lines, idx, counts, (counts >= 1) & (counts <= 3), path,
-                   "'vt' needs u [v [w]], got {n} numbers")
+        _bad_count(lines, idx, counts, (counts >= 1) & (counts <= 3), path, "'vt' needs u [v [w]], got {n} numbers")
         return _rows(values, counts, 2, 0.0), idx
     _bad_count(lines, idx, counts, counts == 3, path, "'vn' needs x y z, got {n} numbers")
     return values.reshape(-1, 3), idx
@@ -180,11 +214,10 @@ def _resolve(raw, tok_line, defined_lines, n, path, what):
     """0-based indices from 1-based / negative ones (-1 where raw is 0: no index given)."""
     before = np.searchsorted(defined_lines, tok_line)  # elements defined above each corner
     out = np.where(raw > 0, raw - 1, np.where(raw < 0, raw + before, -1))
-    bad = ((raw != 0) & ((out < 0) | (out >= n)))
+    bad = (raw != 0) & ((out < 0) | (out >= n))
     if np.any(bad):
         j = int(np.argmax(bad))
-        raise MeshFormatError(f"{what} index {int(raw[j])} out of range ({n} defined)",
-                              path, line=int(tok_line[j]) + 1)
+        raise MeshFormatError(f"{what} index {int(raw[j])} out of range ({n} defined)", path, line=int(tok_line[j]) + 1)
     return out
 
 
@@ -238,8 +271,9 @@ def _load_libraries(rest, folder, libs, load_textures, cache, path) -> bool:
     ok = True
     for lib in names:
         if not os.path.isfile(lib):
-            warnings.warn(f"{path}: material library {lib!r} not found; default materials used",
-                          DurerWarning, stacklevel=4)
+            warnings.warn(
+                f"{path}: material library {lib!r} not found; default materials used", DurerWarning, stacklevel=4
+            )
             ok = False
             continue
         libs.update(read_mtl(lib, textures=load_textures, cache=cache))
@@ -271,8 +305,7 @@ def _groups(events, libs, libs_ok, face_lines, path):
         mat = libs.get(mname) if mname else None
         if mat is None:
             if mname and libs_ok:
-                warnings.warn(f"{path}: material {mname!r} is not defined; default used",
-                              DurerWarning, stacklevel=4)
+                warnings.warn(f"{path}: material {mname!r} is not defined; default used", DurerWarning, stacklevel=4)
             mat = MeshMaterial(name=mname or "default")
         mats.append(mat)
     return remap[face_key], names, mats
@@ -293,16 +326,16 @@ def read_obj(path, *, materials: bool = True, textures: bool = True) -> Triangle
     counts, corner_line, (raw_v, raw_t, raw_n) = _faces(lines, kind, path)
     if len(vertices) == 0:
         raise MeshFormatError("no vertex ('v') lines: not an OBJ file", path)
-    events, libs, libs_ok, first_object, unknown = _statements(lines, kind, path, materials,
-                                                               textures)
+    events, libs, libs_ok, first_object, unknown = _statements(lines, kind, path, materials, textures)
     if unknown:
-        warnings.warn(f"{path}:{unknown[0][0] + 1}: unknown OBJ statement {unknown[0][1]!r} "
-                      f"ignored ({len(unknown)} such lines)", DurerWarning, stacklevel=2)
+        warnings.warn(
+            f"{path}:{unknown[0][0] + 1}: unknown OBJ statement {unknown[0][1]!r} ignored ({len(unknown)} such lines)",
+            DurerWarning,
+            stacklevel=2,
+        )
     vi = _resolve(raw_v, corner_line, v_lines, len(vertices), path, "vertex")
-    ti = None if raw_t is None else _resolve(raw_t, corner_line, vt_lines, len(uv_table), path,
-                                             "texture coordinate")
-    ni = None if raw_n is None else _resolve(raw_n, corner_line, vn_lines, len(normal_table),
-                                             path, "normal")
+    ti = None if raw_t is None else _resolve(raw_t, corner_line, vt_lines, len(uv_table), path, "texture coordinate")
+    ni = None if raw_n is None else _resolve(raw_n, corner_line, vn_lines, len(normal_table), path, "normal")
     if ni is not None and np.any(ni < 0):
         ni = None  # some corners have no normal: let the mesh derive them all
     tris, poly = triangulate_polygons(counts, vertices[vi])
@@ -313,7 +346,14 @@ def read_obj(path, *, materials: bool = True, textures: bool = True) -> Triangle
     normals = None if ni is None else rows_at(normal_table, next(got))
     groups, names, mats = _groups(events, libs, libs_ok, np.flatnonzero(kind == _F), path)
     name = first_object or os.path.splitext(os.path.basename(os.fspath(path)))[0]
-    return TriangleMesh(vertices[vpos], faces, normals=normals, uvs=uvs,
-                        colors=None if colours is None else colours[vpos],
-                        face_groups=None if groups is None else groups[poly],
-                        group_names=names, materials=mats, name=name)
+    return TriangleMesh(
+        vertices[vpos],
+        faces,
+        normals=normals,
+        uvs=uvs,
+        colors=None if colours is None else colours[vpos],
+        face_groups=None if groups is None else groups[poly],
+        group_names=names,
+        materials=mats,
+        name=name,
+    )

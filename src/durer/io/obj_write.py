@@ -80,8 +80,9 @@ def _grouped_faces(mesh, has_uv, has_normal) -> list[str]:
     return out
 
 
-def write_obj(mesh: TriangleMesh, path, *, normals: bool = True, uvs: bool = True,
-              colors: bool = True, materials: bool = True) -> None:
+def write_obj(
+    mesh: TriangleMesh, path, *, normals: bool = True, uvs: bool = True, colors: bool = True, materials: bool = True
+) -> None:
     """Write ``mesh`` as an OBJ file at ``path``, atomically.
 
     normals, uvs, colors : write the mesh's per-vertex normals (``vn``), texture coordinates
@@ -102,8 +103,7 @@ def write_obj(mesh: TriangleMesh, path, *, normals: bool = True, uvs: bool = Tru
             if _safe(m.name) not in seen:
                 seen.add(_safe(m.name))
                 unique.append(m)
-        write_mtl(os.path.join(os.path.dirname(os.path.abspath(path)), mtl_name), unique,
-                  texture_names=tex)
+        write_mtl(os.path.join(os.path.dirname(os.path.abspath(path)), mtl_name), unique, texture_names=tex)
         out.append(f"mtllib {mtl_name}\n")
     if mesh.name:
         out.append(f"o {_safe(mesh.name)}\n")

@@ -56,21 +56,22 @@ def _strip_wrapper(data: bytes, path) -> bytes:
     """``data`` with geomview's ``{ appearance {...} ... }`` wrapper blanked (comments already
     blanked); a DurerWarning names the first appearance block's line."""
     pos = _SPACE.match(data).end()
-    if data[pos:pos + 1] != b"{" and not data.startswith(b"appearance", pos):
+    if data[pos : pos + 1] != b"{" and not data.startswith(b"appearance", pos):
         return data
     out = bytearray(data)
-    if out[pos:pos + 1] == b"{":
+    if out[pos : pos + 1] == b"{":
         close = len(out.rstrip())
-        if out[close - 1:close] != b"}":
-            raise MeshFormatError("the '{' that opens the file is not closed at its end", path,
-                                  line=data.count(b"\n", 0, pos) + 1)
-        out[pos:pos + 1], out[close - 1:close] = b" ", b" "
+        if out[close - 1 : close] != b"}":
+            raise MeshFormatError(
+                "the '{' that opens the file is not closed at its end", path, line=data.count(b"\n", 0, pos) + 1
+            )
+        out[pos : pos + 1], out[close - 1 : close] = b" ", b" "
         pos = _SPACE.match(out, pos).end()
     first = None
     while out.startswith(b"appearance", pos):
         start, pos = pos, _SPACE.match(out, pos + len(b"appearance")).end()
         line = data.count(b"\n", 0, start) + 1
-        if out[pos:pos + 1] != b"{":
+        if out[pos : pos + 1] != b"{":
             raise MeshFormatError("'appearance' needs a '{ ... }' block", path, line=line)
         depth = 0
         for m in _BRACE.finditer(out, pos):  # to the brace that closes the block
@@ -114,13 +115,15 @@ def _header(lines, keep, path):
     if m:
         if m.group(4) or m.group(5) or rest[:1] == [b"BINARY"]:
             # 4OFF means homogeneous x y z w to geomview but 4-D polytopes to Stella4D: refused
-            raise MeshFormatError(f"'{first[0].decode()}' files are not supported (4OFF: 4-D "
-                                  "or homogeneous vertices; nOFF: n-D; binary OFF)", path,
-                                  line=int(keep[0]) + 1)
+            raise MeshFormatError(
+                f"'{first[0].decode()}' files are not supported (4OFF: 4-D "
+                "or homogeneous vertices; nOFF: n-D; binary OFF)",
+                path,
+                line=int(keep[0]) + 1,
+            )
         flags = {"st": bool(m.group(1)), "c": bool(m.group(2)), "n": bool(m.group(3))}
     elif not re.match(rb"^[0-9]", first[0]):
-        raise MeshFormatError(f"not an OFF file: starts with {first[0].decode()!r}", path,
-                              line=int(keep[0]) + 1)
+        raise MeshFormatError(f"not an OFF file: starts with {first[0].decode()!r}", path, line=int(keep[0]) + 1)
     if not rest:
         if pos >= len(keep):
             raise MeshFormatError("missing the vertex / face counts line", path)
@@ -139,23 +142,22 @@ def _vertex_table(lines, idx, flags, path):
     ok = (counts == k) | (flags["c"] & (counts == k + 1))
     if not np.all(ok):
         j = int(np.argmax(~ok))
-        raise MeshFormatError(f"a vertex here needs {k} numbers, got {int(counts[j])}", path,
-                              line=int(idx[j]) + 1)
+        raise MeshFormatError(f"a vertex here needs {k} numbers, got {int(counts[j])}", path, line=int(idx[j]) + 1)
     width = int(counts[0]) if len(counts) else k
     if len(counts) and np.any(counts != width):
-        raise MeshFormatError("vertices with and without alpha mixed", path,
-                              line=int(idx[np.argmax(counts != width)]) + 1)
+        raise MeshFormatError(
+            "vertices with and without alpha mixed", path, line=int(idx[np.argmax(counts != width)]) + 1
+        )
     t = values.reshape(len(idx), width)
     finite = np.all(np.isfinite(t[:, :3]), axis=1)
     if not np.all(finite):
-        raise MeshFormatError("a vertex position must be finite", path,
-                              line=int(idx[np.argmax(~finite)]) + 1)
+        raise MeshFormatError("a vertex position must be finite", path, line=int(idx[np.argmax(~finite)]) + 1)
     normals = t[:, 3:6] if flags["n"] else None
     colours = uvs = None
     if flags["c"]:
-        colours = _unit_colours(t[:, base:base + (width - k) + 3])
+        colours = _unit_colours(t[:, base : base + (width - k) + 3])
     if flags["st"]:
-        uvs = t[:, width - 2:]
+        uvs = t[:, width - 2 :]
     return np.ascontiguousarray(t[:, :3]), normals, colours, uvs
 
 
@@ -184,8 +186,11 @@ def _face_table(lines, idx, nv, path):
     bad = (sizes < 3) | (sizes != np.floor(sizes)) | (extra < 0) | (extra > 4)  # ints or floats
     if np.any(bad):
         j = int(np.argmax(bad))
-        raise MeshFormatError(f"a face needs 'n i0 .. i(n-1) [colour]' with n >= 3, got "
-                              f"{int(counts[j])} numbers", path, line=int(idx[j]) + 1)
+        raise MeshFormatError(
+            f"a face needs 'n i0 .. i(n-1) [colour]' with n >= 3, got {int(counts[j])} numbers",
+            path,
+            line=int(idx[j]) + 1,
+        )
     sizes, extra = sizes.astype(np.int64), extra.astype(np.int64)
     first = np.repeat(offsets + 1, sizes)
     corner = first + np.arange(len(first)) - np.repeat(np.cumsum(sizes) - sizes, sizes)
@@ -196,10 +201,8 @@ def _face_table(lines, idx, nv, path):
     if np.any(bad):
         j = int(np.argmax(bad))
         line = int(np.repeat(idx, sizes)[j]) + 1
-        raise MeshFormatError(f"vertex index {vi[j]:g} out of range (0..{nv - 1})", path,
-                              line=line)
-    return sizes, vi.astype(np.int64), _face_colours(values, offsets + 1 + sizes, extra, idx,
-                                                     path)
+        raise MeshFormatError(f"vertex index {vi[j]:g} out of range (0..{nv - 1})", path, line=line)
+    return sizes, vi.astype(np.int64), _face_colours(values, offsets + 1 + sizes, extra, idx, path)
 
 
 def _face_colours(values, at, extra, idx, path) -> np.ndarray | None:
@@ -215,9 +218,12 @@ def _face_colours(values, at, extra, idx, path) -> np.ndarray | None:
     odd = np.flatnonzero((extra == 1) | (extra == 2))
     if len(odd):
         n = len(odd)
-        warnings.warn(f"{path}:{int(idx[odd[0]]) + 1}: face colours of 1 number (a colormap "
-                      f"index) or 2 are ignored ({n} face{'s' * (n > 1)})", DurerWarning,
-                      stacklevel=4)
+        warnings.warn(
+            f"{path}:{int(idx[odd[0]]) + 1}: face colours of 1 number (a colormap "
+            f"index) or 2 are ignored ({n} face{'s' * (n > 1)})",
+            DurerWarning,
+            stacklevel=4,
+        )
     return _unit_colours(colours)
 
 
@@ -234,10 +240,8 @@ def _split_by_face_colour(vi, sizes, face_colours, own, nv):
     Returns (corner vertex indices (c,), source vertex of each new vertex (n,), colours (n, 3|4)).
     """
     has = ~np.isnan(face_colours[:, 0])
-    width = 4 if (own is not None and own.shape[1] == 4) or \
-        not np.all(np.isnan(face_colours[has, 3])) else 3
-    table, cid = np.unique(np.nan_to_num(face_colours[has, :width], nan=1.0), axis=0,
-                           return_inverse=True)
+    width = 4 if (own is not None and own.shape[1] == 4) or not np.all(np.isnan(face_colours[has, 3])) else 3
+    table, cid = np.unique(np.nan_to_num(face_colours[has, :width], nan=1.0), axis=0, return_inverse=True)
     face_id = np.full(len(has), -1, np.int64)
     face_id[has] = cid.reshape(-1)
     k = len(table) + 1
@@ -250,7 +254,7 @@ def _split_by_face_colour(vi, sizes, face_colours, own, nv):
     if own is None:
         base[:, :3] = _GEOMVIEW_GREY
     else:
-        base[:, :own.shape[1]] = own
+        base[:, : own.shape[1]] = own
     colours = base[source]
     coloured = kc >= 0
     colours[slot[coloured]] = table[kc[coloured]]
@@ -264,9 +268,12 @@ def _warn_alpha(vertex_colours, face_colours, path) -> None:
     if vertex_colours is not None and vertex_colours.shape[1] == 4:
         n += int(np.count_nonzero(vertex_colours[:, 3] < 1.0))
     if n:
-        warnings.warn(f"{path}: {n} colour{'s' * (n > 1)} with alpha below 1: kept as the mesh "
-                      "colours' 4th column, but durer draws vertex and face colours opaque",
-                      DurerWarning, stacklevel=3)
+        warnings.warn(
+            f"{path}: {n} colour{'s' * (n > 1)} with alpha below 1: kept as the mesh "
+            "colours' 4th column, but durer draws vertex and face colours opaque",
+            DurerWarning,
+            stacklevel=3,
+        )
 
 
 def read_off(path) -> TriangleMesh:
@@ -279,10 +286,13 @@ def read_off(path) -> TriangleMesh:
     lines, keep = _content_lines(data, path)
     flags, nv, nf, pos = _header(lines, keep, path)
     if len(keep) < pos + nv + nf:
-        raise MeshFormatError(f"file ends early: the header promises {nv} vertices and {nf} "
-                              f"faces, the file has {len(keep) - pos} more lines", path,
-                              line=len(lines))
-    v_idx, f_idx = keep[pos:pos + nv], keep[pos + nv:pos + nv + nf]
+        raise MeshFormatError(
+            f"file ends early: the header promises {nv} vertices and {nf} "
+            f"faces, the file has {len(keep) - pos} more lines",
+            path,
+            line=len(lines),
+        )
+    v_idx, f_idx = keep[pos : pos + nv], keep[pos + nv : pos + nv + nf]
     vertices, normals, colours, uvs = _vertex_table(lines, v_idx, flags, path)
     sizes, vi, face_colours = _face_table(lines, f_idx, nv, path)
     tris, _ = triangulate_polygons(sizes, vertices[vi])
@@ -291,12 +301,17 @@ def read_off(path) -> TriangleMesh:
         vi, source, colours = _split_by_face_colour(vi, sizes, face_colours, colours, nv)
         vertices = vertices[source]
         normals, uvs = (None if a is None else a[source] for a in (normals, uvs))
-    return TriangleMesh(vertices, vi[tris], normals=normals, uvs=uvs, colors=colours,
-                        name=os.path.splitext(os.path.basename(os.fspath(path)))[0])
+    return TriangleMesh(
+        vertices,
+        vi[tris],
+        normals=normals,
+        uvs=uvs,
+        colors=colours,
+        name=os.path.splitext(os.path.basename(os.fspath(path)))[0],
+    )
 
 
-def write_off(mesh: TriangleMesh, path, *, normals: bool = True, colors: bool = True,
-              uvs: bool = True) -> None:
+def write_off(mesh: TriangleMesh, path, *, normals: bool = True, colors: bool = True, uvs: bool = True) -> None:
     """Write ``mesh`` as an OFF file (``[ST][C][N]OFF`` as it has those attributes), atomically.
 
     Floats are written at repr precision: reading back gives the same float64 values.
@@ -317,8 +332,7 @@ def write_off(mesh: TriangleMesh, path, *, normals: bool = True, colors: bool = 
     table = np.hstack(cols)
     out = [f"{prefix}OFF\n# written by durer\n{mesh.n_vertices} {mesh.n_faces} 0\n"]
     if len(table):
-        out.append(((" ".join(["%r"] * table.shape[1]) + "\n") * len(table))
-                   % tuple(table.ravel().tolist()))
+        out.append(((" ".join(["%r"] * table.shape[1]) + "\n") * len(table)) % tuple(table.ravel().tolist()))
     if mesh.n_faces:
         out.append(("3 %d %d %d\n" * mesh.n_faces) % tuple(mesh.faces.ravel().tolist()))
     with atomic_write(path, "w", newline="\n") as f:

@@ -43,13 +43,16 @@ class MeshFormat:
     write: Callable
 
 
-FORMATS = {f.name: f for f in (
-    MeshFormat("obj", (".obj",), read_obj, write_obj),
-    MeshFormat("off", (".off", ".coff", ".noff"), read_off, write_off),
-    MeshFormat("stl", (".stl",), read_stl, write_stl),
-    MeshFormat("ply", (".ply",), read_ply, write_ply),
-    MeshFormat("vrml", (".wrl", ".vrml"), read_vrml, write_vrml),
-)}
+FORMATS = {
+    f.name: f
+    for f in (
+        MeshFormat("obj", (".obj",), read_obj, write_obj),
+        MeshFormat("off", (".off", ".coff", ".noff"), read_off, write_off),
+        MeshFormat("stl", (".stl",), read_stl, write_stl),
+        MeshFormat("ply", (".ply",), read_ply, write_ply),
+        MeshFormat("vrml", (".wrl", ".vrml"), read_vrml, write_vrml),
+    )
+}
 _BY_EXT = {ext: f.name for f in FORMATS.values() for ext in f.extensions}
 # 'OFF8 6 12' (counts glued on) and geomview's '{ appearance {...} OFF ...}' wrapper count too
 _OFF = re.compile(rb"^\s*(\{\s*)?(appearance\s*\{|(ST)?C?N?4?n?OFF(\s|$|[0-9]))")
@@ -58,10 +61,12 @@ _OBJ_LINE = re.compile(rb"^(v|vt|vn|f|o|g|usemtl|mtllib|s)[ \t]", re.MULTILINE)
 
 def _head(path, size: int = 4096) -> tuple[bytes, int]:
     """The first ``size`` bytes of the file at ``path`` and its length in bytes."""
+
     def into(f):
         head = f.read(size)
         f.seek(0, os.SEEK_END)
         return head, f.tell()
+
     return read_file(path, into)
 
 
@@ -96,8 +101,11 @@ def detect_format(path) -> str:
     if found is None:
         found = _BY_EXT.get(os.path.splitext(os.fspath(path))[1].lower())
     if found is None:
-        raise MeshFormatError("not a mesh file durer reads (OBJ, OFF, STL, PLY, VRML 2.0): "
-                              "neither its content nor its extension tells the format", path)
+        raise MeshFormatError(
+            "not a mesh file durer reads (OBJ, OFF, STL, PLY, VRML 2.0): "
+            "neither its content nor its extension tells the format",
+            path,
+        )
     return found
 
 
@@ -114,8 +122,7 @@ def load(path, format: str | None = None, *, orient: bool = True, **options) -> 
     """
     name = format.lower() if format else detect_format(path)
     if name not in FORMATS:
-        raise MeshFormatError(f"unknown mesh format {format!r} (known: {', '.join(FORMATS)})",
-                              path)
+        raise MeshFormatError(f"unknown mesh format {format!r} (known: {', '.join(FORMATS)})", path)
     mesh = FORMATS[name].read(path, **options)
     return orient_outward(mesh) if orient else mesh
 
@@ -131,11 +138,12 @@ def save(mesh: TriangleMesh, path, format: str | None = None, **options) -> None
         ext = os.path.splitext(os.fspath(path))[1].lower()
         name = _BY_EXT.get(ext)
         if name is None:
-            raise MeshFormatError(f"cannot tell the mesh format from the extension {ext!r}; "
-                                  f"pass format= (one of {', '.join(FORMATS)})", path)
+            raise MeshFormatError(
+                f"cannot tell the mesh format from the extension {ext!r}; pass format= (one of {', '.join(FORMATS)})",
+                path,
+            )
     if name not in FORMATS:
-        raise MeshFormatError(f"unknown mesh format {format!r} (known: {', '.join(FORMATS)})",
-                              path)
+        raise MeshFormatError(f"unknown mesh format {format!r} (known: {', '.join(FORMATS)})", path)
     _check_writable(mesh, name, path)
     FORMATS[name].write(mesh, path, **options)
 
@@ -147,8 +155,12 @@ _FLOAT32_MAX = float(np.finfo(np.float32).max)
 def _check_writable(mesh, name, path) -> None:
     """Refuse what the file could not hold, rather than write a file durer would then refuse:
     values that are not finite, and (STL, PLY) coordinates beyond float32."""
-    for what, a in (("vertex", mesh.vertices), ("normal", mesh.normals), ("texture coordinate", mesh.uvs),
-                    ("colour", mesh.colors)):
+    for what, a in (
+        ("vertex", mesh.vertices),
+        ("normal", mesh.normals),
+        ("texture coordinate", mesh.uvs),
+        ("colour", mesh.colors),
+    ):
         if a is None or not len(a):
             continue
         bad = ~np.isfinite(a)
@@ -157,5 +169,8 @@ def _check_writable(mesh, name, path) -> None:
             raise MeshFormatError(f"not written: {what} {i} is not finite ({a[i].tolist()})", path)
         if what == "vertex" and name in ("stl", "ply") and np.abs(a).max() > _FLOAT32_MAX:
             i = int(np.argmax(np.abs(a).max(axis=1)))
-            raise MeshFormatError(f"not written: vertex {i} ({a[i].tolist()}) is beyond the float32 "
-                                  f"range {name.upper()} stores (|x| <= {_FLOAT32_MAX:.3g})", path)
+            raise MeshFormatError(
+                f"not written: vertex {i} ({a[i].tolist()}) is beyond the float32 "
+                f"range {name.upper()} stores (|x| <= {_FLOAT32_MAX:.3g})",
+                path,
+            )

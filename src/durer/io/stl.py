@@ -22,8 +22,16 @@ __all__ = ["read_stl", "write_stl", "is_binary_stl", "weld"]
 
 _RECORD = np.dtype([("normal", "<f4", (3,)), ("corners", "<f4", (3, 3)), ("attr", "<u2")])
 # token offsets, relative to "facet", of the words a facet must have
-_FACET_WORDS = {1: b"normal", 5: b"outer", 6: b"loop", 7: b"vertex", 11: b"vertex",
-                15: b"vertex", 19: b"endloop", 20: b"endfacet"}
+_FACET_WORDS = {
+    1: b"normal",
+    5: b"outer",
+    6: b"loop",
+    7: b"vertex",
+    11: b"vertex",
+    15: b"vertex",
+    19: b"endloop",
+    20: b"endfacet",
+}
 _FACET_NUMBERS = [2, 3, 4, 8, 9, 10, 12, 13, 14, 16, 17, 18]
 
 
@@ -38,8 +46,11 @@ def weld(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     p = np.ascontiguousarray(points, dtype=np.float64) + 0.0  # -0.0 + 0.0 is +0.0
     bits = p.view(np.uint64)
     # sort by a 64-bit mix of the three bit patterns (one argsort, not a 3-key lexsort) ...
-    key = (bits[:, 0] * np.uint64(0x9E3779B97F4A7C15)) ^ (bits[:, 1] * np.uint64(
-        0xC2B2AE3D27D4EB4F)) ^ (bits[:, 2] * np.uint64(0x165667B19E3779F9))
+    key = (
+        (bits[:, 0] * np.uint64(0x9E3779B97F4A7C15))
+        ^ (bits[:, 1] * np.uint64(0xC2B2AE3D27D4EB4F))
+        ^ (bits[:, 2] * np.uint64(0x165667B19E3779F9))
+    )
     order = np.argsort(key, kind="stable")
     s, ks = bits[order], key[order]
     same_key = ks[1:] == ks[:-1]
@@ -74,21 +85,24 @@ def _mesh(corners: np.ndarray, name: str) -> TriangleMesh:
 
 def _read_binary(data: bytes, path, name) -> TriangleMesh:
     if len(data) < 84:
-        raise MeshFormatError(f"too short for a binary STL ({len(data)} bytes, the header alone "
-                              "is 84)", path, offset=len(data))
+        raise MeshFormatError(
+            f"too short for a binary STL ({len(data)} bytes, the header alone is 84)", path, offset=len(data)
+        )
     n = int.from_bytes(data[80:84], "little")
     want = 84 + 50 * n
     if len(data) != want:
         at = min(len(data), want)
         what = "truncated" if len(data) < want else "has extra bytes"
-        raise MeshFormatError(f"binary STL {what}: {n} triangles need {want} bytes, the file "
-                              f"has {len(data)} (or it is not an STL file)", path, offset=at)
+        raise MeshFormatError(
+            f"binary STL {what}: {n} triangles need {want} bytes, the file has {len(data)} (or it is not an STL file)",
+            path,
+            offset=at,
+        )
     rec = np.frombuffer(data, dtype=_RECORD, count=n, offset=84)
     corners = rec["corners"].astype(np.float64)
     if not np.all(np.isfinite(corners)):
         bad = int(np.flatnonzero(~np.all(np.isfinite(corners.reshape(n, 9)), axis=1))[0])
-        raise MeshFormatError(f"triangle {bad} has a non-finite coordinate", path,
-                              offset=84 + 50 * bad + 12)
+        raise MeshFormatError(f"triangle {bad} has a non-finite coordinate", path, offset=84 + 50 * bad + 12)
     return _mesh(corners, name)
 
 
@@ -109,22 +123,19 @@ def _ascii_structure(tokens: np.ndarray, data: bytes, path) -> np.ndarray:
         bad = (at >= n_tok) | (tokens[np.minimum(at, n_tok - 1)] != word)
         if np.any(bad):
             k = int(min(at[np.argmax(bad)], n_tok - 1))
-            raise MeshFormatError(f"expected '{word.decode()}' in a facet", path,
-                                  line=_token_line(data, k))
+            raise MeshFormatError(f"expected '{word.decode()}' in a facet", path, line=_token_line(data, k))
     after = facet + 21  # what follows a facet: another one, or the end of the solid
     follower = tokens[np.minimum(after, n_tok - 1)]
     bad = (after >= n_tok) | ((follower != b"facet") & (follower != b"endsolid"))
     if np.any(bad):
         k = int(min(after[np.argmax(bad)], n_tok - 1))
-        raise MeshFormatError("expected 'facet' or 'endsolid' after 'endfacet'", path,
-                              line=_token_line(data, k))
+        raise MeshFormatError("expected 'facet' or 'endsolid' after 'endfacet'", path, line=_token_line(data, k))
     n_vertex = int(np.count_nonzero(tokens == b"vertex"))
     if n_vertex != 3 * len(facet):
         extra = np.flatnonzero(tokens == b"vertex")
         inside = np.isin(extra, np.concatenate([facet + o for o in (7, 11, 15)]))
         k = int(extra[np.argmax(~inside)])
-        raise MeshFormatError("a facet must have exactly 3 vertices", path,
-                              line=_token_line(data, k))
+        raise MeshFormatError("a facet must have exactly 3 vertices", path, line=_token_line(data, k))
     return facet
 
 
@@ -135,8 +146,7 @@ def _read_ascii(data: bytes, path, name) -> TriangleMesh:
     if len(tokens) == 0 or tokens[0] != b"solid":
         raise MeshFormatError("not an STL file: ASCII STL starts with 'solid'", path, line=1)
     if b"endsolid" not in low:
-        raise MeshFormatError("ASCII STL ends early: no 'endsolid'", path,
-                              line=data.count(b"\n") + 1)
+        raise MeshFormatError("ASCII STL ends early: no 'endsolid'", path, line=data.count(b"\n") + 1)
     facet = _ascii_structure(tokens, data, path)
     at = (facet[:, None] + np.array(_FACET_NUMBERS)).ravel()
     raw = tokens[at].tolist()
@@ -145,8 +155,9 @@ def _read_ascii(data: bytes, path, name) -> TriangleMesh:
         for j, t in enumerate(raw):
             v = parse_block(t, np.float64, 1)
             if v is None or not np.isfinite(v[0]):
-                raise MeshFormatError(f"{t.decode()!r} is not a finite number", path,
-                                      line=_token_line(data, int(at[j])))
+                raise MeshFormatError(
+                    f"{t.decode()!r} is not a finite number", path, line=_token_line(data, int(at[j]))
+                )
     corners = values.reshape(-1, 4, 3)[:, 1:, :]
     first = data.split(b"\n", 1)[0].split()
     solid = b" ".join(first[1:]).decode("utf-8", "replace") if len(first) > 1 else ""
@@ -191,8 +202,7 @@ def write_stl(mesh: TriangleMesh, path, *, ascii: bool = False) -> None:
     if ascii:
         name = "_".join(str(mesh.name or "durer").split())
         rows = np.concatenate((normals[:, None, :], corners), axis=1).reshape(len(corners), 12)
-        facet = ("facet normal %r %r %r\n  outer loop\n" + "    vertex %r %r %r\n" * 3
-                 + "  endloop\nendfacet\n")
+        facet = "facet normal %r %r %r\n  outer loop\n" + "    vertex %r %r %r\n" * 3 + "  endloop\nendfacet\n"
         body = (facet * len(rows)) % tuple(rows.ravel().tolist()) if len(rows) else ""
         with atomic_write(path, "w", newline="\n") as f:
             f.write(f"solid {name}\n{body}endsolid {name}\n")

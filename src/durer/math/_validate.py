@@ -11,7 +11,12 @@ import numpy as np
 from durer.errors import DurerError
 
 __all__ = [
-    "MathError", "as_vectors", "as_matrix", "as_scalar", "as_finite_array", "as_rotations",
+    "MathError",
+    "as_vectors",
+    "as_matrix",
+    "as_scalar",
+    "as_finite_array",
+    "as_rotations",
 ]
 
 

@@ -15,7 +15,12 @@ from durer.math._validate import MathError, as_finite_array
 from durer.math.transform import _apply_points
 
 __all__ = [
-    "bounding_box", "box_center", "box_size", "box_diagonal", "box_corners", "transform_box",
+    "bounding_box",
+    "box_center",
+    "box_size",
+    "box_diagonal",
+    "box_corners",
+    "transform_box",
     "union_boxes",
 ]
 

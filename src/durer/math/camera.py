@@ -23,8 +23,15 @@ from durer.errors import SceneError
 from durer.math._validate import as_scalar, as_vectors
 
 __all__ = [
-    "look_at", "perspective", "frustum", "ortho", "viewport", "intrinsics_to_frustum",
-    "perspective_from_intrinsics", "cv_from_gl", "gl_from_cv",
+    "look_at",
+    "perspective",
+    "frustum",
+    "ortho",
+    "viewport",
+    "intrinsics_to_frustum",
+    "perspective_from_intrinsics",
+    "cv_from_gl",
+    "gl_from_cv",
 ]
 
 _PARALLEL_TOL = 1e-9  # sine of the angle under which up counts as parallel to the view

@@ -22,7 +22,11 @@ import numpy as np
 from durer.math._validate import MathError
 
 __all__ = [
-    "srgb_from_linear", "linear_from_srgb", "to_uint8", "to_uint16", "from_uint8",
+    "srgb_from_linear",
+    "linear_from_srgb",
+    "to_uint8",
+    "to_uint16",
+    "from_uint8",
     "from_uint16",
 ]
 

@@ -47,12 +47,12 @@ def _parse_order(order) -> tuple[tuple[int, int, int], bool]:
     if not isinstance(order, str) or len(order) != 3:
         raise MathError(f"order must be a 3-letter string such as 'XYZ' or 'xyz', got {order!r}")
     if not (order.isupper() or order.islower()) or set(order.lower()) - set("xyz"):
-        raise MathError(f"order must be all uppercase (intrinsic) or all lowercase (extrinsic)"
-                        f" letters x, y, z, got {order!r}")
+        raise MathError(
+            f"order must be all uppercase (intrinsic) or all lowercase (extrinsic) letters x, y, z, got {order!r}"
+        )
     axes = tuple(_AXIS[ch] for ch in order.lower())
     if len(set(axes)) != 3:
-        raise MathError(f"only Tait-Bryan orders (three distinct axes) are supported, "
-                        f"got {order!r}")
+        raise MathError(f"only Tait-Bryan orders (three distinct axes) are supported, got {order!r}")
     return axes, order.islower()
 
 
@@ -116,8 +116,7 @@ def _solve_intrinsic(m, axes, zero_first: bool):
     return np.stack([a, b, c], axis=-1), locked
 
 
-def matrix_to_euler(r, order: str = "XYZ", *, warn: bool = True, return_locked: bool = False,
-                    tol: float = 1e-6):
+def matrix_to_euler(r, order: str = "XYZ", *, warn: bool = True, return_locked: bool = False, tol: float = 1e-6):
     """Tait-Bryan angles of rotation matrices.
 
     r : (3, 3), (4, 4) (its linear part is used) or (n, 3, 3) float64 rotations, orthonormal
@@ -141,6 +140,8 @@ def matrix_to_euler(r, order: str = "XYZ", *, warn: bool = True, return_locked: 
         warnings.warn(
             f"gimbal lock in {int(np.count_nonzero(locked))} rotation(s) for order {order!r}: "
             "the third angle is set to zero and the first carries the whole rotation",
-            GimbalLockWarning, stacklevel=2)
+            GimbalLockWarning,
+            stacklevel=2,
+        )
     angles = np.ascontiguousarray(angles)
     return (angles, locked) if return_locked else angles

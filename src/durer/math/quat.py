@@ -151,8 +151,7 @@ class Quaternion:
         Compares the normalised quaternions, so scaled copies of a rotation also match."""
         a = ops.quat_normalize(self._q)
         b = ops.quat_normalize(_as_quat(other).array)
-        return bool(np.allclose(a, b, rtol=0.0, atol=atol)
-                    or np.allclose(a, -b, rtol=0.0, atol=atol))
+        return bool(np.allclose(a, b, rtol=0.0, atol=atol) or np.allclose(a, -b, rtol=0.0, atol=atol))
 
     # conversions --------------------------------------------------------------------------
     def to_matrix(self) -> np.ndarray:

@@ -15,8 +15,16 @@ from durer.config import EPS
 from durer.math._validate import MathError, as_finite_array, as_rotations, as_vectors
 
 __all__ = [
-    "quat_multiply", "quat_conjugate", "quat_normalize", "quat_to_matrix", "quat_from_matrix",
-    "quat_from_axis_angle", "quat_from_rotvec", "quat_to_rotvec", "quat_rotate", "quat_slerp",
+    "quat_multiply",
+    "quat_conjugate",
+    "quat_normalize",
+    "quat_to_matrix",
+    "quat_from_matrix",
+    "quat_from_axis_angle",
+    "quat_from_rotvec",
+    "quat_to_rotvec",
+    "quat_rotate",
+    "quat_slerp",
 ]
 
 
@@ -29,12 +37,15 @@ def quat_multiply(p, q) -> np.ndarray:
     a, b = _quats(p, "p"), _quats(q, "q")
     w1, x1, y1, z1 = np.moveaxis(a, -1, 0)
     w2, x2, y2, z2 = np.moveaxis(b, -1, 0)
-    return np.stack([
-        w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
-        w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
-        w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
-        w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
-    ], axis=-1)
+    return np.stack(
+        [
+            w1 * w2 - x1 * x2 - y1 * y2 - z1 * z2,
+            w1 * x2 + x1 * w2 + y1 * z2 - z1 * y2,
+            w1 * y2 - x1 * z2 + y1 * w2 + z1 * x2,
+            w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2,
+        ],
+        axis=-1,
+    )
 
 
 def quat_conjugate(q) -> np.ndarray:
@@ -54,11 +65,14 @@ def quat_normalize(q) -> np.ndarray:
 def quat_to_matrix(q) -> np.ndarray:
     """Rotation matrices (..., 3, 3) of (..., 4) quaternions (normalised first)."""
     w, x, y, z = np.moveaxis(quat_normalize(q), -1, 0)
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], axis=-2)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=-2,
+    )
 
 
 def quat_from_matrix(r, *, tol: float = 1e-6) -> np.ndarray:
@@ -74,12 +88,15 @@ def quat_from_matrix(r, *, tol: float = 1e-6) -> np.ndarray:
     m20, m21, m22 = m[..., 2, 0], m[..., 2, 1], m[..., 2, 2]
     trace = m00 + m11 + m22
     # candidates[c] is 4 * (component c) times the quaternion; c = argmax of the diagonal terms
-    candidates = np.stack([
-        np.stack([1 + trace, m21 - m12, m02 - m20, m10 - m01], -1),
-        np.stack([m21 - m12, 1 + 2 * m00 - trace, m01 + m10, m02 + m20], -1),
-        np.stack([m02 - m20, m01 + m10, 1 + 2 * m11 - trace, m12 + m21], -1),
-        np.stack([m10 - m01, m02 + m20, m12 + m21, 1 + 2 * m22 - trace], -1),
-    ], axis=-2)
+    candidates = np.stack(
+        [
+            np.stack([1 + trace, m21 - m12, m02 - m20, m10 - m01], -1),
+            np.stack([m21 - m12, 1 + 2 * m00 - trace, m01 + m10, m02 + m20], -1),
+            np.stack([m02 - m20, m01 + m10, 1 + 2 * m11 - trace, m12 + m21], -1),
+            np.stack([m10 - m01, m02 + m20, m12 + m21, 1 + 2 * m22 - trace], -1),
+        ],
+        axis=-2,
+    )
     best = np.argmax(np.stack([trace, m00, m11, m22], -1), axis=-1)
     q = np.take_along_axis(candidates, best[..., None, None], axis=-2)[..., 0, :]
     q = q / np.linalg.norm(q, axis=-1, keepdims=True)
@@ -118,8 +135,7 @@ def quat_to_rotvec(q) -> np.ndarray:
     # angle / s tends to 2 / w (1 - s^2 / (3 w^2)) as s -> 0; the series avoids 0 / 0
     small = s < 1e-6
     ws = np.where(small, w, 1.0)
-    ratio = np.where(small, (2.0 / ws) * (1.0 - s * s / (3.0 * ws * ws)),
-                     angle / np.where(small, 1.0, s))
+    ratio = np.where(small, (2.0 / ws) * (1.0 - s * s / (3.0 * ws * ws)), angle / np.where(small, 1.0, s))
     return v * ratio[..., None]
 
 
@@ -146,8 +162,9 @@ def quat_slerp(q0, q1, t) -> np.ndarray:
     b = np.where(np.sum(a * b, axis=-1, keepdims=True) < 0.0, -b, b)  # q and -q: take nearer
     s = as_finite_array(t, "t")[..., None]
     # the angle between them, from chord lengths: accurate also when they nearly coincide
-    theta = 2.0 * np.arctan2(np.linalg.norm(b - a, axis=-1, keepdims=True),
-                             np.linalg.norm(b + a, axis=-1, keepdims=True))
+    theta = 2.0 * np.arctan2(
+        np.linalg.norm(b - a, axis=-1, keepdims=True), np.linalg.norm(b + a, axis=-1, keepdims=True)
+    )
     # sin(k theta) / sin(theta) = k sinc(k theta) / sinc(theta): no 0 / 0 at theta = 0
     base = np.sinc(theta / np.pi)
     w0 = (1.0 - s) * np.sinc((1.0 - s) * theta / np.pi) / base

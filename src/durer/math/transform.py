@@ -16,9 +16,23 @@ from durer.config import EPS
 from durer.math._validate import MathError, as_finite_array, as_matrix, as_scalar, as_vectors
 
 __all__ = [
-    "identity", "affine", "translate", "scale", "rotate_x", "rotate_y", "rotate_z", "rotate",
-    "rotate_about", "shear", "reflect_plane", "frame_to_world", "compose", "apply_points",
-    "apply_vectors", "rigid_inverse", "normal_matrix",
+    "identity",
+    "affine",
+    "translate",
+    "scale",
+    "rotate_x",
+    "rotate_y",
+    "rotate_z",
+    "rotate",
+    "rotate_about",
+    "shear",
+    "reflect_plane",
+    "frame_to_world",
+    "compose",
+    "apply_points",
+    "apply_vectors",
+    "rigid_inverse",
+    "normal_matrix",
 ]
 
 
@@ -122,8 +136,7 @@ def shear(xy=0.0, xz=0.0, yx=0.0, yz=0.0, zx=0.0, zy=0.0) -> np.ndarray:
     ``shear(xy=s)`` maps (x, y, z) to (x + s y, y, z). The factor lands in row a, column b of
     the linear part: ``[[1, xy, xz], [yx, 1, yz], [zx, zy, 1]]``.
     """
-    f = [as_scalar(v, n) for v, n in
-         ((xy, "xy"), (xz, "xz"), (yx, "yx"), (yz, "yz"), (zx, "zx"), (zy, "zy"))]
+    f = [as_scalar(v, n) for v, n in ((xy, "xy"), (xz, "xz"), (yx, "yx"), (yz, "yz"), (zx, "zx"), (zy, "zy"))]
     return affine(np.array([[1.0, f[0], f[1]], [f[2], 1.0, f[3]], [f[4], f[5], 1.0]]))
 
 

@@ -14,7 +14,12 @@ from durer.math._validate import MathError, as_finite_array, as_matrix, as_scala
 from durer.math.transform import _apply_points
 
 __all__ = [
-    "translate2d", "scale2d", "rotate2d", "shear2d", "reflect2d", "apply_points2d",
+    "translate2d",
+    "scale2d",
+    "rotate2d",
+    "shear2d",
+    "reflect2d",
+    "apply_points2d",
     "apply_vectors2d",
 ]
 

@@ -73,7 +73,7 @@ def _aligned_empty(shape, dtype, align=64):
     n = int(np.prod(shape)) * dtype.itemsize
     raw = np.empty(n + align, np.uint8)
     start = (-raw.ctypes.data) % align
-    return raw[start:start + n].view(dtype).reshape(shape)
+    return raw[start : start + n].view(dtype).reshape(shape)
 
 
 def _check_mesh(positions, faces):
@@ -114,8 +114,7 @@ def build_bvh(positions, faces, ids=None, max_leaf: int = kb.MAX_LEAF) -> BVH:
     bounds = np.empty((size, 6), np.float32)
     index = np.zeros(size, np.int32)
     count = np.zeros(size, np.int32)
-    used, depth = (kb.build_kernel(rec[:n], prim, int(max_leaf), bounds, index, count) if n
-                   else (1, 1))
+    used, depth = kb.build_kernel(rec[:n], prim, int(max_leaf), bounds, index, count) if n else (1, 1)
     if n == 0:
         bounds[0, :3], bounds[0, 3:] = np.inf, -np.inf
     size = max(1, (used - 1) // 2)
@@ -150,8 +149,7 @@ def _rays(bvh, origins, directions, t_min, t_max):
     o = np.ascontiguousarray(origins, dtype=np.float64)
     d = np.ascontiguousarray(directions, dtype=np.float64)
     if o.ndim != 2 or o.shape[1] != 3 or d.shape != o.shape:
-        raise RenderError(f"origins and directions must both be (r, 3), got {o.shape} and "
-                          f"{d.shape}")
+        raise RenderError(f"origins and directions must both be (r, 3), got {o.shape} and {d.shape}")
     lo = np.ascontiguousarray(np.atleast_1d(np.asarray(t_min, np.float64)))
     hi = np.atleast_1d(np.asarray(t_max, np.float64))
     hi = np.ascontiguousarray(np.where(hi < ki.MISS, hi, ki.MISS))
@@ -168,10 +166,16 @@ def _reuse(out, n, want):
         return None
     arrays = out if isinstance(out, tuple) else (out,)
     if len(arrays) != len(want) or any(
-            not isinstance(a, np.ndarray) or a.shape != (n, *tail) or a.dtype != dt
-            or not a.flags.c_contiguous or not a.flags.writeable for a, (tail, dt) in zip(arrays, want)):
-        raise RenderError("out does not fit: expected " + ", ".join(
-            f"{(n, *tail)} {np.dtype(dt).name}" for tail, dt in want))
+        not isinstance(a, np.ndarray)
+        or a.shape != (n, *tail)
+        or a.dtype != dt
+        or not a.flags.c_contiguous
+        or not a.flags.writeable
+        for a, (tail, dt) in zip(arrays, want)
+    ):
+        raise RenderError(
+            "out does not fit: expected " + ", ".join(f"{(n, *tail)} {np.dtype(dt).name}" for tail, dt in want)
+        )
     return arrays
 
 
@@ -184,12 +188,26 @@ def intersect_first(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf, out=
     """
     o, d, lo, hi = _rays(bvh, origins, directions, t_min, t_max)
     n = len(o)
-    given = _reuse(None if out is None else (out.t, out.face, out.uv), n,
-                   (((), np.float64), ((), np.int32), ((2,), np.float64)))
+    given = _reuse(
+        None if out is None else (out.t, out.face, out.uv), n, (((), np.float64), ((), np.int32), ((2,), np.float64))
+    )
     t, face, uv = given or (np.empty(n), np.empty(n, np.int32), np.empty((n, 2)))
     if n:
-        ki.intersect_first_kernel(o, d, lo, hi, bvh.boxes.reshape(-1), bvh.links.reshape(-1),
-                                  bvh.triangles, bvh.sphere, bvh.prim, bvh.depth, t, face, uv)
+        ki.intersect_first_kernel(
+            o,
+            d,
+            lo,
+            hi,
+            bvh.boxes.reshape(-1),
+            bvh.links.reshape(-1),
+            bvh.triangles,
+            bvh.sphere,
+            bvh.prim,
+            bvh.depth,
+            t,
+            face,
+            uv,
+        )
     return out if given else Hits(t, face, uv)
 
 
@@ -200,6 +218,7 @@ def intersect_any(bvh: BVH, origins, directions, t_min=0.0, t_max=np.inf, out=No
     given = _reuse(out, len(o), (((), np.bool_),))
     result = given[0] if given else np.empty(len(o), np.bool_)
     if len(o):
-        ki.intersect_any_kernel(o, d, lo, hi, bvh.boxes.reshape(-1), bvh.links.reshape(-1),
-                                bvh.triangles, bvh.sphere, bvh.depth, result)
+        ki.intersect_any_kernel(
+            o, d, lo, hi, bvh.boxes.reshape(-1), bvh.links.reshape(-1), bvh.triangles, bvh.sphere, bvh.depth, result
+        )
     return result

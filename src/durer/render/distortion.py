@@ -40,8 +40,18 @@ from durer.scene.hmd import EYES, HMD
 from durer.scene.material import Material
 from durer.scene.render_scene import Instance, RenderScene
 
-__all__ = ["distort", "undistort", "eye_buffer_region", "predistort", "predistort_mesh",
-           "distortion_mesh", "preview_lens", "content_blocks", "predistort_alpha", "BLOCK"]
+__all__ = [
+    "distort",
+    "undistort",
+    "eye_buffer_region",
+    "predistort",
+    "predistort_mesh",
+    "distortion_mesh",
+    "preview_lens",
+    "content_blocks",
+    "predistort_alpha",
+    "BLOCK",
+]
 
 
 def _points(t):
@@ -100,8 +110,12 @@ def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -
         s = float(scale)
         if not (math.isfinite(s) and 1.0 <= s <= 4.0):
             raise RenderError(f"eye buffer scale must be between 1 and 4, got {scale!r}")
-        return (math.floor(cx + s * (vx - cx)), math.floor(cy + s * (vy - cy)),
-                math.ceil(cx + s * (vx + vw - cx)), math.ceil(cy + s * (vy + vh - cy)))
+        return (
+            math.floor(cx + s * (vx - cx)),
+            math.floor(cy + s * (vy - cy)),
+            math.ceil(cx + s * (vx + vw - cx)),
+            math.ceil(cy + s * (vy + vh - cy)),
+        )
     # the disc's boundary held inside the viewport: the boundary of disc and viewport together
     a = np.linspace(0.0, 2.0 * np.pi, 4096, endpoint=False)
     x = np.clip(cx + rx * np.cos(a), vx, vx + vw)
@@ -109,8 +123,12 @@ def eye_buffer_region(hmd: HMD, eye: str, distortion: bool = True, scale=None) -
     t = np.stack([(x - cx) * ax, (y - cy) * ay], axis=1)
     d = distort(t, hmd.k1, hmd.k2) * max(hmd.chromatic)
     sx, sy = cx + d[:, 0] / ax, cy + d[:, 1] / ay
-    return (min(vx, math.floor(sx.min()) - 1), min(vy, math.floor(sy.min()) - 1),
-            max(vx + vw, math.ceil(sx.max()) + 1), max(vy + vh, math.ceil(sy.max()) + 1))
+    return (
+        min(vx, math.floor(sx.min()) - 1),
+        min(vy, math.floor(sy.min()) - 1),
+        max(vx + vw, math.ceil(sx.max()) + 1),
+        max(vy + vh, math.ceil(sy.max()) + 1),
+    )
 
 
 def _params(hmd, eye, origin, chromatic=True):
@@ -118,8 +136,8 @@ def _params(hmd, eye, origin, chromatic=True):
     p = np.zeros(kw.W_SIZE, np.float64)
     p[kw.W_CX], p[kw.W_CY], p[kw.W_AX], p[kw.W_AY] = cx, cy, ax, ay
     p[kw.W_K1], p[kw.W_K2] = hmd.k1, hmd.k2
-    p[kw.W_SR:kw.W_SB + 1] = hmd.chromatic if chromatic else (1.0, 1.0, 1.0)
-    p[kw.W_R2] = hmd.lens_radius_tan ** 2
+    p[kw.W_SR : kw.W_SB + 1] = hmd.chromatic if chromatic else (1.0, 1.0, 1.0)
+    p[kw.W_R2] = hmd.lens_radius_tan**2
     p[kw.W_BX], p[kw.W_BY] = origin
     return p
 
@@ -140,10 +158,14 @@ def _eye_source(hmd, eye, image):
     alpha = np.asarray(image[1]) if len(image) == 3 else np.ones(rgb.shape[:2], np.float32)
     x0, y0, x1, y1 = (int(v) for v in region)
     if rgb.shape != (y1 - y0, x1 - x0, 3) or alpha.shape != rgb.shape[:2]:
-        raise RenderError(f"the {eye} eye image has shape {rgb.shape}, but its region "
-                          f"{tuple(region)} is {x1 - x0} x {y1 - y0} pixels")
-    return (np.ascontiguousarray(rgb, dtype=np.float32), np.ascontiguousarray(alpha, dtype=np.float32),
-            (float(x0), float(y0)))
+        raise RenderError(
+            f"the {eye} eye image has shape {rgb.shape}, but its region {tuple(region)} is {x1 - x0} x {y1 - y0} pixels"
+        )
+    return (
+        np.ascontiguousarray(rgb, dtype=np.float32),
+        np.ascontiguousarray(alpha, dtype=np.float32),
+        (float(x0), float(y0)),
+    )
 
 
 _NO_BLOCKS = np.ones((1, 1), np.uint8)
@@ -178,25 +200,65 @@ def content_blocks(image, fill=None, block: int = BLOCK):
     return blocks, block, fill, False
 
 
-def _warp(src, alpha, ws, hs, out_rgb, out_alpha, hmd, eye, origin, border, chromatic, inverse,
-          content=None, prefilled=0):
+def _warp(
+    src, alpha, ws, hs, out_rgb, out_alpha, hmd, eye, origin, border, chromatic, inverse, content=None, prefilled=0
+):
     """The radial_warp jobs (argument tuples, less the tile range) that fill one eye's
     viewport of the output, colour and (when asked) coverage."""
     x, y, w, h = hmd.viewport(eye)
     W = hmd.resolution[0]
     p = _params(hmd, eye, origin, chromatic)
-    scales = p[kw.W_SR:kw.W_SB + 1].copy()
+    scales = p[kw.W_SR : kw.W_SB + 1].copy()
     blocks, block, fill = content[:3] if content is not None else (_NO_BLOCKS, 1, np.zeros(3, np.float32))
     border = np.asarray(border, np.float64)
     jobs = []
     if out_rgb is not None:
-        jobs.append((src.reshape(-1), ws, hs, out_rgb.reshape(-1), W, 3, x, y, w, h, p, scales, border, inverse,
-                     blocks, block, fill, prefilled))
+        jobs.append(
+            (
+                src.reshape(-1),
+                ws,
+                hs,
+                out_rgb.reshape(-1),
+                W,
+                3,
+                x,
+                y,
+                w,
+                h,
+                p,
+                scales,
+                border,
+                inverse,
+                blocks,
+                block,
+                fill,
+                prefilled,
+            )
+        )
     if out_alpha is not None:  # coverage follows the green channel; 0 outside, prefilled
         known = content is not None and content[3]  # uncovered pixels have alpha 0 exactly
-        jobs.append((alpha.reshape(-1), ws, hs, out_alpha.reshape(-1), W, 1, x, y, w, h, p, scales[1:2].copy(),
-                     np.zeros(1), inverse, blocks if known else _NO_BLOCKS, block if known else 1,
-                     np.zeros(1, np.float32), 1))
+        jobs.append(
+            (
+                alpha.reshape(-1),
+                ws,
+                hs,
+                out_alpha.reshape(-1),
+                W,
+                1,
+                x,
+                y,
+                w,
+                h,
+                p,
+                scales[1:2].copy(),
+                np.zeros(1),
+                inverse,
+                blocks if known else _NO_BLOCKS,
+                block if known else 1,
+                np.zeros(1, np.float32),
+                1,
+            )
+        )
     return jobs
 
 
@@ -227,14 +289,18 @@ def _outputs(H, W, out, alpha):
         return np.empty((H, W, 3), np.float32), (np.empty((H, W), np.float32) if alpha else None)
     rgb_out, alpha_out = out
     good = [o for o in (rgb_out, alpha_out) if o is not None]
-    if (rgb_out.shape != (H, W, 3) or (alpha_out is not None and alpha_out.shape != (H, W))
-            or not all(o.dtype == np.float32 and o.flags.c_contiguous for o in good)):
+    if (
+        rgb_out.shape != (H, W, 3)
+        or (alpha_out is not None and alpha_out.shape != (H, W))
+        or not all(o.dtype == np.float32 and o.flags.c_contiguous for o in good)
+    ):
         raise RenderError(f"the output must be contiguous float32 ({H}, {W}, 3) and ({H}, {W}) arrays")
     return rgb_out, alpha_out
 
 
-def predistort(eyes: dict, hmd: HMD, border=(0.0, 0.0, 0.0), chromatic: bool = True, out=None,
-               alpha: bool = True, content=None):
+def predistort(
+    eyes: dict, hmd: HMD, border=(0.0, 0.0, 0.0), chromatic: bool = True, out=None, alpha: bool = True, content=None
+):
     """Per-fragment correction: the whole screen image from both eyes' images.
 
     eyes : {"left": (rgb, alpha, region), "right": ...}, region the (x0, y0, x1, y1) screen
@@ -255,8 +321,22 @@ def predistort(eyes: dict, hmd: HMD, border=(0.0, 0.0, 0.0), chromatic: bool = T
     jobs = []
     for eye in EYES:
         src, a, origin = _eye_source(hmd, eye, eyes[eye])
-        jobs += _warp(src, a, src.shape[1], src.shape[0], rgb_out, alpha_out, hmd, eye, origin, b, chromatic,
-                      0, None if content is None else content[eye], prefilled)
+        jobs += _warp(
+            src,
+            a,
+            src.shape[1],
+            src.shape[0],
+            rgb_out,
+            alpha_out,
+            hmd,
+            eye,
+            origin,
+            b,
+            chromatic,
+            0,
+            None if content is None else content[eye],
+            prefilled,
+        )
     _run(jobs)
     return rgb_out, alpha_out
 
@@ -271,8 +351,21 @@ def predistort_alpha(eyes: dict, hmd: HMD, content=None) -> np.ndarray:
     jobs = []
     for eye in EYES:
         src, a, origin = _eye_source(hmd, eye, eyes[eye])
-        jobs += _warp(src, a, src.shape[1], src.shape[0], None, out, hmd, eye, origin, zero, True, 0,
-                      None if content is None else content[eye])
+        jobs += _warp(
+            src,
+            a,
+            src.shape[1],
+            src.shape[0],
+            None,
+            out,
+            hmd,
+            eye,
+            origin,
+            zero,
+            True,
+            0,
+            None if content is None else content[eye],
+        )
     _run(jobs)
     return out
 
@@ -325,8 +418,7 @@ def distortion_mesh(hmd: HMD, eye: str, n: int = 40, region=None, channel_scale:
     return screen, uv, faces
 
 
-def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), chromatic: bool = True,
-                    threads=None):
+def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), chromatic: bool = True, threads=None):
     """Per-vertex correction: each eye's distortion mesh drawn by the rasterizer with the eye
     image as its texture (one draw per colour channel when the channel scales differ: the
     channels' meshes sit side by side in one scene, each seen by a camera of its own).
@@ -341,8 +433,9 @@ def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), c
         src, _, (ox, oy) = _eye_source(hmd, eye, eyes[eye])
         region = (ox, oy, ox + src.shape[1], oy + src.shape[0])
         # the rasterizer decodes colour textures from sRGB: hand it the encoded image
-        material = Material(color=(1.0, 1.0, 1.0), shading="unlit", texture=srgb_from_linear(src),
-                            filter="bilinear", wrap="clamp")
+        material = Material(
+            color=(1.0, 1.0, 1.0), shading="unlit", texture=srgb_from_linear(src), filter="bilinear", wrap="clamp"
+        )
         vx, vy, vw, vh = hmd.viewport(eye)
         shift = 2.0 * W  # each channel's mesh this far right of the last, out of the others' view
         instances = []
@@ -352,12 +445,21 @@ def predistort_mesh(eyes: dict, hmd: HMD, n: int = 40, border=(0.0, 0.0, 0.0), c
             instances.append(Instance(TriangleMesh(pos, faces, uvs=uv), material))
         scene = RenderScene.from_instances(instances, lights=[])
         for k, (_, channels) in enumerate(passes):
-            camera = Camera(translate((0.0, 0.0, -1.0)), kind="orthographic", left=vx + k * shift,
-                            right=vx + vw + k * shift, bottom=-(vy + vh), top=-vy, near=0.5, far=1.5)
-            fb = render_raster(scene, camera, width=vw, height=vh, background=tuple(b), cull="none",
-                               aovs=(), threads=threads)
+            camera = Camera(
+                translate((0.0, 0.0, -1.0)),
+                kind="orthographic",
+                left=vx + k * shift,
+                right=vx + vw + k * shift,
+                bottom=-(vy + vh),
+                top=-vy,
+                near=0.5,
+                far=1.5,
+            )
+            fb = render_raster(
+                scene, camera, width=vw, height=vh, background=tuple(b), cull="none", aovs=(), threads=threads
+            )
             for c in channels:
-                rgb_out[vy:vy + vh, vx:vx + vw, c] = fb.color[:, :, c]
+                rgb_out[vy : vy + vh, vx : vx + vw, c] = fb.color[:, :, c]
             if 1 in channels:
-                alpha_out[vy:vy + vh, vx:vx + vw] = fb.alpha
+                alpha_out[vy : vy + vh, vx : vx + vw] = fb.alpha
     return rgb_out, alpha_out

@@ -48,8 +48,19 @@ class Framebuffer:
     the fragments (``sparse``), without the float colour buffer.
     """
 
-    def __init__(self, color=None, alpha=None, depth=None, normal=None, object_id=None,
-                 transparent_background: bool = False, *, size=None, lazy=None, sparse=None):
+    def __init__(
+        self,
+        color=None,
+        alpha=None,
+        depth=None,
+        normal=None,
+        object_id=None,
+        transparent_background: bool = False,
+        *,
+        size=None,
+        lazy=None,
+        sparse=None,
+    ):
         self._buffers = {k: v for k, v in zip(_NAMES, (color, alpha, depth, normal, object_id)) if v is not None}
         self._lazy = dict(lazy or {})
         self._sparse = sparse  # (pixel (n,) int64 ascending, rgb (n, >=3) float32, background (3,) float32)
@@ -120,8 +131,7 @@ class Framebuffer:
         if self._sparse is not None and "color" not in self._buffers:
             pixel, rgb, background = self._sparse
             row_start = np.searchsorted(pixel, np.arange(h + 1, dtype=np.int64) * w)
-            encode.encode_sparse8(pixel, rgb, background, bool(srgb), _srgb_table(), with_alpha, out,
-                                  row_start)
+            encode.encode_sparse8(pixel, rgb, background, bool(srgb), _srgb_table(), with_alpha, out, row_start)
             return out.reshape(h, w, -1)
         color = np.ascontiguousarray(self.color, dtype=np.float32).reshape(-1, 3)
         cover = np.ascontiguousarray(self.alpha, dtype=np.float32).reshape(-1)

@@ -35,11 +35,30 @@ from durer.kernels import vertex as kvertex
 from durer.kernels._jit import get_num_threads
 from durer.render.settings import CULL_MODES
 
-__all__ = ["Fragments", "ClippedTriangles", "VisibilityBuffer", "vertex_processing", "clip_triangles",
-           "window_transform", "signed_area", "cull_mask", "rasterize_visibility", "resolve", "rasterize",
-           "rasterize_fragments", "painter_order", "mesh_edges", "draw_edges", "draw_mesh_edges",
-           "draw_lines", "draw_points", "work_buffer", "CULL_MODES", "DEPTH_COMPARES",
-           "LINE_DEPTH_BIAS"]
+__all__ = [
+    "Fragments",
+    "ClippedTriangles",
+    "VisibilityBuffer",
+    "vertex_processing",
+    "clip_triangles",
+    "window_transform",
+    "signed_area",
+    "cull_mask",
+    "rasterize_visibility",
+    "resolve",
+    "rasterize",
+    "rasterize_fragments",
+    "painter_order",
+    "mesh_edges",
+    "draw_edges",
+    "draw_mesh_edges",
+    "draw_lines",
+    "draw_points",
+    "work_buffer",
+    "CULL_MODES",
+    "DEPTH_COMPARES",
+    "LINE_DEPTH_BIAS",
+]
 
 DEPTH_COMPARES = kraster.COMPARES
 STRIP_ROWS = 32  # rows per screen strip: small enough to balance threads, large enough to bin cheaply
@@ -114,6 +133,7 @@ class VisibilityBuffer:
 
 # --- validation --------------------------------------------------------------------------------
 
+
 def _points(a, k, name):
     a = np.ascontiguousarray(a, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != k:
@@ -142,7 +162,7 @@ def _faces(faces, n_vertices=None):
 
 def _fits_int32(a, what):
     """Kernels index with int32: wider input is converted, once, after checking that it fits."""
-    if a.dtype != np.int32 and a.size and (a.min() < -2**31 or a.max() >= 2**31):
+    if a.dtype != np.int32 and a.size and (a.min() < -(2**31) or a.max() >= 2**31):
         raise RenderError(f"{what} out of range of int32")
 
 
@@ -151,8 +171,7 @@ def _viewport(width, height):
         raise RenderError(f"image size must be positive integers, got {width} x {height}")
     width, height = int(width), int(height)
     if max(width, height) > MAX_SIDE or width * height > MAX_PIXELS:
-        raise RenderError(f"image size {width} x {height} exceeds the limits ({MAX_SIDE} a side, "
-                          f"{MAX_PIXELS} pixels)")
+        raise RenderError(f"image size {width} x {height} exceeds the limits ({MAX_SIDE} a side, {MAX_PIXELS} pixels)")
     return width, height
 
 
@@ -173,6 +192,7 @@ def _order(order):
 
 
 # --- stages 1-4 ----------------------------------------------------------------------------------
+
 
 def vertex_processing(positions, clip_from_world) -> np.ndarray:
     """Clip coordinates of world positions.
@@ -250,32 +270,57 @@ def cull_mask(window, faces, cull="back") -> np.ndarray:
 
 # --- stages 5-6 ----------------------------------------------------------------------------------
 
+
 def _bin(positions, faces, clip_from_world, width, height, cull, order, scratch=None) -> ksetup.Binned:
     p = _points(positions, 3, "positions")
-    binned, bad_points, bad_faces = ksetup.bin_items(p, _faces(faces), _matrix(clip_from_world), _order(order),
-                                                     width, height, _choice(cull, CULL_MODES, "cull"), STRIP_ROWS,
-                                                     scratch)
+    binned, bad_points, bad_faces = ksetup.bin_items(
+        p,
+        _faces(faces),
+        _matrix(clip_from_world),
+        _order(order),
+        width,
+        height,
+        _choice(cull, CULL_MODES, "cull"),
+        STRIP_ROWS,
+        scratch,
+    )
     if bad_points:
         raise RenderError(f"{bad_points} positions have non-finite clip coordinates")
     if bad_faces:
-        raise RenderError(f"{bad_faces} drawn faces are out of range or refer to a vertex out of "
-                          f"range [0, {len(p)})")
+        raise RenderError(f"{bad_faces} drawn faces are out of range or refer to a vertex out of range [0, {len(p)})")
     return binned
 
 
-def _raster(b, cmp_id, mode, depth, ids, rows=None, frag_start=None, frag_count=None, frags=None,
-            clear=1.0):
+def _raster(b, cmp_id, mode, depth, ids, rows=None, frag_start=None, frag_count=None, frags=None, clear=1.0):
     z64 = np.zeros(1, np.int64)
     rows = np.zeros((1, 3), np.int64) if rows is None else rows
     pixel, item, fdepth = frags or (z64, np.zeros(1, np.int32), np.zeros(1, np.float32))
-    kraster.raster_kernel(b.win, b.faces, b.pieces.win, len(b.faces), b.bins, b.bin_start, b.strip_h,
-                          cmp_id, mode, get_num_threads(), np.float32(clear), depth, ids,
-                          rows, z64 if frag_start is None else frag_start,
-                          z64 if frag_count is None else frag_count, pixel, item, fdepth)
+    kraster.raster_kernel(
+        b.win,
+        b.faces,
+        b.pieces.win,
+        len(b.faces),
+        b.bins,
+        b.bin_start,
+        b.strip_h,
+        cmp_id,
+        mode,
+        get_num_threads(),
+        np.float32(clear),
+        depth,
+        ids,
+        rows,
+        z64 if frag_start is None else frag_start,
+        z64 if frag_count is None else frag_count,
+        pixel,
+        item,
+        fdepth,
+    )
 
 
-def rasterize_visibility(positions, faces, clip_from_world, width, height, *, cull="back",
-                         depth_compare="less", order=None) -> VisibilityBuffer:
+def rasterize_visibility(
+    positions, faces, clip_from_world, width, height, *, cull="back", depth_compare="less", order=None
+) -> VisibilityBuffer:
     """Stages 1-5: the item id and depth of the fragment each pixel keeps.
 
     positions : (N, 3) float64 world positions; faces : (M, 3) int32; clip_from_world (4, 4).
@@ -295,8 +340,9 @@ def _visibility(positions, faces, clip_from_world, width, height, cull, depth_co
     clear = 0.0 if depth_compare in ("greater", "greater_equal") else 1.0
     # depth and ids are cleared by the kernel; fresh buffers would cost their page faults (2-3 ms
     # at 1920 x 1080), and a work buffer is not reused while the result is alive
-    depth = np.empty((height, width), np.float32) if scratch is None else \
-        scratch.take("depth", (height, width), np.float32)
+    depth = (
+        np.empty((height, width), np.float32) if scratch is None else scratch.take("depth", (height, width), np.float32)
+    )
     rows = np.empty((height, 3), np.int64)
     _raster(b, cmp_id, kraster.MODE_ZBUFFER, depth, ids, rows, clear=clear)
     return VisibilityBuffer(ids, depth, b, rows)
@@ -332,14 +378,41 @@ def resolve(vis: VisibilityBuffer, *, derivatives=False) -> Fragments:
     count = vis.rows[:, 0]
     start = np.cumsum(count) - count
     pixel, depth, face, bary, dbdx, dbdy = ksetup.fragment_arrays(int(count.sum()), derivatives)
-    kresolve.resolve_kernel(vis.ids, vis.depth, vis.rows, start, b.win, b.faces, b.pieces.win, b.pieces.bary,
-                            b.pieces.face, len(b.faces), bool(derivatives), get_num_threads(),
-                            pixel, depth, face, bary, dbdx, dbdy)
+    kresolve.resolve_kernel(
+        vis.ids,
+        vis.depth,
+        vis.rows,
+        start,
+        b.win,
+        b.faces,
+        b.pieces.win,
+        b.pieces.bary,
+        b.pieces.face,
+        len(b.faces),
+        bool(derivatives),
+        get_num_threads(),
+        pixel,
+        depth,
+        face,
+        bary,
+        dbdx,
+        dbdy,
+    )
     return Fragments(pixel, face, bary, depth, dbdx if derivatives else None, dbdy if derivatives else None)
 
 
-def rasterize(positions, faces, clip_from_world, width, height, *, cull="back", depth_compare="less",
-              order=None, derivatives=False):
+def rasterize(
+    positions,
+    faces,
+    clip_from_world,
+    width,
+    height,
+    *,
+    cull="back",
+    depth_compare="less",
+    order=None,
+    derivatives=False,
+):
     """The whole rasterization: (Fragments of the visible surface, depth buffer (H, W) float32).
 
     Arguments as in rasterize_visibility; with derivatives, the fragments carry dbdx, dbdy.
@@ -349,8 +422,19 @@ def rasterize(positions, faces, clip_from_world, width, height, *, cull="back", 
     return resolve(vis, derivatives=derivatives), vis.depth
 
 
-def rasterize_fragments(positions, faces, clip_from_world, width, height, *, cull="back", depth_buffer,
-                        depth_compare="less", order=None, derivatives=False) -> Fragments:
+def rasterize_fragments(
+    positions,
+    faces,
+    clip_from_world,
+    width,
+    height,
+    *,
+    cull="back",
+    depth_buffer,
+    depth_compare="less",
+    order=None,
+    derivatives=False,
+) -> Fragments:
     """Every fragment that passes the depth test against depth_buffer (which is not written).
 
     depth_buffer : (H, W) float32. Fragments of one pixel appear in draw order (back to front
@@ -369,8 +453,22 @@ def rasterize_fragments(positions, faces, clip_from_world, width, height, *, cul
     pixel, depth, face, bary, dbdx, dbdy = ksetup.fragment_arrays(n, derivatives)
     item = np.empty(n, np.int32)
     _raster(b, cmp_id, kraster.MODE_EMIT, db, no_ids, None, np.cumsum(count) - count, count, (pixel, item, depth))
-    kresolve.attributes_kernel(pixel, item, width, b.win, b.faces, b.pieces.win, b.pieces.bary, b.pieces.face,
-                               len(b.faces), bool(derivatives), face, bary, dbdx, dbdy)
+    kresolve.attributes_kernel(
+        pixel,
+        item,
+        width,
+        b.win,
+        b.faces,
+        b.pieces.win,
+        b.pieces.bary,
+        b.pieces.face,
+        len(b.faces),
+        bool(derivatives),
+        face,
+        bary,
+        dbdx,
+        dbdy,
+    )
     return Fragments(pixel, face, bary, depth, dbdx if derivatives else None, dbdy if derivatives else None)
 
 
@@ -402,8 +500,19 @@ def mesh_edges(faces) -> np.ndarray:
     return np.unique(np.sort(e, axis=1), axis=0).astype(np.int32).reshape(-1, 2)
 
 
-def draw_edges(positions, edges, clip_from_world, width, height, color, image=None, *, depth_buffer=None,
-               coverage=None, depth_bias=LINE_DEPTH_BIAS) -> np.ndarray:
+def draw_edges(
+    positions,
+    edges,
+    clip_from_world,
+    width,
+    height,
+    color,
+    image=None,
+    *,
+    depth_buffer=None,
+    coverage=None,
+    depth_bias=LINE_DEPTH_BIAS,
+) -> np.ndarray:
     """Draw segments between vertices with the midpoint line algorithm; returns the image.
 
     positions : (N, 3) float64; edges : (E, 2) int vertex index pairs, drawn in order.
@@ -423,8 +532,13 @@ def draw_edges(positions, edges, clip_from_world, width, height, color, image=No
     if e.size and (e.min() < 0 or e.max() >= len(p)):
         raise RenderError(f"edge vertex index out of range [0, {len(p)})")
     image = np.zeros((height, width, 3), np.float32) if image is None else image
-    if not (isinstance(image, np.ndarray) and image.dtype == np.float32 and image.ndim == 3
-            and image.shape[:2] == (height, width) and image.flags.c_contiguous):
+    if not (
+        isinstance(image, np.ndarray)
+        and image.dtype == np.float32
+        and image.ndim == 3
+        and image.shape[:2] == (height, width)
+        and image.flags.c_contiguous
+    ):
         raise RenderError(f"image must be a C-contiguous ({height}, {width}, C) float32 array")
     col = np.asarray(color, np.float32).ravel()
     if len(col) == 3 and image.shape[2] == 4:
@@ -454,15 +568,33 @@ def draw_mesh_edges(positions, faces, clip_from_world, width, height, color, ima
 
 
 def _primitive_buffers(image, depth_buffer, coverage, width, height, channels):
-    if not (isinstance(image, np.ndarray) and image.dtype == np.float32 and image.ndim == 3
-            and image.shape == (height, width, channels) and image.flags.c_contiguous):
+    if not (
+        isinstance(image, np.ndarray)
+        and image.dtype == np.float32
+        and image.ndim == 3
+        and image.shape == (height, width, channels)
+        and image.flags.c_contiguous
+    ):
         raise RenderError(f"image must be a C-contiguous ({height}, {width}, {channels}) float32 array")
-    return (_plane_buffer(depth_buffer, height, width, "depth_buffer"),
-            _plane_buffer(coverage, height, width, "coverage"))
+    return (
+        _plane_buffer(depth_buffer, height, width, "depth_buffer"),
+        _plane_buffer(coverage, height, width, "coverage"),
+    )
 
 
-def draw_lines(segments, colors, clip_from_world, width, height, image, *, depth_buffer=None,
-               coverage=None, depth_bias=LINE_DEPTH_BIAS, write_depth=False) -> np.ndarray:
+def draw_lines(
+    segments,
+    colors,
+    clip_from_world,
+    width,
+    height,
+    image,
+    *,
+    depth_buffer=None,
+    coverage=None,
+    depth_bias=LINE_DEPTH_BIAS,
+    write_depth=False,
+) -> np.ndarray:
     """Draw world-space segments, one pixel wide, with colours interpolated from their ends.
 
     segments : (L, 2, 3) float64 end points; colors : (L, 2, C) float32 values at the ends
@@ -481,13 +613,15 @@ def draw_lines(segments, colors, clip_from_world, width, height, image, *, depth
     if bad:
         raise RenderError(f"{bad} segment end points have non-finite clip coordinates")
     clip = clip.reshape(-1, 2, 4)
-    klines.draw_segments(clip[:, 0], clip[:, 1], col, image, db, float(depth_bias), cov,
-                         write_depth=write_depth and db is not None)
+    klines.draw_segments(
+        clip[:, 0], clip[:, 1], col, image, db, float(depth_bias), cov, write_depth=write_depth and db is not None
+    )
     return image
 
 
-def draw_points(points, colors, clip_from_world, width, height, image, depth_buffer, coverage, *,
-                size=1, depth_bias=LINE_DEPTH_BIAS) -> np.ndarray:
+def draw_points(
+    points, colors, clip_from_world, width, height, image, depth_buffer, coverage, *, size=1, depth_bias=LINE_DEPTH_BIAS
+) -> np.ndarray:
     """Draw world-space points as squares ``size`` pixels wide (kernels.lines states the rule).
 
     points : (P, 3) float64; colors : (P, C) float32; image : (H, W, C) float32 written in

@@ -29,27 +29,42 @@ def nothing_in_view(scene, settings) -> Framebuffer:
     if not scene.outside_view:
         raise RenderError("nothing to render: the scene has no faces, lines or points")
     n = scene.outside_view
-    warnings.warn(f"nothing in view: the scene's {n} shape{'s' * (n > 1)} lie{'s' * (n == 1)} outside "
-                  "the camera's view (its position, direction, or near and far planes); the image "
-                  "is the background", DurerWarning, stacklevel=4)
-    return empty_frame(settings.width, settings.height, settings.background,
-                       getattr(settings, "aovs", ("depth", "normal", "object_id")),
-                       getattr(settings, "transparent_background", False))
+    warnings.warn(
+        f"nothing in view: the scene's {n} shape{'s' * (n > 1)} lie{'s' * (n == 1)} outside "
+        "the camera's view (its position, direction, or near and far planes); the image "
+        "is the background",
+        DurerWarning,
+        stacklevel=4,
+    )
+    return empty_frame(
+        settings.width,
+        settings.height,
+        settings.background,
+        getattr(settings, "aovs", ("depth", "normal", "object_id")),
+        getattr(settings, "transparent_background", False),
+    )
 
 
-def empty_frame(width, height, background, aovs=("depth", "normal", "object_id"),
-                transparent_background=False) -> Framebuffer:
+def empty_frame(
+    width, height, background, aovs=("depth", "normal", "object_id"), transparent_background=False
+) -> Framebuffer:
     """The framebuffer of a scene with nothing in it: background (3,) linear RGB everywhere,
     alpha 0, and the AOVs named (depth inf, normal 0, object_id -1)."""
     h, w = height, width
     color = np.empty((h, w, 3), np.float32)
     color[:] = np.asarray(background, np.float32)
-    makers = {"depth": lambda: np.full((h, w), BACKGROUND_DEPTH, np.float32),
-              "normal": lambda: np.zeros((h, w, 3), np.float32),
-              "object_id": lambda: np.full((h, w), -1, np.int32)}
-    return Framebuffer(color, np.zeros((h, w), np.float32), size=(h, w),
-                       lazy={k: f for k, f in makers.items() if k in aovs},
-                       transparent_background=transparent_background)
+    makers = {
+        "depth": lambda: np.full((h, w), BACKGROUND_DEPTH, np.float32),
+        "normal": lambda: np.zeros((h, w, 3), np.float32),
+        "object_id": lambda: np.full((h, w), -1, np.int32),
+    }
+    return Framebuffer(
+        color,
+        np.zeros((h, w), np.float32),
+        size=(h, w),
+        lazy={k: f for k, f in makers.items() if k in aovs},
+        transparent_background=transparent_background,
+    )
 
 
 def window_depth_from_view(depth, camera: Camera) -> np.ndarray:
@@ -65,8 +80,9 @@ def window_depth_from_view(depth, camera: Camera) -> np.ndarray:
     return np.where(np.isfinite(d), 0.5 * zn + 0.5, 1.0).astype(np.float32)
 
 
-def draw_primitives(fb: Framebuffer, scene: RenderScene, camera: Camera, window_depth,
-                    point_size: int = 1) -> Framebuffer:
+def draw_primitives(
+    fb: Framebuffer, scene: RenderScene, camera: Camera, window_depth, point_size: int = 1
+) -> Framebuffer:
     """``fb`` with the scene's line segments, then its points, drawn over it, unlit.
 
     window_depth : (h, w) float32 z-buffer of fb's surfaces (1 where none): a segment or point
@@ -81,12 +97,29 @@ def draw_primitives(fb: Framebuffer, scene: RenderScene, camera: Camera, window_
     cover = np.zeros((h, w), np.float32)
     if scene.n_lines:
         ids = np.broadcast_to(scene.line_object[:, None, None].astype(np.float32), (scene.n_lines, 2, 1))
-        pipeline.draw_lines(scene.line_positions, np.concatenate([scene.line_colors, ids], axis=2),
-                            clip_from_world, w, h, image, depth_buffer=depth, coverage=cover,
-                            write_depth=True)
+        pipeline.draw_lines(
+            scene.line_positions,
+            np.concatenate([scene.line_colors, ids], axis=2),
+            clip_from_world,
+            w,
+            h,
+            image,
+            depth_buffer=depth,
+            coverage=cover,
+            write_depth=True,
+        )
     if scene.n_points:
-        pipeline.draw_points(scene.point_positions, np.c_[scene.point_colors, scene.point_object],
-                             clip_from_world, w, h, image, depth, cover, size=point_size)
+        pipeline.draw_points(
+            scene.point_positions,
+            np.c_[scene.point_colors, scene.point_object],
+            clip_from_world,
+            w,
+            h,
+            image,
+            depth,
+            cover,
+            size=point_size,
+        )
     drawn = np.flatnonzero(cover.reshape(-1))
     flat = image.reshape(-1, 4)[drawn]
     color = np.ascontiguousarray(fb.color, np.float32)
@@ -99,12 +132,14 @@ def draw_primitives(fb: Framebuffer, scene: RenderScene, camera: Camera, window_
             a = np.array(getattr(fb, name))
             a.reshape(h * w, *a.shape[2:])[drawn] = values()
             return a
+
         return make
 
     def view_depth():
         d = np.empty(h * w, np.float32)
-        merge.view_depth_from_window(drawn, depth.reshape(-1)[drawn], camera.near, camera.far,
-                                     camera.kind != "orthographic", d)
+        merge.view_depth_from_window(
+            drawn, depth.reshape(-1)[drawn], camera.near, camera.far, camera.kind != "orthographic", d
+        )
         return d[drawn]
 
     makers = {"depth": view_depth, "normal": lambda: 0.0, "object_id": lambda: flat[:, 3].astype(np.int32)}

@@ -68,8 +68,7 @@ def run_fragment_shader(shader, scene, camera, face, frags, width) -> np.ndarray
         normal=_unit(interpolate(face, frags.bary, scene.faces, scene.normals).astype(np.float64)),
         uv=interpolate(face, frags.bary, scene.faces, scene.uvs).astype(np.float64),
         color=interpolate(face, frags.bary, scene.faces, scene.colors).astype(np.float64),
-        base_color=np.array([m.color for m in scene.materials], np.float64).reshape(-1, 3)[
-            scene.face_material[face]],
+        base_color=np.array([m.color for m in scene.materials], np.float64).reshape(-1, 3)[scene.face_material[face]],
         material=scene.face_material[face],
         face=face,
         pixel=np.stack([frags.pixel // width, frags.pixel % width], axis=1),

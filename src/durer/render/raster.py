@@ -41,8 +41,9 @@ from durer.scene.render_scene import RenderScene
 __all__ = ["render_raster", "RasterSettings"]
 
 
-def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings | None = None,
-                  **overrides) -> Framebuffer:
+def render_raster(
+    scene: RenderScene, camera: Camera, settings: RasterSettings | None = None, **overrides
+) -> Framebuffer:
     """Rasterize ``scene`` as seen by ``camera``; keyword arguments override ``settings``."""
     if not isinstance(scene, RenderScene):
         raise RenderError(f"render_raster needs a RenderScene, got {type(scene).__name__}")
@@ -57,8 +58,7 @@ def render_raster(scene: RenderScene, camera: Camera, settings: RasterSettings |
         if scene.n_faces == 0:  # only lines and points: no surface pass
             st = settings
             fb = empty_frame(st.width, st.height, st.background, st.aovs, st.transparent_background)
-            return draw_primitives(fb, scene, camera, np.ones((st.height, st.width), np.float32),
-                                   st.point_size)
+            return draw_primitives(fb, scene, camera, np.ones((st.height, st.width), np.float32), st.point_size)
         return _render(scene, camera, settings)
 
 
@@ -78,8 +78,9 @@ def _render(scene, camera, st):
         order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
         compare = "always"
     lines_only = st.wireframe in ("only", "hidden-line")
-    vis = pipeline.rasterize_visibility(scene.positions, faces, clip_from_world, W, H, cull=cull,
-                                        depth_compare=compare, order=order)
+    vis = pipeline.rasterize_visibility(
+        scene.positions, faces, clip_from_world, W, H, cull=cull, depth_compare=compare, order=order
+    )
     zbuf = vis.depth
     face_map = None if drawn is None else np.flatnonzero(drawn).astype(np.int32)
     resolved = []
@@ -112,15 +113,21 @@ def _render(scene, camera, st):
 
         lazy["color"] = lambda: dense()[0].reshape(H, W, 3)
         lazy["alpha"] = lambda: dense()[1].reshape(H, W)
-        return Framebuffer(size=(H, W), lazy=lazy, sparse=(pixel, rgba, background),
-                           transparent_background=st.transparent_background)
+        return Framebuffer(
+            size=(H, W), lazy=lazy, sparse=(pixel, rgba, background), transparent_background=st.transparent_background
+        )
     color, alpha = _compose(pixel, rgba, background, W, H)
     if not lines_only and not all_opaque:
         _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, ~opaque, color, alpha, W, H)
     if st.wireframe != "none":
         _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H)
-    fb = Framebuffer(color.reshape(H, W, 3), alpha.reshape(H, W), size=(H, W), lazy=lazy,
-                     transparent_background=st.transparent_background)
+    fb = Framebuffer(
+        color.reshape(H, W, 3),
+        alpha.reshape(H, W),
+        size=(H, W),
+        lazy=lazy,
+        transparent_background=st.transparent_background,
+    )
     fb = _resolve_supersampling(fb, s, st.ssaa_filter, st.aovs) if s > 1 else fb
     if not primitives:
         return fb
@@ -156,15 +163,17 @@ def _aovs(scene, camera, st, fragments, W, H):
     def depth():
         frags, _ = fragments()
         d = np.full(H * W, BACKGROUND_DEPTH, np.float32)
-        merge.view_depth_from_window(frags.pixel, frags.depth, camera.near, camera.far,
-                                     camera.kind != "orthographic", d)
+        merge.view_depth_from_window(
+            frags.pixel, frags.depth, camera.near, camera.far, camera.kind != "orthographic", d
+        )
         return d.reshape(H, W)
 
     def normal():
         frags, face_ids = fragments()
         out = np.zeros((H * W, 3), np.float32)
-        n = shading.world_normals(face_ids, frags.bary, positions=scene.positions, normals=scene.normals,
-                                  faces=scene.faces)
+        n = shading.world_normals(
+            face_ids, frags.bary, positions=scene.positions, normals=scene.normals, faces=scene.faces
+        )
         merge.scatter_rows(frags.pixel, n, out)
         return out.reshape(H, W, 3)
 
@@ -180,11 +189,23 @@ def _aovs(scene, camera, st, fragments, W, H):
 
 
 def _shade_inputs(scene, camera, tables):
-    return dict(positions=scene.positions, normals=scene.normals, uvs=scene.uvs, colors=scene.colors,
-                faces=scene.faces, face_material=scene.face_material, materials=tables.materials,
-                lights=tables.lights, texels=tables.texels, levels=tables.levels,
-                textures=tables.textures, eye=camera.eye, view_from_world=camera.view_from_world,
-                near=camera.near, far=camera.far)
+    return dict(
+        positions=scene.positions,
+        normals=scene.normals,
+        uvs=scene.uvs,
+        colors=scene.colors,
+        faces=scene.faces,
+        face_material=scene.face_material,
+        materials=tables.materials,
+        lights=tables.lights,
+        texels=tables.texels,
+        levels=tables.levels,
+        textures=tables.textures,
+        eye=camera.eye,
+        view_from_world=camera.view_from_world,
+        near=camera.near,
+        far=camera.far,
+    )
 
 
 def _shade(scene, camera, st, tables, face_ids, frags):
@@ -202,9 +223,17 @@ def _blend_transparent(scene, camera, st, tables, clip_from_world, zbuf, mask, c
     idx = np.flatnonzero(mask).astype(np.int32)
     faces = scene.faces[idx]
     order = pipeline.painter_order(scene.positions, faces, camera.view_from_world)
-    frags = pipeline.rasterize_fragments(scene.positions, faces, clip_from_world, W, H,
-                                         cull=cull, depth_buffer=zbuf,
-                                         depth_compare=st.depth_compare, order=order)
+    frags = pipeline.rasterize_fragments(
+        scene.positions,
+        faces,
+        clip_from_world,
+        W,
+        H,
+        cull=cull,
+        depth_buffer=zbuf,
+        depth_compare=st.depth_compare,
+        order=order,
+    )
     if len(frags.pixel) == 0:
         return
     face_ids = idx[frags.face]
@@ -239,9 +268,17 @@ def cull_double_sided(scene, camera, tables, cull, mask):
 def _draw_wireframe(scene, st, clip_from_world, zbuf, color, alpha, W, H):
     depth_tested = st.wireframe in ("visible", "hidden-line")
     img = color.reshape(H, W, 3)
-    pipeline.draw_mesh_edges(scene.positions, scene.faces, clip_from_world, W, H,
-                             np.asarray(st.line_color, np.float32), img,
-                             depth_buffer=zbuf if depth_tested else None, coverage=alpha.reshape(H, W))
+    pipeline.draw_mesh_edges(
+        scene.positions,
+        scene.faces,
+        clip_from_world,
+        W,
+        H,
+        np.asarray(st.line_color, np.float32),
+        img,
+        depth_buffer=zbuf if depth_tested else None,
+        coverage=alpha.reshape(H, W),
+    )
 
 
 def _resolve_supersampling(fb: Framebuffer, s: int, kind: str, aovs) -> Framebuffer:
@@ -253,12 +290,19 @@ def _resolve_supersampling(fb: Framebuffer, s: int, kind: str, aovs) -> Framebuf
     lazy = {}
     if aovs:
         nearest = np.empty((h, w), np.int64)
-        resample.nearest_sample(fb.depth if fb.depth is not None else np.zeros((fb.height, fb.width), np.float32),
-                                s, nearest)
+        resample.nearest_sample(
+            fb.depth if fb.depth is not None else np.zeros((fb.height, fb.width), np.float32), s, nearest
+        )
         pick = nearest.ravel()
         for name in aovs:
             full = getattr(fb, name)
-            lazy[name] = (lambda a: lambda: a.reshape(fb.height * fb.width, -1)[pick].reshape(
-                (h, w) + a.shape[2:]))(full)
-    return Framebuffer(np.ascontiguousarray(out[..., :3]), np.ascontiguousarray(out[..., 3]), size=(h, w),
-                       lazy=lazy, transparent_background=fb.transparent_background)
+            lazy[name] = (lambda a: lambda: a.reshape(fb.height * fb.width, -1)[pick].reshape((h, w) + a.shape[2:]))(
+                full
+            )
+    return Framebuffer(
+        np.ascontiguousarray(out[..., :3]),
+        np.ascontiguousarray(out[..., 3]),
+        size=(h, w),
+        lazy=lazy,
+        transparent_background=fb.transparent_background,
+    )

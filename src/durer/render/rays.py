@@ -37,13 +37,11 @@ def camera_table(camera: Camera, width: int, height: int) -> np.ndarray:
     corners = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
     ends = []
     for z in (-1.0, 1.0):
-        ndc = np.c_[2.0 * corners[:, 0] / width - 1.0, 1.0 - 2.0 * corners[:, 1] / height,
-                    np.full(3, z), np.ones(3)]
+        ndc = np.c_[2.0 * corners[:, 0] / width - 1.0, 1.0 - 2.0 * corners[:, 1] / height, np.full(3, z), np.ones(3)]
         h = ndc @ m.T
         ends.append(h[:, :3] / h[:, 3:4])
     near, vec = ends[0], ends[1] - ends[0]
-    return np.array([near[0], near[1] - near[0], near[2] - near[0],
-                     vec[0], vec[1] - vec[0], vec[2] - vec[0]])
+    return np.array([near[0], near[1] - near[0], near[2] - near[0], vec[0], vec[1] - vec[0], vec[2] - vec[0]])
 
 
 def window_points(width: int, height: int, offsets=None) -> np.ndarray:
@@ -63,8 +61,7 @@ def window_points(width: int, height: int, offsets=None) -> np.ndarray:
     if off.shape == (height, width, 2):
         off = off.reshape(-1, 2)
     if off.shape not in ((2,), (width * height, 2)):
-        raise RenderError(f"offsets must be (2,), ({height}, {width}, 2) or ({width * height}, 2),"
-                          f" got {off.shape}")
+        raise RenderError(f"offsets must be (2,), ({height}, {width}, 2) or ({width * height}, 2), got {off.shape}")
     if not (np.isfinite(off).all() and (off >= 0).all() and (off <= 1).all()):
         raise RenderError("offsets must lie in [0, 1]")
     return base + off

@@ -66,8 +66,9 @@ __all__ = ["render_raytrace", "scene_bvh"]
 _CULL_ID = {"none": ki.CULL_NONE, "back": ki.CULL_BACK, "front": ki.CULL_FRONT}
 
 
-def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettings | None = None,
-                    **overrides) -> Framebuffer:
+def render_raytrace(
+    scene: RenderScene, camera: Camera, settings: RaytraceSettings | None = None, **overrides
+) -> Framebuffer:
     """Ray trace ``scene`` as seen by ``camera``; keyword arguments override ``settings``."""
     if not isinstance(scene, RenderScene):
         raise RenderError(f"render_raytrace needs a RenderScene, got {type(scene).__name__}")
@@ -81,17 +82,14 @@ def render_raytrace(scene: RenderScene, camera: Camera, settings: RaytraceSettin
     st = settings
     with threads(st.threads):
         if scene.n_faces == 0:  # only lines and points: no ray meets anything
-            fb = empty_frame(st.width, st.height, st.background,
-                             transparent_background=st.transparent_background)
-            return draw_primitives(fb, scene, camera, np.ones((st.height, st.width), np.float32),
-                                   st.point_size)
+            fb = empty_frame(st.width, st.height, st.background, transparent_background=st.transparent_background)
+            return draw_primitives(fb, scene, camera, np.ones((st.height, st.width), np.float32), st.point_size)
         fb = _render(scene, camera, st)
         if st.wireframe != "none":
             _draw_wireframe(fb, scene, camera, st)
         if scene.n_lines == 0 and scene.n_points == 0:
             return fb
-        return draw_primitives(fb, scene, camera, window_depth_from_view(fb.depth, camera),
-                               st.point_size)
+        return draw_primitives(fb, scene, camera, window_depth_from_view(fb.depth, camera), st.point_size)
 
 
 def _draw_wireframe(fb, scene, camera, st):
@@ -101,9 +99,17 @@ def _draw_wireframe(fb, scene, camera, st):
     w, h = st.width, st.height
     tested = st.wireframe in ("visible", "hidden-line")
     depth = window_depth_from_view(fb.depth, camera) if tested else None
-    pipeline.draw_mesh_edges(scene.positions, scene.faces, camera.clip_from_world(w / h), w, h,
-                             np.asarray(st.raster_view().line_color, np.float32), fb.color,
-                             depth_buffer=depth, coverage=fb.alpha)
+    pipeline.draw_mesh_edges(
+        scene.positions,
+        scene.faces,
+        camera.clip_from_world(w / h),
+        w,
+        h,
+        np.asarray(st.raster_view().line_color, np.float32),
+        fb.color,
+        depth_buffer=depth,
+        coverage=fb.alpha,
+    )
 
 
 def scene_bvh(scene: RenderScene):
@@ -124,8 +130,14 @@ def _shapes(scene, materials):
     round spheres and planes, each plane's square and the culling flags (see
     durer.kernels.whitted.FAST_SPHERE)."""
     if scene.shape_type is None or len(scene.shape_type) == 0:
-        return (np.zeros(0, np.int32), np.zeros((0, 4, 4)), np.zeros(0, np.int32),
-                np.zeros(0, np.int32), np.zeros((0, 4)), np.zeros((0, kw.FAST_COLUMNS)))
+        return (
+            np.zeros(0, np.int32),
+            np.zeros((0, 4, 4)),
+            np.zeros(0, np.int32),
+            np.zeros(0, np.int32),
+            np.zeros((0, 4)),
+            np.zeros((0, kw.FAST_COLUMNS)),
+        )
     xf = np.asarray(scene.shape_world_from_object, np.float64)
     if (np.abs(np.linalg.det(xf[:, :3, :3])) < 1e-300).any():
         raise RenderError("an analytic shape has a singular world_from_object matrix")
@@ -139,11 +151,10 @@ def _shapes(scene, materials):
     inv = np.linalg.inv(xf)
     shape_material = np.ascontiguousarray(scene.shape_material, np.int32)
     fast = _fast_forms(kind, xf, inv)
-    fast[:, kw.FAST_EXTENT:kw.FAST_EXTENT + 4] = _plane_squares(scene, kind, inv)
-    fast[:, kw.FAST_AXES:kw.FAST_AXES + 8] = inv[:, [0, 2], :].reshape(-1, 8)
+    fast[:, kw.FAST_EXTENT : kw.FAST_EXTENT + 4] = _plane_squares(scene, kind, inv)
+    fast[:, kw.FAST_AXES : kw.FAST_AXES + 8] = inv[:, [0, 2], :].reshape(-1, 8)
     fast[:, kw.FAST_CULLABLE] = materials[shape_material, L.M_DOUBLE_SIDED] == 0.0
-    return (kind, inv, shape_material, np.ascontiguousarray(scene.shape_object, np.int32), bound,
-            fast)
+    return (kind, inv, shape_material, np.ascontiguousarray(scene.shape_object, np.int32), bound, fast)
 
 
 def _plane_squares(scene, kind, inv):
@@ -186,8 +197,7 @@ def _check_materials(materials):
     for col, name in ((L.M_KR, "kr"), (L.M_KT, "kt")):
         bad = ~(np.isfinite(m[:, col]) & (m[:, col] >= 0))
         if bad.any():
-            raise RenderError(f"material {int(np.argmax(bad))}: {name} must be >= 0, "
-                              f"got {m[bad, col][0]}")
+            raise RenderError(f"material {int(np.argmax(bad))}: {name} must be >= 0, got {m[bad, col][0]}")
     ior = m[:, L.M_IOR]
     bad = (m[:, L.M_KT] > 0) & ~(np.isfinite(ior) & (ior > 0))  # Snell's law divides by it
     if bad.any():
@@ -208,19 +218,40 @@ def _kernel_inputs(scene, camera, st):
     cam = camera_table(camera, st.width, st.height)
     params = np.zeros(kw.P_FIELDS)
     params[[kw.P_MAX_DEPTH, kw.P_CUTOFF, kw.P_SHADOWS, kw.P_TRANSPARENT, kw.P_FRESNEL]] = (
-        st.max_depth, st.cutoff, st.shadows, st.transparent_shadows, st.fresnel)
+        st.max_depth,
+        st.cutoff,
+        st.shadows,
+        st.transparent_shadows,
+        st.fresnel,
+    )
     params[kw.P_CULL] = _CULL_ID[st.cull]
-    params[kw.P_BACKGROUND:kw.P_BACKGROUND + 3] = st.background
+    params[kw.P_BACKGROUND : kw.P_BACKGROUND + 3] = st.background
     params[kw.P_NEAR], params[kw.P_FAR] = camera.near, camera.far
     params[kw.P_FOOT0], params[kw.P_FOOT1] = _spread(cam, st.width, st.height)
-    geometry = (scene.positions, scene.normals, scene.uvs, scene.colors, scene.faces,
-                scene.face_material, scene.face_object, tangents, bitangents)
-    accel = (bvh.boxes.reshape(-1), bvh.links.reshape(-1), bvh.triangles, bvh.sphere, bvh.prim,
-             cullable, scene.faces[bvh.prim], bvh.depth)  # the pair records read flattened
+    geometry = (
+        scene.positions,
+        scene.normals,
+        scene.uvs,
+        scene.colors,
+        scene.faces,
+        scene.face_material,
+        scene.face_object,
+        tangents,
+        bitangents,
+    )
+    accel = (
+        bvh.boxes.reshape(-1),
+        bvh.links.reshape(-1),
+        bvh.triangles,
+        bvh.sphere,
+        bvh.prim,
+        cullable,
+        scene.faces[bvh.prim],
+        bvh.depth,
+    )  # the pair records read flattened
     table_args = (tables.materials, lights, ambient, tables.texels, tables.levels, tables.textures)
     view = (cam, np.ascontiguousarray(camera.view_from_world[2]), params)
-    return tuple(_frozen(a) for a in geometry + accel + _shapes(scene, tables.materials)
-                 + table_args + view)
+    return tuple(_frozen(a) for a in geometry + accel + _shapes(scene, tables.materials) + table_args + view)
 
 
 def _spread(cam, width, height):
@@ -255,8 +286,9 @@ def _trace(pixels, n, jitter, mode, st, inputs, out):
     chunks = (count + kw.CHUNK - 1) // kw.CHUNK
     counts = np.zeros((max(chunks, 1), 3), np.int64)
     if count:
-        kw.render_kernel(_ALL if pixels is None else pixels, st.width, st.height, n, jitter,
-                         st.seed, mode, *inputs, *out, counts)
+        kw.render_kernel(
+            _ALL if pixels is None else pixels, st.width, st.height, n, jitter, st.seed, mode, *inputs, *out, counts
+        )
     return counts.sum(axis=0)
 
 
@@ -273,8 +305,7 @@ def _lazy_aovs(st, inputs, n_pixels):
             object_id = np.full(n_pixels, -1, np.int32)
             none = np.zeros((0, 3), np.float32), np.zeros(0, np.float32)
             _trace(None, 1, False, kw.MODE_AOV, st, inputs, (*none, depth, normal, object_id))
-            done.update(depth=depth.reshape(h, w), normal=normal.reshape(h, w, 3),
-                        object_id=object_id.reshape(h, w))
+            done.update(depth=depth.reshape(h, w), normal=normal.reshape(h, w, 3), object_id=object_id.reshape(h, w))
         return done
 
     return {name: (lambda name=name: compute()[name]) for name in ("depth", "normal", "object_id")}
@@ -292,17 +323,23 @@ def _render(scene, camera, st):
     else:
         nothing = np.zeros(0, np.float32), np.zeros((0, 3), np.float32), np.zeros(0, np.int32)
         out = (color, alpha, *nothing)
-        counts = _trace(None, st.samples, st.sampling == "jittered", kw.MODE_COLOR, st, inputs,
-                        out)
+        counts = _trace(None, st.samples, st.sampling == "jittered", kw.MODE_COLOR, st, inputs, out)
         if st.adaptive:
             edges = kw.edge_pixels(color, w, h, st.adaptive_threshold)
             refined = len(edges)
             counts = counts + _trace(edges, st.adaptive_n, True, kw.MODE_COLOR, st, inputs, out)
-    stats = {"camera_rays": int(counts[0]), "secondary_rays": int(counts[1]),
-             "shadow_rays": int(counts[2]), "rays": int(counts.sum()),
-             "supersampled_pixels": refined}
-    fb = Framebuffer(color.reshape(h, w, 3), alpha.reshape(h, w),
-                     transparent_background=st.transparent_background,
-                     lazy=_lazy_aovs(st, inputs, h * w))
+    stats = {
+        "camera_rays": int(counts[0]),
+        "secondary_rays": int(counts[1]),
+        "shadow_rays": int(counts[2]),
+        "rays": int(counts.sum()),
+        "supersampled_pixels": refined,
+    }
+    fb = Framebuffer(
+        color.reshape(h, w, 3),
+        alpha.reshape(h, w),
+        transparent_background=st.transparent_background,
+        lazy=_lazy_aovs(st, inputs, h * w),
+    )
     fb.stats = stats  # the renderer's counts, beside the buffers
     return fb

@@ -20,8 +20,16 @@ from durer.config import MAX_PIXELS, MAX_SIDE
 from durer.errors import RenderError
 from durer.scene.material import SHADINGS
 
-__all__ = ["CULL_MODES", "DEPTH_COMPARES", "MAX_DEPTH", "MAX_POINT_SIZE", "WIREFRAMES", "RasterSettings",
-           "RaytraceSettings", "contrasting_line_color"]
+__all__ = [
+    "CULL_MODES",
+    "DEPTH_COMPARES",
+    "MAX_DEPTH",
+    "MAX_POINT_SIZE",
+    "WIREFRAMES",
+    "RasterSettings",
+    "RaytraceSettings",
+    "contrasting_line_color",
+]
 
 CULL_MODES = ("none", "back", "front")  # index = kernels.raster_bin.CULL_* id
 DEPTH_COMPARES = ("less", "less_equal", "greater", "greater_equal", "equal", "not_equal", "always", "never")
@@ -88,10 +96,15 @@ class RasterSettings:
         if max(w, h) > MAX_SIDE or w * h > MAX_PIXELS:
             raise RenderError(
                 f"image of {self.width}x{self.height} with ssaa {self.ssaa} is too large: at most "
-                f"{MAX_SIDE} pixels a side and {MAX_PIXELS} samples in all")
-        for name, allowed in (("cull", CULL_MODES), ("depth_compare", DEPTH_COMPARES),
-                              ("hidden_surface", ("zbuffer", "painter")), ("wireframe", WIREFRAMES),
-                              ("ssaa_filter", ("box", "tent"))):
+                f"{MAX_SIDE} pixels a side and {MAX_PIXELS} samples in all"
+            )
+        for name, allowed in (
+            ("cull", CULL_MODES),
+            ("depth_compare", DEPTH_COMPARES),
+            ("hidden_surface", ("zbuffer", "painter")),
+            ("wireframe", WIREFRAMES),
+            ("ssaa_filter", ("box", "tent")),
+        ):
             if getattr(self, name) not in allowed:
                 raise RenderError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         if self.shading is not None and self.shading not in SHADINGS:
@@ -195,20 +208,19 @@ class RaytraceSettings:
         self.point_size = _positive_int("point_size", self.point_size, MAX_POINT_SIZE)
         s = max(self.samples, self.adaptive_n if self.adaptive else 1)
         if max(self.width, self.height) > MAX_SIDE or self.width * self.height * s * s > MAX_PIXELS:
-            raise RenderError(f"image of {self.width}x{self.height} with {s}x{s} samples is too "
-                              f"large: at most {MAX_SIDE} pixels a side and {MAX_PIXELS} samples")
+            raise RenderError(
+                f"image of {self.width}x{self.height} with {s}x{s} samples is too "
+                f"large: at most {MAX_SIDE} pixels a side and {MAX_PIXELS} samples"
+            )
         for name in ("cutoff", "adaptive_threshold"):
             v = float(getattr(self, name))
             if not (math.isfinite(v) and v >= 0.0):
-                raise RenderError(f"{name} must be a finite number >= 0, got "
-                                  f"{getattr(self, name)!r}")
+                raise RenderError(f"{name} must be a finite number >= 0, got {getattr(self, name)!r}")
             setattr(self, name, v)
         if self.cutoff >= 1.0:
-            raise RenderError("cutoff must be below 1 (else not even the camera ray is traced), "
-                              f"got {self.cutoff}")
+            raise RenderError(f"cutoff must be below 1 (else not even the camera ray is traced), got {self.cutoff}")
         if self.sampling not in _SAMPLINGS:
-            raise RenderError(f"sampling must be one of {', '.join(_SAMPLINGS)}, got "
-                              f"{self.sampling!r}")
+            raise RenderError(f"sampling must be one of {', '.join(_SAMPLINGS)}, got {self.sampling!r}")
         seed = self.seed
         if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**32:
             raise RenderError(f"seed must be an integer in [0, 2**32), got {self.seed!r}")
@@ -224,15 +236,21 @@ class RaytraceSettings:
         """The rasterizer's settings of the same size, background and shared fields (cull,
         shading, wireframe, line_color, transparent_background): their checks and defaults
         are the rasterizer's, and so is the line colour resolved from them."""
-        return RasterSettings(width=self.width, height=self.height, background=self.background,
-                              **{name: getattr(self, name) for name in _SHARED})
+        return RasterSettings(
+            width=self.width,
+            height=self.height,
+            background=self.background,
+            **{name: getattr(self, name) for name in _SHARED},
+        )
 
     def replace(self, **changes) -> RaytraceSettings:
         unknown = set(changes) - {f.name for f in fields(self)}
         raster_only = sorted(unknown & set(_RASTER_DEFAULT))
         if raster_only:
-            raise RenderError(f"the ray tracer has no {', '.join(raster_only)}: rasterizer "
-                              "settings (samples supersamples the ray tracer)")
+            raise RenderError(
+                f"the ray tracer has no {', '.join(raster_only)}: rasterizer "
+                "settings (samples supersamples the ray tracer)"
+            )
         if unknown:
             raise RenderError(f"unknown ray tracing settings: {', '.join(sorted(unknown))}")
         values = {f.name: getattr(self, f.name) for f in fields(self)}

@@ -41,8 +41,7 @@ __all__ = [
     "world_normals",
 ]
 
-_SHADINGS = (L.SHADE_FLAT, L.SHADE_GOURAUD, L.SHADE_PHONG, L.SHADE_UNLIT, L.SHADE_NORMALS,
-             L.SHADE_DEPTH)
+_SHADINGS = (L.SHADE_FLAT, L.SHADE_GOURAUD, L.SHADE_PHONG, L.SHADE_UNLIT, L.SHADE_NORMALS, L.SHADE_DEPTH)
 _LIGHT_TYPES = (L.LIGHT_AMBIENT, L.LIGHT_DIRECTIONAL, L.LIGHT_POINT, L.LIGHT_SPOT)
 
 
@@ -58,8 +57,7 @@ def _float(name, a, dtype, cols, rows=None, values=True):
         out = np.ascontiguousarray(a, dtype=dtype)
     except (TypeError, ValueError) as exc:
         raise RenderError(f"{name} must be a numeric array: {exc}") from None
-    if out.ndim != 1 + len(cols) or tuple(out.shape[1:]) != tuple(cols) or \
-            (rows is not None and out.shape[0] != rows):
+    if out.ndim != 1 + len(cols) or tuple(out.shape[1:]) != tuple(cols) or (rows is not None and out.shape[0] != rows):
         want = ", ".join(["n" if rows is None else str(rows)] + [str(c) for c in cols])
         raise RenderError(f"{name} must have shape ({want}), got {np.shape(a)}")
     if values and out.size and not _finite(out):
@@ -74,13 +72,15 @@ def _index(name, a, shape_tail, bound, what, rows=None, values=True):
         raise RenderError(f"{name} must hold integers, got dtype {arr.dtype}")
     if arr.size == 0:
         arr = arr.reshape((0,) + tuple(shape_tail))
-    if arr.ndim != 1 + len(shape_tail) or tuple(arr.shape[1:]) != tuple(shape_tail) or \
-            (rows is not None and arr.shape[0] != rows):
+    if (
+        arr.ndim != 1 + len(shape_tail)
+        or tuple(arr.shape[1:]) != tuple(shape_tail)
+        or (rows is not None and arr.shape[0] != rows)
+    ):
         want = ", ".join(["n" if rows is None else str(rows)] + [str(c) for c in shape_tail])
         raise RenderError(f"{name} must have shape ({want}), got {arr.shape}")
     if values and arr.size and (arr.min() < 0 or arr.max() >= bound):
-        raise RenderError(f"{name} out of range: values span [{arr.min()}, {arr.max()}], "
-                          f"{what} has {bound} entries")
+        raise RenderError(f"{name} out of range: values span [{arr.min()}, {arr.max()}], {what} has {bound} entries")
     return np.ascontiguousarray(arr, dtype=np.int32)
 
 
@@ -122,8 +122,7 @@ def interpolate(face, bary, faces, attribute):
     attr = np.asarray(attribute)
     dtype = np.float32 if attr.dtype == np.float32 else np.float64
     flat = attr.ndim == 1
-    attr = _float("attribute", attr.reshape(-1, 1) if flat else attr, dtype,
-                  attr.shape[1:2] if not flat else (1,))
+    attr = _float("attribute", attr.reshape(-1, 1) if flat else attr, dtype, attr.shape[1:2] if not flat else (1,))
     faces = _index("faces", faces, (3,), len(attr), "attribute")
     face, bary = _fragments(face, bary, len(faces))
     out = np.empty((len(face), attr.shape[1]), dtype=dtype)
@@ -180,21 +179,22 @@ def split_lights(lights):
     if not set(kind.tolist()) <= set(_LIGHT_TYPES):
         bad = ~np.isin(kind, _LIGHT_TYPES)
         raise RenderError(f"light {int(np.argmax(bad))}: unknown type {kind[bad][0]!r}")
-    ambient = lights[kind == L.LIGHT_AMBIENT, L.L_COLOR:L.L_COLOR + 3].sum(axis=0)
+    ambient = lights[kind == L.LIGHT_AMBIENT, L.L_COLOR : L.L_COLOR + 3].sum(axis=0)
     others = lights[kind != L.LIGHT_AMBIENT].copy()
     for i, row in enumerate(others):
         t = int(row[L.L_TYPE])
         if t in (L.LIGHT_DIRECTIONAL, L.LIGHT_SPOT):
-            d = row[L.L_DIRECTION:L.L_DIRECTION + 3]
+            d = row[L.L_DIRECTION : L.L_DIRECTION + 3]
             n = np.linalg.norm(d)
             if n <= EPS:
                 raise RenderError(f"light {i}: direction has zero length")
-            row[L.L_DIRECTION:L.L_DIRECTION + 3] = d / n
+            row[L.L_DIRECTION : L.L_DIRECTION + 3] = d / n
         if t in (L.LIGHT_POINT, L.LIGHT_SPOT):
             k = row[[L.L_KC, L.L_KL, L.L_KQ]]
             if (k < 0).any() or k.sum() <= 0:
-                raise RenderError(f"light {i}: attenuation (kc, kl, kq) = {tuple(k)} must be "
-                                  "non-negative and not all zero")
+                raise RenderError(
+                    f"light {i}: attenuation (kc, kl, kq) = {tuple(k)} must be non-negative and not all zero"
+                )
     return ambient, others
 
 
@@ -218,8 +218,9 @@ def _check_materials(materials, n_textures):
         bad = (ids != np.floor(ids)) | (ids < -1) | (ids >= n_textures)
         if bad.any():
             i = int(np.argmax(bad))
-            raise RenderError(f"material {i}: {what} texture id {ids[i]!r} is neither -1 nor one "
-                              f"of the {n_textures} textures")
+            raise RenderError(
+                f"material {i}: {what} texture id {ids[i]!r} is neither -1 nor one of the {n_textures} textures"
+            )
     if (materials[:, L.M_SHININESS] < 0).any():
         raise RenderError("materials: shininess must be >= 0")
     return materials
@@ -227,27 +228,23 @@ def _check_materials(materials, n_textures):
 
 def _check_pack(texels, levels, textures):
     """The texture pack, checked so that no lookup can leave the texel array."""
-    texels = _float("texels", np.reshape(texels, (-1, 4)) if np.size(texels) == 0 else texels,
-                    np.float32, (4,))
-    levels = np.ascontiguousarray(np.reshape(levels, (-1, 3)) if np.size(levels) == 0 else levels,
-                                  dtype=np.int64)
+    texels = _float("texels", np.reshape(texels, (-1, 4)) if np.size(texels) == 0 else texels, np.float32, (4,))
+    levels = np.ascontiguousarray(np.reshape(levels, (-1, 3)) if np.size(levels) == 0 else levels, dtype=np.int64)
     textures = np.ascontiguousarray(
-        np.reshape(textures, (-1, 2)) if np.size(textures) == 0 else textures, dtype=np.int64)
+        np.reshape(textures, (-1, 2)) if np.size(textures) == 0 else textures, dtype=np.int64
+    )
     if levels.ndim != 2 or levels.shape[1] != 3 or textures.ndim != 2 or textures.shape[1] != 2:
-        raise RenderError(f"levels must be (n, 3) and textures (n, 2), got {levels.shape} and "
-                          f"{textures.shape}")
+        raise RenderError(f"levels must be (n, 3) and textures (n, 2), got {levels.shape} and {textures.shape}")
     off, w, h = levels[:, 0], levels[:, 1], levels[:, 2]
     if ((w < 1) | (h < 1) | (off < 0) | (off + w * h > len(texels))).any():
         raise RenderError(f"levels: a level is empty or reaches past the {len(texels)} texels")
     first, count = textures[:, 0], textures[:, 1]
     if ((count < 1) | (first < 0) | (first + count > len(levels))).any():
-        raise RenderError(f"textures: a texture has no levels or reaches past the {len(levels)} "
-                          "levels")
+        raise RenderError(f"textures: a texture has no levels or reaches past the {len(levels)} levels")
     return texels, levels, textures
 
 
-def light_vertices(*, positions, normals, colors, faces, face_material, materials, lights, eye,
-                   validate=True):
+def light_vertices(*, positions, normals, colors, faces, face_material, materials, lights, eye, validate=True):
     """Gouraud shading's vertex stage: lit colours at every face corner.
 
     positions, normals, colors : (N, 3) float64 world space; faces : (M, 3) int;
@@ -256,17 +253,26 @@ def light_vertices(*, positions, normals, colors, faces, face_material, material
     with each face's material. Returns (M, 3, 3) float32 RGB in [0, 1], without the diffuse
     texture, which the fragment stage multiplies in. validate as in :func:`shade_fragments`.
     """
-    positions, faces, normals, colors = _mesh(positions, faces, validate, normals=(normals, 3),
-                                              colors=(colors, 3))
+    positions, faces, normals, colors = _mesh(positions, faces, validate, normals=(normals, 3), colors=(colors, 3))
     materials = _check_materials(materials, np.inf)  # textures play no part here
-    face_material = _index("face_material", face_material, (), len(materials), "materials",
-                           len(faces), validate)
+    face_material = _index("face_material", face_material, (), len(materials), "materials", len(faces), validate)
     ambient, others = split_lights(lights)
     eye = _float("eye", eye, np.float64, (), 3)
     out = np.empty((len(faces), 3, 3), dtype=np.float64)
     if len(faces):
-        light_vertices_kernel(positions, normals, colors, _u32(faces), _u32(face_material),
-                              materials, _flags(materials), others, ambient, eye, out)
+        light_vertices_kernel(
+            positions,
+            normals,
+            colors,
+            _u32(faces),
+            _u32(face_material),
+            materials,
+            _flags(materials),
+            others,
+            ambient,
+            eye,
+            out,
+        )
     return out.astype(np.float32)
 
 
@@ -275,20 +281,25 @@ def _derivatives(dbdx, dbdy, n, values=True):
         return np.zeros((0, 3), np.float32), np.zeros((0, 3), np.float32)
     if dbdx is None or dbdy is None:
         raise RenderError("give both dbdx and dbdy, or neither")
-    return (_float("dbdx", dbdx, np.float32, (3,), n, values),
-            _float("dbdy", dbdy, np.float32, (3,), n, values))
+    return (_float("dbdx", dbdx, np.float32, (3,), n, values), _float("dbdy", dbdy, np.float32, (3,), n, values))
 
 
-def _corners(corner_colors, positions, normals, colors, faces, face_material, materials, lights,
-             eye, validate):
+def _corners(corner_colors, positions, normals, colors, faces, face_material, materials, lights, eye, validate):
     """Gouraud corner colours (M, 3, 3) float64 if some material is Gouraud, else 0 rows."""
     if not (materials[:, L.M_SHADING] == L.SHADE_GOURAUD).any():
         return np.zeros((0, 3, 3), np.float64)
     if corner_colors is None:
-        corner_colors = light_vertices(positions=positions, normals=normals, colors=colors,
-                                       faces=faces, face_material=face_material,
-                                       materials=materials, lights=lights, eye=eye,
-                                       validate=validate)
+        corner_colors = light_vertices(
+            positions=positions,
+            normals=normals,
+            colors=colors,
+            faces=faces,
+            face_material=face_material,
+            materials=materials,
+            lights=lights,
+            eye=eye,
+            validate=validate,
+        )
     return _float("corner_colors", corner_colors, np.float64, (3, 3), len(faces), validate)
 
 
@@ -298,14 +309,37 @@ def _tangent_frames(tangents, positions, uvs, faces, materials):
         return np.zeros((0, 3), np.float64), np.zeros((0, 3), np.float64)
     if tangents is None:
         tangents = face_tangents(positions, uvs, faces)
-    return (_float("tangents", tangents[0], np.float64, (3,), len(faces)),
-            _float("bitangents", tangents[1], np.float64, (3,), len(faces)))
+    return (
+        _float("tangents", tangents[0], np.float64, (3,), len(faces)),
+        _float("bitangents", tangents[1], np.float64, (3,), len(faces)),
+    )
 
 
-def shade_fragments(face, bary, dbdx=None, dbdy=None, *, positions, normals, uvs, colors, faces,
-                    face_material, materials, lights, texels, levels, textures, eye,
-                    view_from_world, near, far, corner_colors=None, tangents=None,
-                    validate=True):
+def shade_fragments(
+    face,
+    bary,
+    dbdx=None,
+    dbdy=None,
+    *,
+    positions,
+    normals,
+    uvs,
+    colors,
+    faces,
+    face_material,
+    materials,
+    lights,
+    texels,
+    levels,
+    textures,
+    eye,
+    view_from_world,
+    near,
+    far,
+    corner_colors=None,
+    tangents=None,
+    validate=True,
+):
     """Fragment processing with the built-in shading models: RGBA per fragment.
 
     face : (F,) int32; bary, dbdx, dbdy : (F, 3) float32 (see the module docstring).
@@ -324,44 +358,117 @@ def shade_fragments(face, bary, dbdx=None, dbdy=None, *, positions, normals, uvs
     """
     face, bary = _fragments(face, bary, len(faces), validate)
     dbdx, dbdy = _derivatives(dbdx, dbdy, len(face), validate)
-    args = _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials,
-                              lights, texels, levels, textures, eye, view_from_world, near, far,
-                              corner_colors, tangents, validate)
+    args = _shading_arguments(
+        positions,
+        normals,
+        uvs,
+        colors,
+        faces,
+        face_material,
+        materials,
+        lights,
+        texels,
+        levels,
+        textures,
+        eye,
+        view_from_world,
+        near,
+        far,
+        corner_colors,
+        tangents,
+        validate,
+    )
     out = np.empty((len(face), 4), dtype=np.float32)
     if len(face):
         shade_kernel(_u32(face), bary, dbdx, dbdy, *args, out)
     return out
 
 
-def _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials, lights,
-                       texels, levels, textures, eye, view_from_world, near, far, corner_colors,
-                       tangents, validate):
+def _shading_arguments(
+    positions,
+    normals,
+    uvs,
+    colors,
+    faces,
+    face_material,
+    materials,
+    lights,
+    texels,
+    levels,
+    textures,
+    eye,
+    view_from_world,
+    near,
+    far,
+    corner_colors,
+    tangents,
+    validate,
+):
     """The scene arguments of the shading kernels, validated and converted, in their order."""
     positions, faces, normals, uvs, colors = _mesh(
-        positions, faces, validate, normals=(normals, 3), uvs=(uvs, 2), colors=(colors, 3))
+        positions, faces, validate, normals=(normals, 3), uvs=(uvs, 2), colors=(colors, 3)
+    )
     texels, levels, textures = _check_pack(texels, levels, textures)
     materials = _check_materials(materials, len(textures))
-    face_material = _index("face_material", face_material, (), len(materials), "materials",
-                           len(faces), validate)
+    face_material = _index("face_material", face_material, (), len(materials), "materials", len(faces), validate)
     ambient, others = split_lights(lights)
     eye = _float("eye", eye, np.float64, (), 3)
     view_from_world = _float("view_from_world", view_from_world, np.float64, (4,), 4)
     near, far = float(near), float(far)
     if not (np.isfinite(near) and np.isfinite(far) and far > near):
         raise RenderError(f"need finite near < far, got near={near}, far={far}")
-    corner_colors = _corners(corner_colors, positions, normals, colors, faces, face_material,
-                             materials, lights, eye, validate)
+    corner_colors = _corners(
+        corner_colors, positions, normals, colors, faces, face_material, materials, lights, eye, validate
+    )
     tan, bit = _tangent_frames(tangents, positions, uvs, faces, materials)
     if (colors == 1.0).all():  # no vertex colours: the kernel skips their interpolation
         colors = colors[:0]
-    return (positions, normals, uvs, colors, _u32(faces), _u32(face_material), materials,
-            _flags(materials), others, ambient, texels, levels, textures, tan, bit, eye,
-            view_from_world, near, far, corner_colors)
+    return (
+        positions,
+        normals,
+        uvs,
+        colors,
+        _u32(faces),
+        _u32(face_material),
+        materials,
+        _flags(materials),
+        others,
+        ambient,
+        texels,
+        levels,
+        textures,
+        tan,
+        bit,
+        eye,
+        view_from_world,
+        near,
+        far,
+        corner_colors,
+    )
 
 
-def shade_visibility(vis, face_map=None, *, positions, normals, uvs, colors, faces, face_material,
-                     materials, lights, texels, levels, textures, eye, view_from_world, near, far,
-                     corner_colors=None, tangents=None):
+def shade_visibility(
+    vis,
+    face_map=None,
+    *,
+    positions,
+    normals,
+    uvs,
+    colors,
+    faces,
+    face_material,
+    materials,
+    lights,
+    texels,
+    levels,
+    textures,
+    eye,
+    view_from_world,
+    near,
+    far,
+    corner_colors=None,
+    tangents=None,
+):
     """Resolve and lighting in one pass: (pixel (F,) int64, RGBA (F, 4) float32).
 
     Only for materials and lights that :func:`vectorizable` accepts (RenderError otherwise:
@@ -372,14 +479,34 @@ def shade_visibility(vis, face_map=None, *, positions, normals, uvs, colors, fac
     The scene arguments are as in :func:`shade_fragments`, from the pipeline (not re-validated
     value by value).
     """
-    args = _shading_arguments(positions, normals, uvs, colors, faces, face_material, materials,
-                              lights, texels, levels, textures, eye, view_from_world, near, far,
-                              corner_colors, tangents, False)
-    (positions, normals, _, colors, faces, face_material, materials, mflags, lights, ambient,
-     *_, eye, _, _, _, _) = args
+    args = _shading_arguments(
+        positions,
+        normals,
+        uvs,
+        colors,
+        faces,
+        face_material,
+        materials,
+        lights,
+        texels,
+        levels,
+        textures,
+        eye,
+        view_from_world,
+        near,
+        far,
+        corner_colors,
+        tangents,
+        False,
+    )
+    (positions, normals, _, colors, faces, face_material, materials, mflags, lights, ambient, *_, eye, _, _, _, _) = (
+        args
+    )
     if not _batchable(materials, mflags, lights):
-        raise RenderError("shade_visibility takes plain Phong materials only (no texture, "
-                          "checkerboard, normal map, double-sided face or fractional exponent)")
+        raise RenderError(
+            "shade_visibility takes plain Phong materials only (no texture, "
+            "checkerboard, normal map, double-sided face or fractional exponent)"
+        )
     b = vis.binned
     count = vis.rows[:, 0]
     start = np.cumsum(count) - count
@@ -387,10 +514,31 @@ def shade_visibility(vis, face_map=None, *, positions, normals, uvs, colors, fac
     pixel, rgba = _pixel_rgba(n)
     fmap = np.zeros(0, np.uint32) if face_map is None else np.ascontiguousarray(face_map, np.uint32)
     if n:
-        shade_visibility_phong_kernel(vis.ids, vis.rows, start, b.win, b.faces, b.pieces.win,
-                                      b.pieces.bary, b.pieces.face, len(b.faces), fmap, get_num_threads(),
-                                      positions, normals, colors, faces, face_material, materials,
-                                      mflags, lights, ambient, eye, pixel, rgba)
+        shade_visibility_phong_kernel(
+            vis.ids,
+            vis.rows,
+            start,
+            b.win,
+            b.faces,
+            b.pieces.win,
+            b.pieces.bary,
+            b.pieces.face,
+            len(b.faces),
+            fmap,
+            get_num_threads(),
+            positions,
+            normals,
+            colors,
+            faces,
+            face_material,
+            materials,
+            mflags,
+            lights,
+            ambient,
+            eye,
+            pixel,
+            rgba,
+        )
     return pixel, rgba
 
 
@@ -418,7 +566,7 @@ def _pixel_rgba(n):
     """(pixel (n,) int64, rgba (n, 4) float32) carved from one block: one large allocation
     gets huge pages, where two would take thousands of page faults on first touch."""
     block = np.empty(n * 24, np.uint8)
-    return block[:n * 8].view(np.int64), block[n * 8:].view(np.float32).reshape(n, 4)
+    return block[: n * 8].view(np.int64), block[n * 8 :].view(np.float32).reshape(n, 4)
 
 
 def stretch_depth_grey(color, alpha, depth, near, far, background=(0.0, 0.0, 0.0)) -> np.ndarray:

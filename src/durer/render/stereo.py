@@ -33,8 +33,18 @@ from durer.scene.graph import Scene
 from durer.scene.hmd import EYES, HMD
 from durer.scene.render_scene import RenderScene
 
-__all__ = ["StereoFrame", "stereo_cameras", "render_stereo", "vertical_parallax", "project_pixels",
-           "anaglyph", "free_viewing", "STEREO_MODES", "DUBOIS_LEFT", "DUBOIS_RIGHT"]
+__all__ = [
+    "StereoFrame",
+    "stereo_cameras",
+    "render_stereo",
+    "vertical_parallax",
+    "project_pixels",
+    "anaglyph",
+    "free_viewing",
+    "STEREO_MODES",
+    "DUBOIS_LEFT",
+    "DUBOIS_RIGHT",
+]
 
 STEREO_MODES = ("off-axis", "toe-in", "screen")
 _METHODS = ("fragment", "vertex")
@@ -50,8 +60,7 @@ class StereoFrame(Framebuffer):
 
     def __init__(self, color, alpha, eyes, cameras, regions, hmd, distorted, transparent_background=False):
         lazy = {"alpha": alpha} if callable(alpha) else None
-        super().__init__(color, None if lazy else alpha, transparent_background=transparent_background,
-                         lazy=lazy)
+        super().__init__(color, None if lazy else alpha, transparent_background=transparent_background, lazy=lazy)
         self.left, self.right = eyes["left"], eyes["right"]
         self.cameras = cameras
         self.regions = regions
@@ -79,8 +88,9 @@ def _head_matrix(head):
     return m, None
 
 
-def stereo_cameras(hmd: HMD, head=None, *, mode="off-axis", near=None, far=None, regions=None,
-                   convergence=None) -> dict:
+def stereo_cameras(
+    hmd: HMD, head=None, *, mode="off-axis", near=None, far=None, regions=None, convergence=None
+) -> dict:
     """{eye: Camera} for both eyes of ``hmd`` with the head at ``head``.
 
     head : a Camera (its placement is the head's; its near and far are the default) or a (4, 4)
@@ -110,14 +120,31 @@ def stereo_cameras(hmd: HMD, head=None, *, mode="off-axis", near=None, far=None,
             raise RenderError(f"convergence distance must be > 0, got {convergence!r}")
         if mode == "screen":  # the window [-half_w, half_w] (at the near plane) seen from the eye
             shift = hmd.eye_offset(eye) * near / d
-            out[eye] = Camera(hmd.view_from_head(eye) @ head_from_world, kind="frustum",
-                              left=-half_w - shift, right=half_w - shift, bottom=-half_h, top=half_h,
-                              near=near, far=far, name=f"{eye} eye (screen)")
+            out[eye] = Camera(
+                hmd.view_from_head(eye) @ head_from_world,
+                kind="frustum",
+                left=-half_w - shift,
+                right=half_w - shift,
+                bottom=-half_h,
+                top=half_h,
+                near=near,
+                far=far,
+                name=f"{eye} eye (screen)",
+            )
             continue
         eye_pos = np.array([hmd.eye_offset(eye), 0.0, 0.0])
         view_from_head = look_at(eye_pos, np.array([0.0, 0.0, -d]), np.array([0.0, 1.0, 0.0]))
-        out[eye] = Camera(view_from_head @ head_from_world, kind="frustum", left=-half_w, right=half_w,
-                          bottom=-half_h, top=half_h, near=near, far=far, name=f"{eye} eye (toe-in)")
+        out[eye] = Camera(
+            view_from_head @ head_from_world,
+            kind="frustum",
+            left=-half_w,
+            right=half_w,
+            bottom=-half_h,
+            top=half_h,
+            near=near,
+            far=far,
+            name=f"{eye} eye (toe-in)",
+        )
     return out
 
 
@@ -135,10 +162,25 @@ def vertical_parallax(points, left: Camera, right: Camera, width: int, height: i
     return project_pixels(points, left, width, height)[:, 1] - project_pixels(points, right, width, height)[:, 1]
 
 
-def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode: str = "off-axis",
-                  distortion: bool = True, chromatic=None, method=None, mesh_size=None,
-                  eye_buffer_scale=None, near=None, far=None, border=None, settings=None,
-                  lights=None, **options) -> StereoFrame:
+def render_stereo(
+    scene,
+    hmd: HMD,
+    renderer: str = "raster",
+    head=None,
+    *,
+    mode: str = "off-axis",
+    distortion: bool = True,
+    chromatic=None,
+    method=None,
+    mesh_size=None,
+    eye_buffer_scale=None,
+    near=None,
+    far=None,
+    border=None,
+    settings=None,
+    lights=None,
+    **options,
+) -> StereoFrame:
     """Render both eyes and compose the display's side-by-side image.
 
     scene : a RenderScene, or a scene graph (flattened for each eye's camera). lights : None
@@ -161,8 +203,10 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
     if not distortion:
         given = [k for k, v in lens_options.items() if v is not None]
         if given:
-            raise RenderError(f"{', '.join(given)} {'has' if len(given) == 1 else 'have'} no effect without "
-                              f"lens distortion correction (distortion=False)")
+            raise RenderError(
+                f"{', '.join(given)} {'has' if len(given) == 1 else 'have'} no effect without "
+                f"lens distortion correction (distortion=False)"
+            )
     chromatic = True if chromatic is None else bool(chromatic)
     method = "fragment" if method is None else method
     border = (0.0, 0.0, 0.0) if border is None else border
@@ -173,8 +217,10 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
     mesh_size = 40 if mesh_size is None else mesh_size
     for key in ("width", "height"):
         if key in options:
-            raise RenderError(f"{key} of a stereo frame comes from the HMD's resolution "
-                              f"({hmd.resolution[0]}x{hmd.resolution[1]}); change hmd.resolution")
+            raise RenderError(
+                f"{key} of a stereo frame comes from the HMD's resolution "
+                f"({hmd.resolution[0]}x{hmd.resolution[1]}); change hmd.resolution"
+            )
     if not isinstance(scene, (RenderScene, Scene)):
         raise RenderError(f"render_stereo needs a RenderScene or a Scene, got {type(scene).__name__}")
     regions = {e: dist.eye_buffer_region(hmd, e, distortion, eye_buffer_scale) for e in EYES}
@@ -194,8 +240,9 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
             rgb, _ = dist.predistort(sources, hmd, border, chromatic, out=out, alpha=False, content=content)
             alpha = lambda: dist.predistort_alpha(sources, hmd, content)  # noqa: E731  (when read)
         else:
-            rgb, alpha = dist.predistort_mesh(sources, hmd, mesh_size, border, chromatic,
-                                              threads=options.get("threads"))
+            rgb, alpha = dist.predistort_mesh(
+                sources, hmd, mesh_size, border, chromatic, threads=options.get("threads")
+            )
     else:
         rgb = work_buffer("stereo_color", (H, W, 3), np.float32)
         alpha = work_buffer("stereo_alpha", (H, W), np.float32)
@@ -203,8 +250,8 @@ def render_stereo(scene, hmd: HMD, renderer: str = "raster", head=None, *, mode:
             x, y, w, h = hmd.viewport(e)
             x0, y0, _, _ = regions[e]
             ox, oy = x - x0, y - y0  # the viewport within the eye image (scale >= 1)
-            rgb[y:y + h, x:x + w] = eyes[e].color[oy:oy + h, ox:ox + w]
-            alpha[y:y + h, x:x + w] = eyes[e].alpha[oy:oy + h, ox:ox + w]
+            rgb[y : y + h, x : x + w] = eyes[e].color[oy : oy + h, ox : ox + w]
+            alpha[y : y + h, x : x + w] = eyes[e].alpha[oy : oy + h, ox : ox + w]
     return StereoFrame(rgb, alpha, eyes, cameras, regions, hmd, bool(distortion), transparent)
 
 
@@ -221,12 +268,8 @@ def _render_eye(scene, camera, renderer, width, height, settings, options, light
 
 #: Dubois's least-squares red / cyan anaglyph matrices (applied to linear RGB, left and right
 #: eye; each output colour = DUBOIS_LEFT @ left + DUBOIS_RIGHT @ right, clipped to [0, 1]).
-DUBOIS_LEFT = np.array([[0.456, 0.500, 0.176],
-                        [-0.040, -0.038, -0.016],
-                        [-0.015, -0.021, -0.005]])
-DUBOIS_RIGHT = np.array([[-0.043, -0.088, -0.002],
-                         [0.378, 0.734, -0.018],
-                         [-0.072, -0.113, 1.226]])
+DUBOIS_LEFT = np.array([[0.456, 0.500, 0.176], [-0.040, -0.038, -0.016], [-0.015, -0.021, -0.005]])
+DUBOIS_RIGHT = np.array([[-0.043, -0.088, -0.002], [0.378, 0.734, -0.018], [-0.072, -0.113, 1.226]])
 
 
 def _pair(frame_or_left, right=None):
@@ -234,8 +277,10 @@ def _pair(frame_or_left, right=None):
         if not isinstance(frame_or_left, StereoFrame):
             raise RenderError("give a StereoFrame, or the left and right images")
         if frame_or_left.distorted:
-            raise RenderError("anaglyphs and free-viewing pairs are for ordinary screens: render "
-                              "the stereo frame with distortion=False")
+            raise RenderError(
+                "anaglyphs and free-viewing pairs are for ordinary screens: render "
+                "the stereo frame with distortion=False"
+            )
         l_, r_ = (np.asarray(f.color) for f in (frame_or_left.left, frame_or_left.right))
     else:
         l_, r_ = np.asarray(frame_or_left, np.float32), np.asarray(right, np.float32)

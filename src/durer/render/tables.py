@@ -56,9 +56,9 @@ def material_table(materials, shading_override=None):
 
     for k, m in enumerate(materials):
         row = table[k]
-        row[L.M_COLOR:L.M_COLOR + 3] = m.color
+        row[L.M_COLOR : L.M_COLOR + 3] = m.color
         row[L.M_KA], row[L.M_KD], row[L.M_KS], row[L.M_SHININESS] = m.ka, m.kd, m.ks, m.shininess
-        row[L.M_EMISSIVE:L.M_EMISSIVE + 3] = m.emissive
+        row[L.M_EMISSIVE : L.M_EMISSIVE + 3] = m.emissive
         row[L.M_OPACITY] = m.opacity
         row[L.M_SHADING] = _SHADING_ID[shading_override or m.shading]
         row[L.M_SPECULAR_MODEL] = _SPECULAR_ID[m.specular]
@@ -68,13 +68,13 @@ def material_table(materials, shading_override=None):
         row[L.M_BUMP_SCALE] = m.bump_scale
         row[L.M_FILTER] = _FILTER_ID[m.filter]
         row[L.M_WRAP] = _WRAP_ID[m.wrap]
-        row[L.M_SPECULAR_COLOR:L.M_SPECULAR_COLOR + 3] = m.specular_color
+        row[L.M_SPECULAR_COLOR : L.M_SPECULAR_COLOR + 3] = m.specular_color
         row[L.M_KR], row[L.M_KT], row[L.M_IOR] = m.kr, m.kt, m.ior
         row[L.M_CHECKER_SCALE] = m.checker_scale
-        row[L.M_CHECKER_COLOR:L.M_CHECKER_COLOR + 3] = m.checker_color
+        row[L.M_CHECKER_COLOR : L.M_CHECKER_COLOR + 3] = m.checker_color
         row[L.M_DOUBLE_SIDED] = 1.0 if m.double_sided else 0.0
     if not materials:  # one neutral row, so that kernels can always index row 0
-        table[0, L.M_COLOR:L.M_COLOR + 3] = 0.8
+        table[0, L.M_COLOR : L.M_COLOR + 3] = 0.8
         table[0, L.M_IOR] = 1.0
     return table, images, srgb
 
@@ -84,20 +84,20 @@ def light_table(lights):
     table = np.zeros((len(lights), L.LIGHT_FIELDS), np.float64)
     for k, light in enumerate(lights):
         row = table[k]
-        row[L.L_COLOR:L.L_COLOR + 3] = light.radiance
+        row[L.L_COLOR : L.L_COLOR + 3] = light.radiance
         row[L.L_KC], row[L.L_KL], row[L.L_KQ] = 1.0, 0.0, 0.0
         row[L.L_SHADOWS] = 1.0 if light.cast_shadows else 0.0
         if isinstance(light, AmbientLight):
             row[L.L_TYPE] = L.LIGHT_AMBIENT
         elif isinstance(light, DirectionalLight):
             row[L.L_TYPE] = L.LIGHT_DIRECTIONAL
-            row[L.L_DIRECTION:L.L_DIRECTION + 3] = light.direction
+            row[L.L_DIRECTION : L.L_DIRECTION + 3] = light.direction
         elif isinstance(light, PointLight):
             row[L.L_TYPE] = L.LIGHT_SPOT if isinstance(light, SpotLight) else L.LIGHT_POINT
-            row[L.L_POSITION:L.L_POSITION + 3] = light.position
-            row[L.L_KC:L.L_KQ + 1] = light.attenuation
+            row[L.L_POSITION : L.L_POSITION + 3] = light.position
+            row[L.L_KC : L.L_KQ + 1] = light.attenuation
             if isinstance(light, SpotLight):
-                row[L.L_DIRECTION:L.L_DIRECTION + 3] = light.direction
+                row[L.L_DIRECTION : L.L_DIRECTION + 3] = light.direction
                 row[L.L_COS_CUTOFF] = np.cos(np.radians(light.cutoff_deg))
                 row[L.L_SPOT_EXPONENT] = light.exponent
         else:
@@ -116,6 +116,7 @@ def scene_tables(scene, shading_override=None) -> Tables:
         textured = (mats[:, L.M_DIFFUSE_TEX] >= 0) | (mats[:, L.M_NORMAL_TEX] >= 0)
         derivatives = bool(np.any(textured & (mats[:, L.M_FILTER] == L.FILTER_TRILINEAR)))
         opaque = mats[:, L.M_OPACITY][scene.face_material] >= 1.0
-        scene._cache[key] = Tables(mats, light_table(scene.lights), texels, levels, textures,
-                                   derivatives, None if opaque.all() else opaque)
+        scene._cache[key] = Tables(
+            mats, light_table(scene.lights), texels, levels, textures, derivatives, None if opaque.all() else opaque
+        )
     return scene._cache[key]

@@ -31,8 +31,7 @@ def to_linear_rgba(image, srgb=True):
     if a.ndim == 2:
         a = a[:, :, None]
     if a.ndim != 3 or a.shape[2] not in (1, 2, 3, 4) or a.shape[0] < 1 or a.shape[1] < 1:
-        raise RenderError(f"a texture must be (h, w) or (h, w, 1..4) and not empty, "
-                          f"got shape {np.shape(image)}")
+        raise RenderError(f"a texture must be (h, w) or (h, w, 1..4) and not empty, got shape {np.shape(image)}")
     if a.dtype == np.uint8 or a.dtype == np.uint16:
         x = a.astype(np.float64) / np.iinfo(a.dtype).max
     elif np.issubdtype(a.dtype, np.floating):
@@ -43,7 +42,7 @@ def to_linear_rgba(image, srgb=True):
         raise RenderError(f"a texture must be uint8, uint16 or float, got {a.dtype}")
     c = x.shape[2]
     rgb = np.repeat(x[:, :, :1], 3, axis=2) if c <= 2 else x[:, :, :3]
-    alpha = x[:, :, c - 1:c] if c in (2, 4) else np.ones(x.shape[:2] + (1,))
+    alpha = x[:, :, c - 1 : c] if c in (2, 4) else np.ones(x.shape[:2] + (1,))
     if srgb:
         rgb = linear_from_srgb(rgb)
     return np.concatenate([rgb, alpha], axis=2).astype(np.float32)
@@ -112,9 +111,11 @@ def pack_textures(images, srgb=None, mipmaps=True):
             chunks.append(lv.reshape(-1, 4))
             offset += w * h
     texels = np.concatenate(chunks) if chunks else np.zeros((0, 4), np.float32)
-    return (np.ascontiguousarray(texels, dtype=np.float32),
-            np.array(levels, dtype=np.int64).reshape(-1, 3),
-            np.array(textures, dtype=np.int64).reshape(-1, 2))
+    return (
+        np.ascontiguousarray(texels, dtype=np.float32),
+        np.array(levels, dtype=np.int64).reshape(-1, 3),
+        np.array(textures, dtype=np.int64).reshape(-1, 2),
+    )
 
 
 def _check_id(tex, textures):
@@ -142,8 +143,7 @@ def texture_lod(tex, duv_dx, duv_dy, levels, textures):
     return out
 
 
-def sample_texture(texels, levels, textures, tex, uv, *, filter=FILTER_NEAREST, wrap=WRAP_REPEAT,
-                   lod=None):
+def sample_texture(texels, levels, textures, tex, uv, *, filter=FILTER_NEAREST, wrap=WRAP_REPEAT, lod=None):
     """Sample texture ``tex`` of a pack at points.
 
     uv : (F, 2) float; filter : FILTER_* id; wrap : WRAP_* id; lod : (F,) levels of detail

@@ -50,8 +50,10 @@ def check_vertices(vertices, who) -> None:
     ok = np.abs(vertices) < MAX_COORDINATE  # False for NaN and infinity too
     if not ok.all():
         i = int(np.flatnonzero(~ok.all(axis=1))[0])
-        raise SceneError(f"mesh {who}: vertex {i} {vertices[i].tolist()} is not finite or beyond "
-                         f"+-{MAX_COORDINATE:g} (durer renders in float32; rescale the model)")
+        raise SceneError(
+            f"mesh {who}: vertex {i} {vertices[i].tolist()} is not finite or beyond "
+            f"+-{MAX_COORDINATE:g} (durer renders in float32; rescale the model)"
+        )
 
 
 def unlit_color(material: Material | None) -> np.ndarray:
@@ -101,39 +103,58 @@ def assemble(placements, who) -> dict:
 
     who : who(k) -> str names placement k in error messages (a node path, "instance 3").
     """
-    meshes = [p.geometry if isinstance(p.geometry, TriangleMesh) else
-              tessellate(p.geometry, p.extent) if isinstance(p.geometry, str) else None
-              for p in placements]  # None for points and lines, which have no faces
-    worlds = (np.stack([p.world_from_object for p in placements]).astype(np.float64, copy=False)
-              if placements else np.zeros((0, 4, 4)))
+    meshes = [
+        p.geometry
+        if isinstance(p.geometry, TriangleMesh)
+        else tessellate(p.geometry, p.extent)
+        if isinstance(p.geometry, str)
+        else None
+        for p in placements
+    ]  # None for points and lines, which have no faces
+    worlds = (
+        np.stack([p.world_from_object for p in placements]).astype(np.float64, copy=False)
+        if placements
+        else np.zeros((0, 4, 4))
+    )
     if not np.all(np.isfinite(worlds)):
-        raise SceneError(f"{who(int(np.flatnonzero(~np.isfinite(worlds).all(axis=(1, 2)))[0]))}: "
-                         "its world matrix is not finite")
+        raise SceneError(
+            f"{who(int(np.flatnonzero(~np.isfinite(worlds).all(axis=(1, 2)))[0]))}: its world matrix is not finite"
+        )
     mats = _Materials()
-    face_ids = [None if mesh is None else mats.of_faces(mesh, p.material)
-                for p, mesh in zip(placements, meshes)]
+    face_ids = [None if mesh is None else mats.of_faces(mesh, p.material) for p, mesh in zip(placements, meshes)]
     nv = np.array([0 if m is None else m.n_vertices for m in meshes], np.int64)
     nf = np.array([0 if m is None else m.n_faces for m in meshes], np.int64)
     v_off, f_off = np.concatenate([[0], np.cumsum(nv)]), np.concatenate([[0], np.cumsum(nf)])
     if v_off[-1] >= 2**31:
         raise SceneError("more than 2**31 vertices in one scene")
-    out = {"positions": np.zeros((v_off[-1], 3)), "normals": np.zeros((v_off[-1], 3)),
-               "uvs": np.zeros((v_off[-1], 2)), "colors": np.ones((v_off[-1], 3)),
-               "faces": np.zeros((f_off[-1], 3), np.int32), "face_material": np.zeros(f_off[-1], np.int32),
-               "face_object": np.zeros(f_off[-1], np.int32)}
+    out = {
+        "positions": np.zeros((v_off[-1], 3)),
+        "normals": np.zeros((v_off[-1], 3)),
+        "uvs": np.zeros((v_off[-1], 2)),
+        "colors": np.ones((v_off[-1], 3)),
+        "faces": np.zeros((f_off[-1], 3), np.int32),
+        "face_material": np.zeros(f_off[-1], np.int32),
+        "face_object": np.zeros(f_off[-1], np.int32),
+    }
     groups = defaultdict(list)
     for k, mesh in enumerate(meshes):
         if mesh is not None:
             groups[id(mesh)].append(k)
     for ks in groups.values():
         _place_group(meshes[ks[0]], np.array(ks), worlds, (v_off, f_off), face_ids, who, out)
-    names = tuple(p.name or (p.geometry if isinstance(p.geometry, str) else p.geometry.name)
-                  or f"object{k}" for k, p in enumerate(placements))
-    unlit = [(k, p.geometry, worlds[k], p.material) for k, (p, m) in enumerate(zip(placements, meshes))
-             if m is None]
-    return dict(**out, materials=tuple(mats.table), object_names=names,
-                has_uvs=any(m is not None and m.uvs is not None for m in meshes),
-                **_shape_table(placements, worlds, face_ids, f_off), **_unlit_arrays(unlit))
+    names = tuple(
+        p.name or (p.geometry if isinstance(p.geometry, str) else p.geometry.name) or f"object{k}"
+        for k, p in enumerate(placements)
+    )
+    unlit = [(k, p.geometry, worlds[k], p.material) for k, (p, m) in enumerate(zip(placements, meshes)) if m is None]
+    return dict(
+        **out,
+        materials=tuple(mats.table),
+        object_names=names,
+        has_uvs=any(m is not None and m.uvs is not None for m in meshes),
+        **_shape_table(placements, worlds, face_ids, f_off),
+        **_unlit_arrays(unlit),
+    )
 
 
 def _rows(off, ks, count):
@@ -180,12 +201,14 @@ def _shape_table(placements, worlds, face_ids, f_off):
     face_shape = np.full(f_off[-1], -1, np.int32)
     ks = [k for k, p in enumerate(placements) if isinstance(p.geometry, str)]
     for s, k in enumerate(ks):
-        face_shape[f_off[k]:f_off[k + 1]] = s
-    return {"face_shape": face_shape,
-                "shape_type": np.array([SHAPE_KINDS[placements[k].geometry] for k in ks], np.int32),
-                "shape_world_from_object": worlds[ks].reshape(-1, 4, 4),
-                "shape_material": np.array([face_ids[k] for k in ks], np.int32),
-                "shape_object": np.array(ks, np.int32)}
+        face_shape[f_off[k] : f_off[k + 1]] = s
+    return {
+        "face_shape": face_shape,
+        "shape_type": np.array([SHAPE_KINDS[placements[k].geometry] for k in ks], np.int32),
+        "shape_world_from_object": worlds[ks].reshape(-1, 4, 4),
+        "shape_material": np.array([face_ids[k] for k in ks], np.int32),
+        "shape_object": np.array(ks, np.int32),
+    }
 
 
 def _unlit_arrays(items) -> dict:
@@ -212,15 +235,16 @@ def _unlit_arrays(items) -> dict:
             faded += int(np.count_nonzero(g.colors[:, 3] < 1.0))
         points.append((p, c, np.full(len(p), k, np.int32)))
     if faded:
-        warnings.warn(f"{faded} points have alpha < 1: points are drawn opaque", DurerWarning,
-                      stacklevel=5)
+        warnings.warn(f"{faded} points have alpha < 1: points are drawn opaque", DurerWarning, stacklevel=5)
 
     def cat(parts, j, shape, dtype):
         return np.concatenate([q[j] for q in parts]).astype(dtype) if parts else np.zeros(shape, dtype)
 
-    return {"line_positions": cat(lines, 0, (0, 2, 3), np.float64),
-            "line_colors": cat(lines, 1, (0, 2, 3), np.float32),
-            "line_object": cat(lines, 2, (0,), np.int32),
-            "point_positions": cat(points, 0, (0, 3), np.float64),
-            "point_colors": cat(points, 1, (0, 3), np.float32),
-            "point_object": cat(points, 2, (0,), np.int32)}
+    return {
+        "line_positions": cat(lines, 0, (0, 2, 3), np.float64),
+        "line_colors": cat(lines, 1, (0, 2, 3), np.float32),
+        "line_object": cat(lines, 2, (0,), np.int32),
+        "point_positions": cat(points, 0, (0, 3), np.float64),
+        "point_colors": cat(points, 1, (0, 3), np.float32),
+        "point_object": cat(points, 2, (0,), np.int32),
+    }

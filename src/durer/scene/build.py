@@ -52,8 +52,7 @@ from durer.scene.node import (
 )
 from durer.scene.serialize import light_from_dict
 
-__all__ = ["build_scene", "convert_scene", "load_scene", "read_description",
-           "save_scene"]
+__all__ = ["build_scene", "convert_scene", "load_scene", "read_description", "save_scene"]
 
 
 def _fields(d: dict) -> dict:
@@ -89,8 +88,7 @@ class _Builder:
             try:
                 self.files[path] = read_image(path)
             except DurerError as e:
-                warnings.warn(f"{self.where(d)}: {label}: texture {ref!r} not loaded ({e})",
-                              DurerWarning, stacklevel=5)
+                warnings.warn(f"{self.where(d)}: {label}: texture {ref!r} not loaded ({e})", DurerWarning, stacklevel=5)
                 self.files[path] = None
         return self.files[path]
 
@@ -102,8 +100,9 @@ class _Builder:
                 if value not in self.desc.get("materials", {}):
                     raise self.fail(d, label, f"no material named {value!r}")
                 m = self.desc["materials"][value]
-                self.materials[value] = self.material(m, m if ("_line" in m or "_where" in m) else d,
-                                                      f"material {value!r}")
+                self.materials[value] = self.material(
+                    m, m if ("_line" in m or "_where" in m) else d, f"material {value!r}"
+                )
             return self.materials[value]
         args = _fields(value)
         for key in ("texture", "normal_map"):
@@ -191,9 +190,17 @@ def _camera_node(b, d, f, kids, label):
     return CameraNode(**f)
 
 
-_MAKERS = {"group": _group, "transform": _group, "switch": _group, "lod": _group,
-           "shape": _shape, "material": _material_node, "texture": _texture_node,
-           "light": _light_node, "camera": _camera_node}
+_MAKERS = {
+    "group": _group,
+    "transform": _group,
+    "switch": _group,
+    "lod": _group,
+    "shape": _shape,
+    "material": _material_node,
+    "texture": _texture_node,
+    "light": _light_node,
+    "camera": _camera_node,
+}
 
 
 # --- animations -------------------------------------------------------------------------------
@@ -223,8 +230,7 @@ def _track(b: _Builder, t: dict, label: str, root):
     try:
         if prop in _CHANNELS:
             return _CHANNELS[prop](node, times, values, interp, **kwargs)
-        return ParameterTrack((_path_to(node, root), *str(prop).split(".")), times, values, interp,
-                              **kwargs)
+        return ParameterTrack((_path_to(node, root), *str(prop).split(".")), times, values, interp, **kwargs)
     except (TypeError, ValueError, DurerError) as e:  # also tangents that are not numbers
         raise b.fail(t, label, e) from None
 
@@ -243,8 +249,7 @@ def _animations(b: _Builder, desc: dict, root) -> list:
     out = []
     for i, a in enumerate(desc.get("animations", ())):
         name = a.get("name") or f"animation {i}"
-        tracks = [_track(b, t, f"animation {name!r} track {j}", root)
-                  for j, t in enumerate(a.get("tracks", ()))]
+        tracks = [_track(b, t, f"animation {name!r} track {j}", root) for j, t in enumerate(a.get("tracks", ()))]
         out.append(Animation(tracks, name=a.get("name")))
     return out
 
@@ -265,8 +270,13 @@ def build_scene(description: dict) -> Scene:
     animations = _animations(b, description, root)
     cam = description.get("active_camera")
     try:
-        scene = Scene(root, active_camera=cam, animations=animations, name=description.get("name"),
-                      render_settings=_fields(description.get("render", {})))
+        scene = Scene(
+            root,
+            active_camera=cam,
+            animations=animations,
+            name=description.get("name"),
+            render_settings=_fields(description.get("render", {})),
+        )
     except SceneError as e:
         raise SceneError(f"{b.source}: camera {cam!r}: {e}") from None
     scene.hmd = _hmd(b, description.get("hmd"))
@@ -302,8 +312,9 @@ def read_description(path) -> dict:
     readers = {"yaml": read_scene_yaml, "gltf": read_gltf, "vrml": read_vrml_scene}
     if fmt in readers:
         return readers[fmt](path)
-    raise SceneError(f"{path}: unknown scene format {ext or '(no extension)'!r}: scene files end "
-                     f"in {', '.join(SCENE_FORMATS)}")
+    raise SceneError(
+        f"{path}: unknown scene format {ext or '(no extension)'!r}: scene files end in {', '.join(SCENE_FORMATS)}"
+    )
 
 
 def load_scene(path) -> Scene:
@@ -324,8 +335,10 @@ def _check_storable(scene: Scene, path) -> None:
         ok = np.abs(v) <= limit  # False for NaN and infinity too
         if not ok.all():
             i = int(np.flatnonzero(~ok.all(axis=1))[0])
-            raise SceneError(f"{path}: not written: mesh {g.name or node.name or '(unnamed)'!r} vertex {i} "
-                             f"{v[i].tolist()} is not finite or beyond the float32 range scene files store")
+            raise SceneError(
+                f"{path}: not written: mesh {g.name or node.name or '(unnamed)'!r} vertex {i} "
+                f"{v[i].tolist()} is not finite or beyond the float32 range scene files store"
+            )
 
 
 def save_scene(scene: Scene, path, **options) -> None:
@@ -335,11 +348,12 @@ def save_scene(scene: Scene, path, **options) -> None:
     ext = os.path.splitext(os.fspath(path))[1].lower()
     fmt = SCENE_FORMATS.get(ext)
     if fmt == "vrml":
-        raise SceneError(f"{path}: VRML scenes can be read but not written; save as .yaml, "
-                         ".gltf or .glb (durer.io.write_vrml writes a single mesh)")
+        raise SceneError(
+            f"{path}: VRML scenes can be read but not written; save as .yaml, "
+            ".gltf or .glb (durer.io.write_vrml writes a single mesh)"
+        )
     if fmt is None:
-        raise SceneError(f"{path}: unknown scene format {ext or '(no extension)'!r}: write "
-                         ".yaml, .yml, .gltf or .glb")
+        raise SceneError(f"{path}: unknown scene format {ext or '(no extension)'!r}: write .yaml, .yml, .gltf or .glb")
     _check_storable(scene, path)
     desc = scene_description(scene, defaults=fmt == "gltf")  # glTF: every durer parameter, in extras
     (write_scene_yaml if fmt == "yaml" else write_gltf)(desc, path, **options)

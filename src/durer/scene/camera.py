@@ -40,8 +40,21 @@ class Camera:
     near, far : distances to the clipping planes along the view direction, 0 < near < far.
     """
 
-    def __init__(self, view_from_world=None, *, kind="perspective", fov_y_deg=45.0, aspect=None,
-                 near=0.1, far=100.0, left=None, right=None, bottom=None, top=None, name=None):
+    def __init__(
+        self,
+        view_from_world=None,
+        *,
+        kind="perspective",
+        fov_y_deg=45.0,
+        aspect=None,
+        near=0.1,
+        far=100.0,
+        left=None,
+        right=None,
+        bottom=None,
+        top=None,
+        name=None,
+    ):
         if kind not in _KINDS:
             raise SceneError(f"camera kind must be one of {', '.join(_KINDS)}, got {kind!r}")
         m = np.eye(4) if view_from_world is None else _finite("matrix", view_from_world)
@@ -66,8 +79,7 @@ class Camera:
                 raise SceneError(f"a {kind} camera needs left, right, bottom and top")
             left, right, bottom, top = (float(v) for v in box)
             if not (right > left and top > bottom):
-                raise SceneError(
-                    f"camera needs left < right and bottom < top, got {left}, {right}, {bottom}, {top}")
+                raise SceneError(f"camera needs left < right and bottom < top, got {left}, {right}, {bottom}, {top}")
         self.view_from_world = m
         self.view_from_world.flags.writeable = False
         self.kind = kind
@@ -98,8 +110,9 @@ class Camera:
         return cls(np.linalg.inv(m), **kwargs)
 
     @classmethod
-    def from_intrinsics(cls, fx, fy, cx, cy, width, height, near=0.1, far=100.0,
-                        cv_from_world=None, **kwargs) -> Camera:
+    def from_intrinsics(
+        cls, fx, fy, cx, cy, width, height, near=0.1, far=100.0, cv_from_world=None, **kwargs
+    ) -> Camera:
         """A camera from OpenCV pinhole intrinsics (pixels) and, optionally, extrinsics.
 
         cv_from_world : (4, 4) OpenCV extrinsics [R | t] (camera looking down +Z, +Y down);
@@ -111,8 +124,7 @@ class Camera:
         left, right, bottom, top = cm.intrinsics_to_frustum(fx, fy, cx, cy, width, height, near, far)
         cv = np.eye(4) if cv_from_world is None else _finite("extrinsics", cv_from_world)
         view = np.diag([1.0, -1.0, -1.0, 1.0]) @ cv
-        return cls(view, kind="frustum", left=left, right=right, bottom=bottom, top=top,
-                   near=near, far=far, **kwargs)
+        return cls(view, kind="frustum", left=left, right=right, bottom=bottom, top=top, near=near, far=far, **kwargs)
 
     # --- derived ------------------------------------------------------------------------------
     @property
@@ -179,9 +191,15 @@ def fit_clip_planes(view_from_world, bounds, kind="perspective") -> tuple[float,
 
 
 #: Named views as (azimuth, elevation) in degrees; iso looks along -(1, 1, 1) (Y up).
-VIEWS = {"front": (0.0, 0.0), "back": (180.0, 0.0), "right": (90.0, 0.0), "left": (-90.0, 0.0),
-         "top": (0.0, 90.0), "bottom": (0.0, -90.0),
-         "iso": (45.0, math.degrees(math.asin(1.0 / math.sqrt(3.0))))}
+VIEWS = {
+    "front": (0.0, 0.0),
+    "back": (180.0, 0.0),
+    "right": (90.0, 0.0),
+    "left": (-90.0, 0.0),
+    "top": (0.0, 90.0),
+    "bottom": (0.0, -90.0),
+    "iso": (45.0, math.degrees(math.asin(1.0 / math.sqrt(3.0)))),
+}
 #: The framing without a view: slightly above, in front, along (0, 0.2, 1.5) (the benchmark scenes').
 DEFAULT_VIEW = (0.0, math.degrees(math.atan2(0.2, 1.5)))
 UP_AXES = ("y", "z")
@@ -224,8 +242,9 @@ def _box(bounds):
     if b.shape != (2, 3) or not np.all(np.isfinite(b)) or np.any(b[1] < b[0]):
         raise SceneError("cannot frame an empty or non-finite bounding box")
     if np.abs(b).max() >= 1e30:  # durer.scene.assemble.MAX_COORDINATE: products would overflow
-        raise SceneError(f"the scene reaches {np.abs(b).max():g}, beyond +-1e+30 (durer renders in "
-                         "float32; rescale the model)")
+        raise SceneError(
+            f"the scene reaches {np.abs(b).max():g}, beyond +-1e+30 (durer renders in float32; rescale the model)"
+        )
     if not np.any(b[1] > b[0]):
         b = b + np.array([[-0.5], [0.5]])  # a single point: frame a unit neighbourhood
     return b, np.stack(np.meshgrid(*b.T, indexing="ij"), -1).reshape(-1, 3)
@@ -250,12 +269,22 @@ def _ortho_camera(view, half_x, half_y, aspect, box, name=None):
     image's aspect, near and far fitted to ``box``."""
     top = max(half_y, half_x / aspect, 1e-12)
     near, far = fit_clip_planes(view, box, "orthographic")
-    return Camera(view, kind="orthographic", left=-top * aspect, right=top * aspect, bottom=-top,
-                  top=top, near=near, far=far, name=name)
+    return Camera(
+        view,
+        kind="orthographic",
+        left=-top * aspect,
+        right=top * aspect,
+        bottom=-top,
+        top=top,
+        near=near,
+        far=far,
+        name=name,
+    )
 
 
-def frame_bounds(bounds, fov_y_deg=40.0, aspect=1.0, direction=(0.0, 0.2, 1.5), up=(0.0, 1.0, 0.0),
-                 ortho=False, margin=_MARGIN) -> Camera:
+def frame_bounds(
+    bounds, fov_y_deg=40.0, aspect=1.0, direction=(0.0, 0.2, 1.5), up=(0.0, 1.0, 0.0), ortho=False, margin=_MARGIN
+) -> Camera:
     """A camera looking along -``direction`` (``direction`` points from the box towards the
     eye) with the whole box in view: each of its 8 corners projects inside (1 - margin) of the
     half-image, vertically (fov_y_deg) and horizontally (the image's aspect, width / height).
@@ -295,8 +324,7 @@ def frame_bounds(bounds, fov_y_deg=40.0, aspect=1.0, direction=(0.0, 0.2, 1.5), 
     return Camera(view, fov_y_deg=fov_y_deg, near=near, far=far)
 
 
-def look_at_bounds(eye, target, up, bounds, fov_y_deg=40.0, aspect=1.0, ortho=False,
-                   margin=_MARGIN) -> Camera:
+def look_at_bounds(eye, target, up, bounds, fov_y_deg=40.0, aspect=1.0, ortho=False, margin=_MARGIN) -> Camera:
     """A camera at ``eye`` looking at ``target`` (None: the box's centre), near and far fitted
     to the box (2, 3); ortho: an orthographic camera whose box holds the box's corners, seen
     from there, inside (1 - margin) of the half-image."""
@@ -310,8 +338,7 @@ def look_at_bounds(eye, target, up, bounds, fov_y_deg=40.0, aspect=1.0, ortho=Fa
     if ortho:
         q = corners - target
         keep = 1.0 - float(margin)
-        return _ortho_camera(view, np.abs(q @ r).max() / keep, np.abs(q @ u).max() / keep,
-                             _aspect(aspect), b)
+        return _ortho_camera(view, np.abs(q @ r).max() / keep, np.abs(q @ u).max() / keep, _aspect(aspect), b)
     near, far = fit_clip_planes(view, b)
     return Camera(view, fov_y_deg=_fov(fov_y_deg), near=near, far=far)
 

@@ -55,6 +55,7 @@ class CameraPath:
         """Move ``transform`` (a Transform node) along the path every frame; returns it.
 
         The path is in world coordinates: the transforms above ``transform`` are undone."""
+
         def follow(node, t, dt):
             parent = np.eye(4) if node.parent is None else node.parent.world_matrix()
             node.matrix = np.linalg.solve(parent, self.world_from_camera(t))
@@ -113,13 +114,23 @@ class KeyframePath(CameraPath):
     | before, after | str | "clamp" | clamp, loop or pingpong outside the keys |
     """
 
-    def __init__(self, times, eyes, targets=(0.0, 0.0, 0.0), interpolation="catmull-rom", *,
-                 up=(0.0, 1.0, 0.0), before="clamp", after="clamp"):
+    def __init__(
+        self,
+        times,
+        eyes,
+        targets=(0.0, 0.0, 0.0),
+        interpolation="catmull-rom",
+        *,
+        up=(0.0, 1.0, 0.0),
+        before="clamp",
+        after="clamp",
+    ):
         self.eyes = Keyframes(times, eyes, interpolation, before=before, after=after)
         tg = np.asarray(targets, dtype=np.float64)
         self.fixed = _point("target", tg) if tg.shape == (3,) else None
-        self.targets = None if self.fixed is not None else Keyframes(
-            times, tg, interpolation, before=before, after=after)
+        self.targets = (
+            None if self.fixed is not None else Keyframes(times, tg, interpolation, before=before, after=after)
+        )
         if self.eyes.values.shape[1] != 3:
             raise SceneError(f"eyes must have shape (k, 3), got {np.shape(eyes)}")
         self.up = _point("up", up)

@@ -34,8 +34,12 @@ from durer.scene.serialize import light_fields, material_fields, plain, same
 
 __all__ = ["scene_description"]
 
-_IDENTITY_TRS = {"translation": (0.0, 0.0, 0.0), "rotation": (1.0, 0.0, 0.0, 0.0),
-                 "scale": (1.0, 1.0, 1.0), "center": (0.0, 0.0, 0.0)}
+_IDENTITY_TRS = {
+    "translation": (0.0, 0.0, 0.0),
+    "rotation": (1.0, 0.0, 0.0, 0.0),
+    "scale": (1.0, 1.0, 1.0),
+    "center": (0.0, 0.0, 0.0),
+}
 _CAMERA_DEFAULTS = CameraNode().params()
 
 
@@ -66,7 +70,8 @@ class _Exporter:
             if mesh.materials and mesh.face_groups is not None:  # as flatten draws them
                 self.meshes[key]["_materials"] = [
                     None if mm is None else material_fields(Material.from_mesh_material(mm), self.defaults)
-                    for mm in mesh.materials]
+                    for mm in mesh.materials
+                ]
             self._mesh_keys[id(mesh)] = key
         return self._mesh_keys[id(mesh)]
 
@@ -77,8 +82,13 @@ class _Exporter:
             d["name"] = n.name
         if isinstance(n, Transform):
             p = n.params()
-            d.update({k: p[k] for k in ("matrix", "translation", "rotation", "scale", "center")
-                      if k in p and not (k in _IDENTITY_TRS and same(p[k], _IDENTITY_TRS[k]))})
+            d.update(
+                {
+                    k: p[k]
+                    for k in ("matrix", "translation", "rotation", "scale", "center")
+                    if k in p and not (k in _IDENTITY_TRS and same(p[k], _IDENTITY_TRS[k]))
+                }
+            )
         elif isinstance(n, Switch):
             d["which"] = n.which
         elif isinstance(n, LOD):
@@ -86,8 +96,10 @@ class _Exporter:
         elif isinstance(n, Shape):
             g = n.geometry
             if isinstance(g, (PointCloud, LineSet)):
-                raise SceneError(f"shape {n.name or g.name or '(unnamed)'!r}: {type(g).__name__}s cannot be written to a "
-                                 "scene file yet (render them, or save the meshes alone)")
+                raise SceneError(
+                    f"shape {n.name or g.name or '(unnamed)'!r}: {type(g).__name__}s cannot be written to a "
+                    "scene file yet (render them, or save the meshes alone)"
+                )
             d.update({"mesh": self.mesh(g)} if isinstance(g, TriangleMesh) else {"geometry": {"type": g}})
             if g == "plane":
                 d["extent"] = n.extent
@@ -100,8 +112,13 @@ class _Exporter:
         elif isinstance(n, LightNode):
             d["light"] = light_fields(n.light, self.defaults)
         elif isinstance(n, CameraNode):
-            d.update({k: v for k, v in n.params().items()
-                      if k != "name" and v is not None and not same(v, _CAMERA_DEFAULTS[k])})
+            d.update(
+                {
+                    k: v
+                    for k, v in n.params().items()
+                    if k != "name" and v is not None and not same(v, _CAMERA_DEFAULTS[k])
+                }
+            )
         elif type(n) is not Group:
             raise SceneError(f"{n!r}: a {type(n).__name__} cannot be written to a scene file")
         if isinstance(n, Group):
@@ -116,8 +133,13 @@ class _Exporter:
         else:
             prop = tr.channel
         values = keys.values
-        out = {"target": self.ids[id(node)], "property": prop, "times": keys.times.tolist(),
-               "values": values.tolist(), "interpolation": keys.interpolation}
+        out = {
+            "target": self.ids[id(node)],
+            "property": prop,
+            "times": keys.times.tolist(),
+            "values": values.tolist(),
+            "interpolation": keys.interpolation,
+        }
         if keys.interpolation == "hermite":
             out["tangents"] = keys.tangents.tolist()
         for k in ("before", "after"):
@@ -135,9 +157,13 @@ def scene_description(scene: Scene, *, defaults: bool = False) -> dict:
     root = ex.node(scene.root)
     if root["type"] != "group":
         root = {"type": "group", "children": [root]}
-    desc = {"type": "scene", "root": root, "materials": ex.materials, "meshes": ex.meshes,
-            "animations": [{"name": a.name, "tracks": [ex.track(scene, t) for t in a.tracks]}
-                           for a in scene.animations]}
+    desc = {
+        "type": "scene",
+        "root": root,
+        "materials": ex.materials,
+        "meshes": ex.meshes,
+        "animations": [{"name": a.name, "tracks": [ex.track(scene, t) for t in a.tracks]} for a in scene.animations],
+    }
     if scene.name:
         desc["name"] = scene.name
     cam = scene.active_camera

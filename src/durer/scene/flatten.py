@@ -56,8 +56,9 @@ def outside_frustum(clip_from_object, boxes) -> np.ndarray:
     return bool(out[0]) if single else out
 
 
-def flatten(scene, camera: Camera | None = None, width: int = 800, height: int = 600, *,
-            cull: bool = True) -> RenderScene:
+def flatten(
+    scene, camera: Camera | None = None, width: int = 800, height: int = 600, *, cull: bool = True
+) -> RenderScene:
     """The RenderScene of ``scene`` (a Scene or a root Node) as ``camera`` sees it.
 
     camera : None takes the scene's active camera; with no camera at all nothing is culled and
@@ -79,15 +80,17 @@ def flatten(scene, camera: Camera | None = None, width: int = 800, height: int =
     records = walker.records
     shapes = len(records)
     if walker.clip is not None and records:
-        keep = ~outside_frustum(walker.clip @ np.stack([r[1] for r in records]),
-                                np.stack([_box(r[0]) for r in records]))
+        keep = ~outside_frustum(
+            walker.clip @ np.stack([r[1] for r in records]), np.stack([_box(r[0]) for r in records])
+        )
         records = [r for r, k in zip(records, keep) if k]
     lights = walker.lights
     headlight = getattr(scene, "headlight", None)
     if headlight is not None and camera is not None:  # it rides with the camera (VRML's headlight)
         lights = lights + [headlight.transformed(camera.world_from_view)]
-    placements = [Placement(shape.geometry, world, material, shape.name, shape.extent)
-                  for shape, world, material in records]
+    placements = [
+        Placement(shape.geometry, world, material, shape.name, shape.extent) for shape, world, material in records
+    ]
     out = RenderScene.from_placements(placements, lights, lambda k: records[k][0].path)
     outside = walker.culled + shapes - len(records)
     if outside:
@@ -143,7 +146,7 @@ class _Walker:
             return () if node.active is None else (node.active,)
         if isinstance(node, LOD):
             kids = node.children
-            return kids[node.select(world, self.camera, self.height):][:1] if kids else ()
+            return kids[node.select(world, self.camera, self.height) :][:1] if kids else ()
         return node._children
 
     def _material(self, shape, state):

@@ -22,14 +22,14 @@ from durer.geometry.mesh import TriangleMesh
 from durer.math.bounds import box_corners
 from durer.scene.light import DirectionalLight
 from durer.scene.lod import LOD
-from durer.scene.node import (CameraNode, Group, LightNode, MaterialNode, Node, Shape, Switch,
-                              TextureNode, Transform)
+from durer.scene.node import CameraNode, Group, LightNode, MaterialNode, Node, Shape, Switch, TextureNode, Transform
 from durer.scene.serialize import call_checked, light_from_dict, material_from_dict
 
 __all__ = ["Scene", "node_from_dict", "NODE_TYPES"]
 
-NODE_TYPES = {c.type_name: c for c in (Group, Transform, Switch, Shape, MaterialNode, TextureNode,
-                                       LightNode, CameraNode, LOD)}
+NODE_TYPES = {
+    c.type_name: c for c in (Group, Transform, Switch, Shape, MaterialNode, TextureNode, LightNode, CameraNode, LOD)
+}
 
 
 def _shown(node):
@@ -64,8 +64,9 @@ class Scene:
     | render_settings | dict or None | None | a scene file's ``render`` block (width, height, background, ssaa): the settings ``durer.render`` starts from; None: {} |
     """
 
-    def __init__(self, root=None, *, active_camera=None, animations=(), name=None, headlight=None,
-                 render_settings=None):
+    def __init__(
+        self, root=None, *, active_camera=None, animations=(), name=None, headlight=None, render_settings=None
+    ):
         self.root = Group(name="root") if root is None else root
         if not isinstance(self.root, Node):
             raise SceneError(f"a scene's root must be a node, got {type(self.root).__name__}")
@@ -154,8 +155,7 @@ class Scene:
 
     def cameras(self) -> list:
         """(CameraNode, Camera placed in the world) for every camera node in the tree."""
-        return [(n, n.camera(n.world_matrix())) for n in self.root.traverse()
-                if isinstance(n, CameraNode)]
+        return [(n, n.camera(n.world_matrix())) for n in self.root.traverse() if isinstance(n, CameraNode)]
 
     @property
     def active_camera(self):
@@ -221,7 +221,7 @@ class Scene:
 
     # --- description ----------------------------------------------------------------------
     @classmethod
-    def from_dict(cls, d: dict) -> "Scene":
+    def from_dict(cls, d: dict) -> Scene:
         """From ``{"root": node dict, "active_camera": name, "name": ...}``."""
         if not isinstance(d, dict) or "root" not in d:
             raise SceneError("a scene description needs a 'root' node")

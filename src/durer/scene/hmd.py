@@ -81,7 +81,8 @@ def check_radial_monotonic(k1, k2, r_max, who="hmd"):
         raise SceneError(
             f"{who}: k1 = {k1:g}, k2 = {k2:g} make the lens mapping t (1 + k1 t^2 + k2 t^4) "
             f"non-monotonic over the lens (it stops increasing at t = {at:.4g}, the lens reaches "
-            f"t = {math.sqrt(u_max):.4g}): its inverse would not exist")
+            f"t = {math.sqrt(u_max):.4g}): its inverse would not exist"
+        )
 
 
 def _positive(who, name, v):
@@ -129,15 +130,29 @@ class HMD:
 
     def __post_init__(self):
         who = f"hmd {self.name!r}" if self.name else "hmd"
-        for f in ("focal_length", "lens_diameter", "ipd", "lens_to_screen", "eye_relief",
-                  "screen_width", "screen_height", "meters_per_unit"):
+        for f in (
+            "focal_length",
+            "lens_diameter",
+            "ipd",
+            "lens_to_screen",
+            "eye_relief",
+            "screen_width",
+            "screen_height",
+            "meters_per_unit",
+        ):
             object.__setattr__(self, f, _positive(who, f, getattr(self, f)))
         res = self.resolution
-        whole = lambda v: (not isinstance(v, bool) and isinstance(v, (int, float, np.integer, np.floating))  # noqa: E731
-                           and math.isfinite(v) and v == int(v) and v >= 2)  # 1280.0 from JSON is 1280
+        whole = lambda v: (
+            not isinstance(v, bool)
+            and isinstance(v, (int, float, np.integer, np.floating))  # noqa: E731
+            and math.isfinite(v)
+            and v == int(v)
+            and v >= 2
+        )  # 1280.0 from JSON is 1280
         if not isinstance(res, (tuple, list)) or len(res) != 2 or not all(whole(v) for v in res):
-            raise SceneError(f"{who}: resolution must be two integers (width, height) of at least 2 "
-                             f"pixels, got {res!r}")
+            raise SceneError(
+                f"{who}: resolution must be two integers (width, height) of at least 2 pixels, got {res!r}"
+            )
         if res[0] % 2:
             raise SceneError(f"{who}: resolution width must be even (two halves), got {res[0]}")
         object.__setattr__(self, "resolution", (int(res[0]), int(res[1])))
@@ -148,32 +163,35 @@ class HMD:
             object.__setattr__(self, f, v)
         ch = np.asarray(self.chromatic, dtype=np.float64)
         if ch.shape != (3,) or not np.all(np.isfinite(ch)) or np.any(ch <= 0):
-            raise SceneError(f"{who}: chromatic must be 3 positive scales (red, green, blue), "
-                             f"got {self.chromatic!r}")
+            raise SceneError(f"{who}: chromatic must be 3 positive scales (red, green, blue), got {self.chromatic!r}")
         object.__setattr__(self, "chromatic", tuple(float(v) for v in ch))
         if self.lens_to_screen >= self.focal_length:
             raise SceneError(
                 f"{who}: lens_to_screen ({self.lens_to_screen:g} mm) must be less than the focal "
-                f"length ({self.focal_length:g} mm): otherwise the lens forms no virtual image")
+                f"length ({self.focal_length:g} mm): otherwise the lens forms no virtual image"
+            )
         if self.ipd >= self.screen_width:
-            raise SceneError(f"{who}: ipd ({self.ipd:g} mm) must be less than the screen width "
-                             f"({self.screen_width:g} mm)")
+            raise SceneError(
+                f"{who}: ipd ({self.ipd:g} mm) must be less than the screen width ({self.screen_width:g} mm)"
+            )
         half = self.screen_width / 2.0
         if self.lens_diameter > min(half, self.screen_height):
-            raise SceneError(f"{who}: lens_diameter ({self.lens_diameter:g} mm) is larger than its "
-                             f"half of the screen ({half:g} x {self.screen_height:g} mm)")
+            raise SceneError(
+                f"{who}: lens_diameter ({self.lens_diameter:g} mm) is larger than its "
+                f"half of the screen ({half:g} x {self.screen_height:g} mm)"
+            )
         check_radial_monotonic(self.k1, self.k2, self.lens_radius_tan, who)
 
     # --- construction -----------------------------------------------------------------------
     @classmethod
-    def preset(cls, name: str) -> "HMD":
+    def preset(cls, name: str) -> HMD:
         """A named HMD (see HMD_PRESETS)."""
         if name not in HMD_PRESETS:
             raise SceneError(f"unknown hmd preset {name!r}: choose from {', '.join(HMD_PRESETS)}")
         return HMD_PRESETS[name]
 
     @classmethod
-    def from_dict(cls, d: dict, who: str = "hmd") -> "HMD":
+    def from_dict(cls, d: dict, who: str = "hmd") -> HMD:
         """An HMD from a mapping of its fields; ``preset: NAME`` starts from a preset."""
         if not isinstance(d, dict):
             raise SceneError(f"{who}: an hmd must be a mapping of its parameters, got {type(d).__name__}")
@@ -181,7 +199,7 @@ class HMD:
         base = cls.preset(d.pop("preset")) if "preset" in d else cls()
         return base.replace(who=who, **d)
 
-    def replace(self, who: str = "hmd", **changes) -> "HMD":
+    def replace(self, who: str = "hmd", **changes) -> HMD:
         """A copy with some parameters changed (unknown names are refused)."""
         names = [f.name for f in fields(self)]
         for k in changes:
@@ -289,18 +307,28 @@ class HMD:
         m[0, 3] = -self.eye_offset(eye)
         return m
 
-    def eye_camera(self, eye: str, head_from_world=None, near=0.01, far=100.0, region=None,
-                   name=None) -> Camera:
+    def eye_camera(self, eye: str, head_from_world=None, near=0.01, far=100.0, region=None, name=None) -> Camera:
         """The eye's camera: view_from_world = view_from_head @ head_from_world with its
         off-axis frustum (``Camera(kind="frustum")``)."""
         hw = np.eye(4) if head_from_world is None else np.asarray(head_from_world, dtype=np.float64)
         left, right, bottom, top = self.frustum_bounds(eye, near, region)
-        return Camera(self.view_from_head(eye) @ hw, kind="frustum", left=left, right=right,
-                      bottom=bottom, top=top, near=near, far=far, name=name or f"{eye} eye")
+        return Camera(
+            self.view_from_head(eye) @ hw,
+            kind="frustum",
+            left=left,
+            right=right,
+            bottom=bottom,
+            top=top,
+            near=near,
+            far=far,
+            name=name or f"{eye} eye",
+        )
 
     def __repr__(self) -> str:
-        return (f"<HMD {self.name or ''} f={self.focal_length:g} d'={self.lens_to_screen:g} "
-                f"ipd={self.ipd:g} mm, {self.resolution[0]}x{self.resolution[1]}>").replace("  ", " ")
+        return (
+            f"<HMD {self.name or ''} f={self.focal_length:g} d'={self.lens_to_screen:g} "
+            f"ipd={self.ipd:g} mm, {self.resolution[0]}x{self.resolution[1]}>"
+        ).replace("  ", " ")
 
 
 #: Named HMDs. ``viewmaster``: the View-Master VR / Google Cardboard v1 geometry with

@@ -29,8 +29,18 @@ import numpy as np
 from durer.errors import SceneError
 from durer.math.quat import Quaternion
 
-__all__ = ["Keyframes", "RotationKeyframes", "Track", "TranslationTrack", "RotationTrack",
-           "ScaleTrack", "ParameterTrack", "Animation", "INTERPOLATIONS", "EXTRAPOLATIONS"]
+__all__ = [
+    "Keyframes",
+    "RotationKeyframes",
+    "Track",
+    "TranslationTrack",
+    "RotationTrack",
+    "ScaleTrack",
+    "ParameterTrack",
+    "Animation",
+    "INTERPOLATIONS",
+    "EXTRAPOLATIONS",
+]
 
 INTERPOLATIONS = ("step", "linear", "hermite", "catmull-rom")
 EXTRAPOLATIONS = ("clamp", "loop", "pingpong")
@@ -66,8 +76,7 @@ class Keyframes:
     | before, after | str | "clamp" | clamp, loop, pingpong outside the keys |
     """
 
-    def __init__(self, times, values, interpolation="linear", *, tangents=None, before="clamp",
-                 after="clamp"):
+    def __init__(self, times, values, interpolation="linear", *, tangents=None, before="clamp", after="clamp"):
         self.times = _times(times)
         self.values = _values(values, len(self.times))
         self.scalar = np.ndim(values) == 1
@@ -79,8 +88,11 @@ class Keyframes:
         if (interpolation == "hermite") != (tangents is not None):
             raise SceneError("tangents are given with, and only with, hermite interpolation")
         self.interpolation, self.before, self.after = interpolation, before, after
-        self.tangents = (_values(tangents, len(self.times), self.values.shape[1], "tangents")
-                         if tangents is not None else self._catmull_rom())
+        self.tangents = (
+            _values(tangents, len(self.times), self.values.shape[1], "tangents")
+            if tangents is not None
+            else self._catmull_rom()
+        )
 
     def _catmull_rom(self):
         t, p = self.times, self.values
@@ -139,8 +151,12 @@ class Keyframes:
         else:
             m0, m1 = self.tangents[i], self.tangents[np.minimum(i + 1, len(self.times) - 1)]
             s2, s3 = s_ * s_, s_ * s_ * s_
-            out = ((2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s_) * h[:, None] * m0
-                   + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * h[:, None] * m1)
+            out = (
+                (2 * s3 - 3 * s2 + 1) * p0
+                + (s3 - 2 * s2 + s_) * h[:, None] * m0
+                + (-2 * s3 + 3 * s2) * p1
+                + (s3 - s2) * h[:, None] * m1
+            )
         if np.ndim(t) == 0:
             return float(out[0, 0]) if self.scalar else out[0]
         return out[:, 0] if self.scalar else out
@@ -155,8 +171,12 @@ class RotationKeyframes(Keyframes):
     def __init__(self, times, rotations, interpolation="slerp", *, before="clamp", after="clamp"):
         if interpolation not in ("slerp", "step"):
             raise SceneError(f"rotation interpolation must be slerp or step, got {interpolation!r}")
-        q = _values([r.array if isinstance(r, Quaternion) else r for r in rotations],
-                    len(np.atleast_1d(times)), 4, "key rotations")
+        q = _values(
+            [r.array if isinstance(r, Quaternion) else r for r in rotations],
+            len(np.atleast_1d(times)),
+            4,
+            "key rotations",
+        )
         n = np.linalg.norm(q, axis=1, keepdims=True)
         if np.any(n < 1e-12):
             raise SceneError("key rotations must be nonzero quaternions")
@@ -164,8 +184,7 @@ class RotationKeyframes(Keyframes):
         for j in range(1, len(q)):  # each key on the side of the previous: the shorter arc
             if q[j] @ q[j - 1] < 0:
                 q[j] = -q[j]
-        super().__init__(times, q, "step" if interpolation == "step" else "linear",
-                         before=before, after=after)
+        super().__init__(times, q, "step" if interpolation == "step" else "linear", before=before, after=after)
         self.interpolation = interpolation
 
     def __call__(self, t):

@@ -59,7 +59,7 @@ class Light:
         """color * intensity, (3,) float64."""
         return self.color * self.intensity
 
-    def transformed(self, world_from_local) -> "Light":
+    def transformed(self, world_from_local) -> Light:
         """The light moved by a (4, 4) matrix (positions as points, directions as vectors)."""
         return self
 
@@ -102,7 +102,8 @@ class PointLight(Light):
         if att.shape != (3,) or np.any(att < 0) or not np.all(np.isfinite(att)) or att.sum() <= 0:
             raise SceneError(
                 f"{self.label}: attenuation must be 3 non-negative numbers (kc, kl, kq), "
-                f"not all zero, got {self.attenuation!r}")
+                f"not all zero, got {self.attenuation!r}"
+            )
         self.attenuation = att
 
     def _moved(self, m):
@@ -110,8 +111,7 @@ class PointLight(Light):
         return m[:3, :3] @ self.position + m[:3, 3]
 
     def transformed(self, m):
-        return PointLight(self.color, self.intensity, self.name, self.cast_shadows,
-                          self._moved(m), self.attenuation)
+        return PointLight(self.color, self.intensity, self.name, self.cast_shadows, self._moved(m), self.attenuation)
 
 
 @dataclass
@@ -127,13 +127,21 @@ class SpotLight(PointLight):
         super().__post_init__()
         self.direction = _vec3(self.label, "direction", self.direction, unit=True)
         if not (0.0 < float(self.cutoff_deg) <= 90.0):
-            raise SceneError(
-                f"{self.label}: cutoff must be between 0 and 90 degrees, got {self.cutoff_deg}")
+            raise SceneError(f"{self.label}: cutoff must be between 0 and 90 degrees, got {self.cutoff_deg}")
         if not (float(self.exponent) >= 0 and math.isfinite(float(self.exponent))):
             raise SceneError(f"{self.label}: exponent must be >= 0, got {self.exponent}")
         self.cutoff_deg, self.exponent = float(self.cutoff_deg), float(self.exponent)
 
     def transformed(self, m):
         d = np.asarray(m, dtype=np.float64)[:3, :3] @ self.direction
-        return SpotLight(self.color, self.intensity, self.name, self.cast_shadows,
-                         self._moved(m), self.attenuation, d, self.cutoff_deg, self.exponent)
+        return SpotLight(
+            self.color,
+            self.intensity,
+            self.name,
+            self.cast_shadows,
+            self._moved(m),
+            self.attenuation,
+            d,
+            self.cutoff_deg,
+            self.exponent,
+        )

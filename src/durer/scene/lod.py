@@ -37,8 +37,7 @@ def _thresholds(name, values, increasing):
         return None
     v = [float(x) for x in values]
     pairs = zip(v, v[1:])
-    if not all(math.isfinite(x) and x >= 0 for x in v) or \
-            not all((a < b) if increasing else (a > b) for a, b in pairs):
+    if not all(math.isfinite(x) and x >= 0 for x in v) or not all((a < b) if increasing else (a > b) for a, b in pairs):
         order = "increasing" if increasing else "decreasing"
         raise SceneError(f"LOD {name} must be non-negative and strictly {order}, got {values!r}")
     return tuple(v)
@@ -91,8 +90,9 @@ class LOD(Group):
         self._sphere = None
 
     @classmethod
-    def from_mesh(cls, mesh: TriangleMesh, ratios=(1.0, 0.5, 0.25, 0.1), *, pixels=None,
-                  ranges=None, material=None, name=None) -> "LOD":
+    def from_mesh(
+        cls, mesh: TriangleMesh, ratios=(1.0, 0.5, 0.25, 0.1), *, pixels=None, ranges=None, material=None, name=None
+    ) -> LOD:
         """Levels decimated from ``mesh`` to each ratio of its faces (1: the mesh itself).
 
         Without thresholds, ``pixels`` defaults to ``400 sqrt(r)`` for each ratio r after the
@@ -140,9 +140,13 @@ class LOD(Group):
         return min(level, n - 1)
 
     def params(self) -> dict:
-        return {"ranges": self.ranges, "pixels": self.pixels,
-                "center": None if self.center is None else self.center.tolist(),
-                "radius": self.radius, **super().params()}
+        return {
+            "ranges": self.ranges,
+            "pixels": self.pixels,
+            "center": None if self.center is None else self.center.tolist(),
+            "radius": self.radius,
+            **super().params(),
+        }
 
 
 def _points(node, m):
@@ -178,8 +182,7 @@ def decimate(mesh: TriangleMesh, ratio: float, *, aggressiveness: float = 7.0) -
     try:
         import fast_simplification
     except ImportError:
-        raise SceneError("decimation needs the fast-simplification package: "
-                         "pip install fast-simplification") from None
+        raise SceneError("decimation needs the fast-simplification package: pip install fast-simplification") from None
     w = mesh.welded
     groups = np.zeros(w.n_faces, np.int32) if w.face_groups is None else w.face_groups
     verts, faces, labels = [], [], []
@@ -188,12 +191,21 @@ def decimate(mesh: TriangleMesh, ratio: float, *, aggressiveness: float = 7.0) -
         sub = w.faces[groups == g]
         used, local = np.unique(sub, return_inverse=True)
         p, f = fast_simplification.simplify(
-            w.vertices[used], local.reshape(-1, 3).astype(np.int32), target_reduction=1.0 - ratio,
-            agg=aggressiveness, preserve_border=len(np.unique(groups)) > 1)
+            w.vertices[used],
+            local.reshape(-1, 3).astype(np.int32),
+            target_reduction=1.0 - ratio,
+            agg=aggressiveness,
+            preserve_border=len(np.unique(groups)) > 1,
+        )
         verts.append(p)
         faces.append(np.asarray(f, np.int64) + base)
         labels.append(np.full(len(f), g, np.int32))
         base += len(p)
-    return TriangleMesh(np.concatenate(verts), np.concatenate(faces),
-                        face_groups=None if w.face_groups is None else np.concatenate(labels),
-                        group_names=mesh.group_names, materials=mesh.materials, name=mesh.name)
+    return TriangleMesh(
+        np.concatenate(verts),
+        np.concatenate(faces),
+        face_groups=None if w.face_groups is None else np.concatenate(labels),
+        group_names=mesh.group_names,
+        materials=mesh.materials,
+        name=mesh.name,
+    )

@@ -89,11 +89,15 @@ class Material:
             raise SceneError(f"{who}: opacity must be between 0 and 1, got {self.opacity}")
         if not (float(self.ior) > 0 and math.isfinite(float(self.ior))):
             raise SceneError(f"{who}: ior must be > 0, got {self.ior}")
-        for name, allowed in (("shading", SHADINGS), ("specular", SPECULARS), ("filter", FILTERS),
-                              ("wrap", WRAPS), ("normal_map_kind", _KINDS)):
+        for name, allowed in (
+            ("shading", SHADINGS),
+            ("specular", SPECULARS),
+            ("filter", FILTERS),
+            ("wrap", WRAPS),
+            ("normal_map_kind", _KINDS),
+        ):
             if getattr(self, name) not in allowed:
-                raise SceneError(
-                    f"{who}: {name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
+                raise SceneError(f"{who}: {name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         for name in ("texture", "normal_map"):
             img = getattr(self, name)
             if img is not None:
@@ -126,11 +130,18 @@ class Material:
         mean_kd = float(kd_col.mean())
         ka = float(ka_col.mean() / mean_kd) if mean_kd > 1e-9 else 0.1
         ks = 1.0 if ks_col.max() > 0 else 0.0
-        return cls(color=tuple(kd_col), ka=min(ka, 1.0), kd=1.0, ks=ks,
-                   shininess=max(float(m.ns), 1.0) if ks else 32.0, emissive=tuple(np.clip(m.ke, 0, None)),
-                   opacity=float(np.clip(m.opacity, 0, 1)),
-                   specular_color=tuple(ks_col) if ks else (1.0, 1.0, 1.0),
-                   texture=m.diffuse_image, name=m.name)
+        return cls(
+            color=tuple(kd_col),
+            ka=min(ka, 1.0),
+            kd=1.0,
+            ks=ks,
+            shininess=max(float(m.ns), 1.0) if ks else 32.0,
+            emissive=tuple(np.clip(m.ke, 0, None)),
+            opacity=float(np.clip(m.opacity, 0, 1)),
+            specular_color=tuple(ks_col) if ks else (1.0, 1.0, 1.0),
+            texture=m.diffuse_image,
+            name=m.name,
+        )
 
 
 #: The material of faces that have none: none given, none inherited, none in their mesh file.

@@ -34,8 +34,18 @@ from durer.scene.material import Material
 from durer.scene.transform import Transform
 from durer.scene.tree import IDENTITY, Group, Node
 
-__all__ = ["Node", "Group", "Transform", "Switch", "Shape", "MaterialNode", "TextureNode",
-           "LightNode", "CameraNode", "IDENTITY"]
+__all__ = [
+    "Node",
+    "Group",
+    "Transform",
+    "Switch",
+    "Shape",
+    "MaterialNode",
+    "TextureNode",
+    "LightNode",
+    "CameraNode",
+    "IDENTITY",
+]
 
 
 class Switch(Group):
@@ -98,8 +108,12 @@ class Shape(Node):
 
     @extent.setter
     def extent(self, value):
-        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
-                or not math.isfinite(value) or value <= 0:
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float, np.integer, np.floating))
+            or not math.isfinite(value)
+            or value <= 0
+        ):
             raise SceneError(f"shape extent must be a finite number > 0, got {value!r}")
         self._extent = float(value)
         self._invalidate()
@@ -110,10 +124,11 @@ class Shape(Node):
 
     @geometry.setter
     def geometry(self, g):
-        if not isinstance(g, (TriangleMesh, PointCloud, LineSet)) and not (
-                isinstance(g, str) and g in SHAPE_KINDS):
-            raise SceneError(f"shape geometry must be a TriangleMesh, PointCloud, LineSet or one "
-                             f"of {', '.join(SHAPE_KINDS)}, got {g!r}")
+        if not isinstance(g, (TriangleMesh, PointCloud, LineSet)) and not (isinstance(g, str) and g in SHAPE_KINDS):
+            raise SceneError(
+                f"shape geometry must be a TriangleMesh, PointCloud, LineSet or one "
+                f"of {', '.join(SHAPE_KINDS)}, got {g!r}"
+            )
         self._geometry = g
         self._invalidate()
 
@@ -145,8 +160,7 @@ class Shape(Node):
         return self if hasattr(self, attribute) or self._material is None else self._material
 
     def params(self) -> dict:
-        return {"geometry": self._geometry, "material": self._material, "extent": self.extent,
-                **super().params()}
+        return {"geometry": self._geometry, "material": self._material, "extent": self.extent, **super().params()}
 
 
 class MaterialNode(Node):
@@ -196,12 +210,10 @@ class TextureNode(Node):
     def apply(self, material: Material | None) -> Material:
         """The inherited material (or a white one) with this node's texture."""
         base = material or _WHITE
-        return base.replace(texture=self.texture, filter=self.filter or base.filter,
-                            wrap=self.wrap or base.wrap)
+        return base.replace(texture=self.texture, filter=self.filter or base.filter, wrap=self.wrap or base.wrap)
 
     def params(self) -> dict:
-        return {"texture": self.texture, "filter": self.filter, "wrap": self.wrap,
-                **super().params()}
+        return {"texture": self.texture, "filter": self.filter, "wrap": self.wrap, **super().params()}
 
 
 _WHITE = Material(color=(1.0, 1.0, 1.0), name="textured")
@@ -266,17 +278,38 @@ class CameraNode(Node):
     type_name = "camera"
     _KEYS = ("kind", "fov_y_deg", "aspect", "near", "far", "left", "right", "bottom", "top")
 
-    def __init__(self, *, kind="perspective", fov_y_deg=45.0, aspect=None, near=None, far=None,
-                 left=None, right=None, bottom=None, top=None, name=None):
+    def __init__(
+        self,
+        *,
+        kind="perspective",
+        fov_y_deg=45.0,
+        aspect=None,
+        near=None,
+        far=None,
+        left=None,
+        right=None,
+        bottom=None,
+        top=None,
+        name=None,
+    ):
         super().__init__(name=name)
-        values = dict(kind=kind, fov_y_deg=fov_y_deg, aspect=aspect, near=near, far=far,
-                      left=left, right=right, bottom=bottom, top=top)
+        values = dict(
+            kind=kind,
+            fov_y_deg=fov_y_deg,
+            aspect=aspect,
+            near=near,
+            far=far,
+            left=left,
+            right=right,
+            bottom=bottom,
+            top=top,
+        )
         Camera(**_clip_defaults(values))  # validates every parameter with the camera's own messages
         for k, v in values.items():
             setattr(self, k, v)
 
     @classmethod
-    def from_camera(cls, camera: Camera, name=None) -> "CameraNode":
+    def from_camera(cls, camera: Camera, name=None) -> CameraNode:
         """A node with ``camera``'s projection (place it with ``camera.world_from_view``)."""
         return cls(name=name or camera.name, **{k: getattr(camera, k) for k in cls._KEYS})
 

@@ -125,8 +125,11 @@ class RenderScene:
                 raise SceneError("the scene has no geometry")
             parts = [self.line_positions.reshape(-1, 3), self.point_positions]
             if len(self.faces):
-                parts.append(self.positions[np.unique(self.faces)]
-                             if len(self.faces) * 3 < len(self.positions) else self.positions)
+                parts.append(
+                    self.positions[np.unique(self.faces)]
+                    if len(self.faces) * 3 < len(self.positions)
+                    else self.positions
+                )
             used = np.concatenate(parts) if self.n_lines or self.n_points else parts[2]
             self._cache["bounds"] = np.stack([used.min(axis=0), used.max(axis=0)])
         return self._cache["bounds"]
@@ -157,13 +160,30 @@ class RenderScene:
             elif isinstance(i.mesh, (TriangleMesh, PointCloud, LineSet)):
                 placements.append(Placement(i.mesh, m, i.material, i.name))
             else:
-                raise SceneError(f"an instance needs a TriangleMesh, PointCloud or LineSet, got "
-                                 f"{type(i.mesh).__name__}")
+                raise SceneError(
+                    f"an instance needs a TriangleMesh, PointCloud or LineSet, got {type(i.mesh).__name__}"
+                )
         return cls.from_placements(placements, lights, lambda k: f"instance {given[k].name or k}")
 
 
 #: The RenderScene fields that are arrays (stored read-only).
-ARRAY_FIELDS = ("positions", "normals", "uvs", "colors", "faces", "face_material", "face_object",
-                "face_shape", "shape_type", "shape_world_from_object", "shape_material",
-                "shape_object", "line_positions", "line_colors", "line_object", "point_positions",
-                "point_colors", "point_object")
+ARRAY_FIELDS = (
+    "positions",
+    "normals",
+    "uvs",
+    "colors",
+    "faces",
+    "face_material",
+    "face_object",
+    "face_shape",
+    "shape_type",
+    "shape_world_from_object",
+    "shape_material",
+    "shape_object",
+    "line_positions",
+    "line_colors",
+    "line_object",
+    "point_positions",
+    "point_colors",
+    "point_object",
+)

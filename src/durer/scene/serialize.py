@@ -25,8 +25,16 @@ from durer.scene.light import (
 )
 from durer.scene.material import Material
 
-__all__ = ["LIGHT_TYPES", "call_checked", "light_fields", "light_from_dict", "material_fields",
-           "material_from_dict", "plain", "same"]
+__all__ = [
+    "LIGHT_TYPES",
+    "call_checked",
+    "light_fields",
+    "light_from_dict",
+    "material_fields",
+    "material_from_dict",
+    "plain",
+    "same",
+]
 
 LIGHT_TYPES = {c.kind: c for c in (AmbientLight, DirectionalLight, PointLight, SpotLight)}
 
@@ -62,8 +70,12 @@ def same(a, b) -> bool:
 def material_fields(m: Material, defaults: bool = False) -> dict:
     """The fields of a Material that differ from the defaults, or all that are set with
     ``defaults`` (images kept as arrays)."""
-    return {f.name: plain(getattr(m, f.name)) for f in fields(m) if getattr(m, f.name) is not None
-            and (defaults or not same(getattr(m, f.name), getattr(_FIELD_DEFAULTS, f.name)))}
+    return {
+        f.name: plain(getattr(m, f.name))
+        for f in fields(m)
+        if getattr(m, f.name) is not None
+        and (defaults or not same(getattr(m, f.name), getattr(_FIELD_DEFAULTS, f.name)))
+    }
 
 
 def light_fields(light, defaults: bool = False) -> dict:
@@ -84,8 +96,7 @@ def call_checked(cls, what, args):
     names = [p for p in sig.parameters if p != "self"]
     unknown = sorted(set(args) - set(names))
     if unknown:
-        raise SceneError(f"{what} has no parameter {', '.join(map(repr, unknown))}; "
-                         f"it takes {', '.join(names)}")
+        raise SceneError(f"{what} has no parameter {', '.join(map(repr, unknown))}; it takes {', '.join(names)}")
     return cls(**args)
 
 

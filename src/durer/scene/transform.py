@@ -57,10 +57,16 @@ def _euler_quat(angles, order: str) -> Quaternion:
     """The rotation of Tait-Bryan ``angles`` (radians) in ``order`` (scipy's strings), as the
     product of three axis quaternions: intrinsic "XYZ" is qx qy qz (R = Rx Ry Rz), extrinsic
     "xyz" the reverse product qz qy qx."""
-    if not isinstance(order, str) or len(order) != 3 or not (order.isupper() or order.islower()) \
-            or sorted(order.lower()) != ["x", "y", "z"]:
-        raise SceneError(f"euler order must be 3 distinct axes, all upper case (intrinsic) or all "
-                         f"lower case (extrinsic), such as 'XYZ' or 'zyx', got {order!r}")
+    if (
+        not isinstance(order, str)
+        or len(order) != 3
+        or not (order.isupper() or order.islower())
+        or sorted(order.lower()) != ["x", "y", "z"]
+    ):
+        raise SceneError(
+            f"euler order must be 3 distinct axes, all upper case (intrinsic) or all "
+            f"lower case (extrinsic), such as 'XYZ' or 'zyx', got {order!r}"
+        )
     parts = []
     for axis, a in zip(order.lower(), angles):
         q = [np.cos(0.5 * a), 0.0, 0.0, 0.0]
@@ -70,8 +76,12 @@ def _euler_quat(angles, order: str) -> Quaternion:
         parts.reverse()
     w, x, y, z = parts[0]
     for b0, b1, b2, b3 in parts[1:]:  # Hamilton product, composing like the matrices
-        w, x, y, z = (w * b0 - x * b1 - y * b2 - z * b3, w * b1 + x * b0 + y * b3 - z * b2,
-                      w * b2 - x * b3 + y * b0 + z * b1, w * b3 + x * b2 - y * b1 + z * b0)
+        w, x, y, z = (
+            w * b0 - x * b1 - y * b2 - z * b3,
+            w * b1 + x * b0 + y * b3 - z * b2,
+            w * b2 - x * b3 + y * b0 + z * b1,
+            w * b3 + x * b2 - y * b1 + z * b0,
+        )
     return Quaternion(w, x, y, z)
 
 
@@ -95,18 +105,32 @@ class Transform(Group):
 
     type_name = "transform"
 
-    def __init__(self, children=(), *, translation=(0.0, 0.0, 0.0), rotation=None, scale=1.0,
-                 center=(0.0, 0.0, 0.0), matrix=None, euler=None, order="XYZ", axis_angle=None,
-                 degrees=False, name=None):
+    def __init__(
+        self,
+        children=(),
+        *,
+        translation=(0.0, 0.0, 0.0),
+        rotation=None,
+        scale=1.0,
+        center=(0.0, 0.0, 0.0),
+        matrix=None,
+        euler=None,
+        order="XYZ",
+        axis_angle=None,
+        degrees=False,
+        name=None,
+    ):
         super().__init__(children, name=name)
-        given = [k for k, v in (("rotation", rotation), ("euler", euler),
-                                ("axis_angle", axis_angle), ("matrix", matrix)) if v is not None]
+        given = [
+            k
+            for k, v in (("rotation", rotation), ("euler", euler), ("axis_angle", axis_angle), ("matrix", matrix))
+            if v is not None
+        ]
         if len(given) > 1:
             raise SceneError(f"give the rotation once: {' and '.join(given)} were both given")
         self._general = None
         self._local = None
-        self._t, self._s, self._c = _vec("translation", translation), _vec("scale", scale, True), \
-            _vec("center", center)
+        self._t, self._s, self._c = _vec("translation", translation), _vec("scale", scale, True), _vec("center", center)
         self._q = Quaternion()
         if rotation is not None:
             self.rotation = rotation
@@ -168,8 +192,10 @@ class Transform(Group):
 
     def _trs(self, what):
         if self._general is not None:
-            raise SceneError(f"{self!r} holds a general matrix (a shear or a projection): it has "
-                             f"no {what} to read or set; set .matrix instead")
+            raise SceneError(
+                f"{self!r} holds a general matrix (a shear or a projection): it has "
+                f"no {what} to read or set; set .matrix instead"
+            )
 
     # --- parts ----------------------------------------------------------------------------
     @property
@@ -225,7 +251,7 @@ class Transform(Group):
         self._changed()
 
     # --- rotation conversions -------------------------------------------------------------
-    def set_euler(self, angles, order: str = "XYZ", degrees: bool = False) -> "Transform":
+    def set_euler(self, angles, order: str = "XYZ", degrees: bool = False) -> Transform:
         """Set the rotation from Tait-Bryan angles (3,) in ``order`` (see durer.math.euler)."""
         a = _vec("euler angles", angles)
         self.rotation = _euler_quat(np.radians(a) if degrees else a, order)
@@ -236,7 +262,7 @@ class Transform(Group):
         a = self.rotation.to_euler(order)
         return np.degrees(a) if degrees else a
 
-    def set_axis_angle(self, axis, angle: float, degrees: bool = False) -> "Transform":
+    def set_axis_angle(self, axis, angle: float, degrees: bool = False) -> Transform:
         """Set the rotation to ``angle`` about ``axis`` (3,), any nonzero length."""
         axis = _vec("rotation axis", axis)
         if np.linalg.norm(axis) < 1e-12:
@@ -250,7 +276,7 @@ class Transform(Group):
         axis, angle = self.rotation.to_axis_angle()
         return axis, (float(np.degrees(angle)) if degrees else angle)
 
-    def look_at(self, target, up=(0.0, 1.0, 0.0)) -> "Transform":
+    def look_at(self, target, up=(0.0, 1.0, 0.0)) -> Transform:
         """Turn so that the node's -Z points at ``target`` (3,) in the parent's frame, its +Y
         towards ``up``: how a camera or a light is aimed."""
         f = _vec("target", target) - self.translation
@@ -265,5 +291,10 @@ class Transform(Group):
     def params(self) -> dict:
         if self._general is not None:
             return {"matrix": self._general.tolist(), **super().params()}
-        return {"translation": self._t.tolist(), "rotation": self._q.array.tolist(),
-                "scale": self._s.tolist(), "center": self._c.tolist(), **super().params()}
+        return {
+            "translation": self._t.tolist(),
+            "rotation": self._q.array.tolist(),
+            "scale": self._s.tolist(),
+            "center": self._c.tolist(),
+            **super().params(),
+        }

@@ -61,7 +61,7 @@ class Node:
         return IDENTITY
 
     @property
-    def root(self) -> "Node":
+    def root(self) -> Node:
         node = self
         while node._parent is not None:
             node = node._parent
@@ -185,8 +185,9 @@ class Group(Node):
         if not isinstance(node, Node):
             raise SceneError(f"a group's children must be nodes, got {type(node).__name__}")
         if node._parent is not None:
-            raise SceneError(f"{node!r} already has a parent; remove it there first (shapes may "
-                             "share one mesh instead of one node)")
+            raise SceneError(
+                f"{node!r} already has a parent; remove it there first (shapes may share one mesh instead of one node)"
+            )
         if node is self or any(a is node for a in _ancestors(self)):
             raise SceneError(f"adding {node!r} under {self!r} would make a cycle")
         self._children.insert(index, node)
@@ -227,5 +228,3 @@ def _ancestors(node):
     while node is not None:
         yield node
         node = node._parent
-
-

@@ -50,6 +50,7 @@ def shapes_in_world(desc):
             out.append((owner, world, node["mesh"]))
         for c in node.get("children", ()):
             walk(c, world, owner)
+
     walk(desc["root"], np.eye(4), None)
     return out
 
@@ -62,22 +63,32 @@ class Blob:
 
     def view(self, raw: bytes, stride=None):
         self.data += b"\0" * (-len(self.data) % 4)
-        self.views.append(pygltflib.BufferView(buffer=0, byteOffset=len(self.data), byteLength=len(raw),
-                                               byteStride=stride))
+        self.views.append(
+            pygltflib.BufferView(buffer=0, byteOffset=len(self.data), byteLength=len(raw), byteStride=stride)
+        )
         self.data += raw
         return len(self.views) - 1
 
     def accessor(self, values, ctype, kind, *, view=None, offset=0, normalized=None, count=None, **kw):
         if view is None:
             view = self.view(np.ascontiguousarray(values).tobytes())
-        self.accessors.append(pygltflib.Accessor(bufferView=view, byteOffset=offset, componentType=ctype,
-                                                 count=count if count is not None else len(values),
-                                                 type=kind, normalized=normalized, **kw))
+        self.accessors.append(
+            pygltflib.Accessor(
+                bufferView=view,
+                byteOffset=offset,
+                componentType=ctype,
+                count=count if count is not None else len(values),
+                type=kind,
+                normalized=normalized,
+                **kw,
+            )
+        )
         return len(self.accessors) - 1
 
     def gltf(self, **parts):
-        g = pygltflib.GLTF2(asset=pygltflib.Asset(version="2.0"), bufferViews=self.views,
-                            accessors=self.accessors, **parts)
+        g = pygltflib.GLTF2(
+            asset=pygltflib.Asset(version="2.0"), bufferViews=self.views, accessors=self.accessors, **parts
+        )
         g.buffers = [pygltflib.Buffer(byteLength=len(self.data))]
         g.set_binary_blob(self.data)
         return g
@@ -100,8 +111,13 @@ def test_trimesh_hierarchy_world_placement_and_geometry(tmp_path):
     box, ball = trimesh.creation.box((1, 2, 3)), trimesh.creation.icosphere(1)
     sc = trimesh.Scene()
     sc.add_geometry(box, node_name="a", geom_name="box", transform=T.translation_matrix([1, 0, 0]))
-    sc.add_geometry(ball, node_name="b", geom_name="ball", parent_node_name="a",
-                    transform=T.rotation_matrix(0.5, [0, 1, 0]) @ T.translation_matrix([0, 2, 0]))
+    sc.add_geometry(
+        ball,
+        node_name="b",
+        geom_name="ball",
+        parent_node_name="a",
+        transform=T.rotation_matrix(0.5, [0, 1, 0]) @ T.translation_matrix([0, 2, 0]),
+    )
     sc.add_geometry(box, node_name="c", geom_name="box", parent_node_name="b", transform=T.scale_matrix(2.0))
     path = tmp_path / "t.glb"
     path.write_bytes(sc.export(file_type="glb"))
@@ -118,12 +134,31 @@ def test_trimesh_hierarchy_world_placement_and_geometry(tmp_path):
 
 def test_durer_output_read_by_trimesh(tmp_path):
     torus = prim.torus(1.0, 0.3, 16, 8)
-    desc = {"type": "scene", "meshes": {"ring": {"type": "mesh", "data": torus}}, "root": {"type": "group", "children": [
-        {"type": "transform", "name": "outer", "translation": [1, 2, 3], "rotation": [0.8, 0.6, 0, 0],
-         "scale": [2, 2, 2], "children": [
-             {"type": "shape", "mesh": "ring"},
-             {"type": "transform", "name": "inner", "translation": [0, 0, -4], "children": [
-                 {"type": "shape", "mesh": "ring"}]}]}]}}
+    desc = {
+        "type": "scene",
+        "meshes": {"ring": {"type": "mesh", "data": torus}},
+        "root": {
+            "type": "group",
+            "children": [
+                {
+                    "type": "transform",
+                    "name": "outer",
+                    "translation": [1, 2, 3],
+                    "rotation": [0.8, 0.6, 0, 0],
+                    "scale": [2, 2, 2],
+                    "children": [
+                        {"type": "shape", "mesh": "ring"},
+                        {
+                            "type": "transform",
+                            "name": "inner",
+                            "translation": [0, 0, -4],
+                            "children": [{"type": "shape", "mesh": "ring"}],
+                        },
+                    ],
+                }
+            ],
+        },
+    }
     path = tmp_path / "o.glb"
     write_gltf(desc, path)
     sc = trimesh.load(path)
@@ -170,9 +205,18 @@ def handmade(tmp_path):
     # a sparse accessor: zeros, with vertices 1 and 2 replaced
     sp_idx = b.view(np.array([1, 2], np.uint16).tobytes())
     sp_val = b.view(np.array([[5, 0, 0], [0, 5, 0]], np.float32).tobytes())
-    sparse = b.accessor(None, 5126, "VEC3", view=None, count=3, sparse=pygltflib.Sparse(
-        count=2, indices=pygltflib.AccessorSparseIndices(bufferView=sp_idx, componentType=5123),
-        values=pygltflib.AccessorSparseValues(bufferView=sp_val)))
+    sparse = b.accessor(
+        None,
+        5126,
+        "VEC3",
+        view=None,
+        count=3,
+        sparse=pygltflib.Sparse(
+            count=2,
+            indices=pygltflib.AccessorSparseIndices(bufferView=sp_idx, componentType=5123),
+            values=pygltflib.AccessorSparseValues(bufferView=sp_val),
+        ),
+    )
     b.accessors[sparse].bufferView = None
     image = np.zeros((4, 8, 3), np.uint8)
     image[:, :4] = (200, 10, 10)
@@ -183,49 +227,96 @@ def handmade(tmp_path):
     quats = Rotation.from_euler("y", [[0], [90], [180]], degrees=True).as_quat().astype(np.float32)  # x y z w
     turn = b.accessor(quats, 5126, "VEC4")
     # CUBICSPLINE: (in-tangent, value, out-tangent) per key
-    cubic = np.array([[0, 0, 0], [1, 1, 1], [3, 3, 3], [1, 1, 1], [2, 2, 2], [5, 5, 5],
-                      [3, 3, 3], [3, 3, 3], [0, 0, 0]], np.float32)
+    cubic = np.array(
+        [[0, 0, 0], [1, 1, 1], [3, 3, 3], [1, 1, 1], [2, 2, 2], [5, 5, 5], [3, 3, 3], [3, 3, 3], [0, 0, 0]], np.float32
+    )
     grow = b.accessor(cubic, 5126, "VEC3")
     G = pygltflib
     g = b.gltf(
-        scene=0, scenes=[G.Scene(name="hand", nodes=[0, 4, 5, 6, 7])],
-        nodes=[G.Node(name="quad", mesh=0, translation=[0, 0, -3], children=[1, 2, 3]),
-               G.Node(name="strip", mesh=1, rotation=[0, 0, 0.6, 0.8]),
-               G.Node(name="copy", mesh=0, scale=[2, 2, 2]),
-               G.Node(name="sparse", mesh=2),
-               G.Node(name="eye", camera=0, translation=[0, 1, 5]),
-               G.Node(name="top", camera=1),
-               G.Node(name="lamp", extensions={"KHR_lights_punctual": {"light": 2}},
-                      rotation=Rotation.from_euler("x", -90, degrees=True).as_quat().tolist()),
-               G.Node(name="sun", extensions={"KHR_lights_punctual": {"light": 0}})],
-        meshes=[G.Mesh(name="quad", primitives=[
-                    G.Primitive(attributes=G.Attributes(POSITION=p_acc, NORMAL=n_acc, COLOR_0=c_acc,
-                                                        TEXCOORD_0=t_acc), indices=i_acc, material=0)]),
-                G.Mesh(name="strips", primitives=[
+        scene=0,
+        scenes=[G.Scene(name="hand", nodes=[0, 4, 5, 6, 7])],
+        nodes=[
+            G.Node(name="quad", mesh=0, translation=[0, 0, -3], children=[1, 2, 3]),
+            G.Node(name="strip", mesh=1, rotation=[0, 0, 0.6, 0.8]),
+            G.Node(name="copy", mesh=0, scale=[2, 2, 2]),
+            G.Node(name="sparse", mesh=2),
+            G.Node(name="eye", camera=0, translation=[0, 1, 5]),
+            G.Node(name="top", camera=1),
+            G.Node(
+                name="lamp",
+                extensions={"KHR_lights_punctual": {"light": 2}},
+                rotation=Rotation.from_euler("x", -90, degrees=True).as_quat().tolist(),
+            ),
+            G.Node(name="sun", extensions={"KHR_lights_punctual": {"light": 0}}),
+        ],
+        meshes=[
+            G.Mesh(
+                name="quad",
+                primitives=[
+                    G.Primitive(
+                        attributes=G.Attributes(POSITION=p_acc, NORMAL=n_acc, COLOR_0=c_acc, TEXCOORD_0=t_acc),
+                        indices=i_acc,
+                        material=0,
+                    )
+                ],
+            ),
+            G.Mesh(
+                name="strips",
+                primitives=[
                     G.Primitive(attributes=G.Attributes(POSITION=strip_pos), mode=5),
                     G.Primitive(attributes=G.Attributes(POSITION=strip_pos), mode=6),
-                    G.Primitive(attributes=G.Attributes(POSITION=strip_pos), indices=line_idx, mode=1)]),
-                G.Mesh(primitives=[G.Primitive(attributes=G.Attributes(POSITION=sparse))])],
-        materials=[G.Material(name="paint", pbrMetallicRoughness=G.PbrMetallicRoughness(
-            baseColorFactor=[0.5, 0.25, 1.0, 0.5], metallicFactor=0.0, roughnessFactor=0.5,
-            baseColorTexture=G.TextureInfo(index=0)), emissiveFactor=[0.1, 0.2, 0.3],
-            alphaMode="BLEND", doubleSided=True)],
-        textures=[G.Texture(source=0, sampler=0)], images=[G.Image(bufferView=img_view, mimeType="image/png")],
+                    G.Primitive(attributes=G.Attributes(POSITION=strip_pos), indices=line_idx, mode=1),
+                ],
+            ),
+            G.Mesh(primitives=[G.Primitive(attributes=G.Attributes(POSITION=sparse))]),
+        ],
+        materials=[
+            G.Material(
+                name="paint",
+                pbrMetallicRoughness=G.PbrMetallicRoughness(
+                    baseColorFactor=[0.5, 0.25, 1.0, 0.5],
+                    metallicFactor=0.0,
+                    roughnessFactor=0.5,
+                    baseColorTexture=G.TextureInfo(index=0),
+                ),
+                emissiveFactor=[0.1, 0.2, 0.3],
+                alphaMode="BLEND",
+                doubleSided=True,
+            )
+        ],
+        textures=[G.Texture(source=0, sampler=0)],
+        images=[G.Image(bufferView=img_view, mimeType="image/png")],
         samplers=[G.Sampler(magFilter=9728, minFilter=9728, wrapS=33071, wrapT=33071)],
-        cameras=[G.Camera(type="perspective", perspective=G.Perspective(yfov=0.8, aspectRatio=1.5, znear=0.1, zfar=50)),
-                 G.Camera(type="orthographic", orthographic=G.Orthographic(xmag=4, ymag=3, znear=0.5, zfar=20))],
+        cameras=[
+            G.Camera(type="perspective", perspective=G.Perspective(yfov=0.8, aspectRatio=1.5, znear=0.1, zfar=50)),
+            G.Camera(type="orthographic", orthographic=G.Orthographic(xmag=4, ymag=3, znear=0.5, zfar=20)),
+        ],
         extensionsUsed=["KHR_lights_punctual"],
-        extensions={"KHR_lights_punctual": {"lights": [
-            {"type": "directional", "name": "sun", "intensity": 3.0, "color": [1, 0.9, 0.8]},
-            {"type": "point", "intensity": 20.0},
-            {"type": "spot", "name": "lamp", "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.6}}]}},
-        animations=[G.Animation(name="move", samplers=[
-            G.AnimationSampler(input=times, output=move, interpolation="LINEAR"),
-            G.AnimationSampler(input=times, output=turn, interpolation="STEP"),
-            G.AnimationSampler(input=times, output=grow, interpolation="CUBICSPLINE")], channels=[
-            G.AnimationChannel(sampler=0, target=G.AnimationChannelTarget(node=0, path="translation")),
-            G.AnimationChannel(sampler=1, target=G.AnimationChannelTarget(node=1, path="rotation")),
-            G.AnimationChannel(sampler=2, target=G.AnimationChannelTarget(node=2, path="scale"))])])
+        extensions={
+            "KHR_lights_punctual": {
+                "lights": [
+                    {"type": "directional", "name": "sun", "intensity": 3.0, "color": [1, 0.9, 0.8]},
+                    {"type": "point", "intensity": 20.0},
+                    {"type": "spot", "name": "lamp", "spot": {"innerConeAngle": 0.2, "outerConeAngle": 0.6}},
+                ]
+            }
+        },
+        animations=[
+            G.Animation(
+                name="move",
+                samplers=[
+                    G.AnimationSampler(input=times, output=move, interpolation="LINEAR"),
+                    G.AnimationSampler(input=times, output=turn, interpolation="STEP"),
+                    G.AnimationSampler(input=times, output=grow, interpolation="CUBICSPLINE"),
+                ],
+                channels=[
+                    G.AnimationChannel(sampler=0, target=G.AnimationChannelTarget(node=0, path="translation")),
+                    G.AnimationChannel(sampler=1, target=G.AnimationChannelTarget(node=1, path="rotation")),
+                    G.AnimationChannel(sampler=2, target=G.AnimationChannelTarget(node=2, path="scale")),
+                ],
+            )
+        ],
+    )
     path = save_glb(g, tmp_path / "hand.glb")
     return path, image
 
@@ -238,6 +329,7 @@ def by_name(desc):
             out.setdefault(n["name"], n)
         for c in n.get("children", ()):
             walk(c)
+
     walk(desc["root"])
     return out
 
@@ -309,30 +401,84 @@ def scene_to_write():
     torus = prim.torus(1.0, 0.3, 12, 6)
     rng = np.random.default_rng(3)
     colours = rng.uniform(0, 1, (torus.n_vertices, 4))
-    painted = type(torus)(torus.vertices, torus.faces, normals=torus.vertex_normals, uvs=torus.uvs,
-                          colors=colours, name="painted")
+    painted = type(torus)(
+        torus.vertices, torus.faces, normals=torus.vertex_normals, uvs=torus.uvs, colors=colours, name="painted"
+    )
     tex = rng.integers(0, 256, (6, 5, 3)).astype(np.uint8)
-    return {"type": "scene", "name": "trip",
-            "materials": {"gold": {"color": [0.9, 0.6, 0.1], "ka": 0.3, "kd": 0.6, "ks": 0.7, "shininess": 48.0,
-                                   "specular": "blinn", "specular_color": [1.0, 0.8, 0.5], "texture": tex,
-                                   "filter": "bilinear", "wrap": "clamp", "name": "gold"}},
-            "meshes": {"ring": {"type": "mesh", "data": painted}},
-            "active_camera": "cam",
-            "root": {"type": "group", "children": [
+    return {
+        "type": "scene",
+        "name": "trip",
+        "materials": {
+            "gold": {
+                "color": [0.9, 0.6, 0.1],
+                "ka": 0.3,
+                "kd": 0.6,
+                "ks": 0.7,
+                "shininess": 48.0,
+                "specular": "blinn",
+                "specular_color": [1.0, 0.8, 0.5],
+                "texture": tex,
+                "filter": "bilinear",
+                "wrap": "clamp",
+                "name": "gold",
+            }
+        },
+        "meshes": {"ring": {"type": "mesh", "data": painted}},
+        "active_camera": "cam",
+        "root": {
+            "type": "group",
+            "children": [
                 {"type": "light", "light": {"type": "ambient", "intensity": 0.3, "name": "sky"}, "name": "sky"},
-                {"type": "transform", "name": "rig", "id": "r", "translation": [0.5, 1.5, -2.5],
-                 "rotation": Rotation.from_euler("xyz", [10, 20, 30], degrees=True).as_quat()[[3, 0, 1, 2]].tolist(),
-                 "scale": [1.0, 2.0, 0.5], "children": [
-                     {"type": "shape", "mesh": "ring", "material": "gold"},
-                     {"type": "camera", "name": "cam", "fov_y_deg": 50.0, "near": 0.2, "far": 80.0},
-                     {"type": "light", "name": "key", "light": {
-                         "type": "spot", "position": [1.0, 2.0, 3.0], "direction": [0.0, -1.0, 0.5],
-                         "cutoff_deg": 25.0, "exponent": 12.0, "attenuation": [1.0, 0.1, 0.01], "name": "key"}}]}]},
-            "animations": [{"name": "go", "tracks": [
-                {"target": "r", "property": "translation", "times": [0.0, 0.5, 2.0],
-                 "values": [[0, 0, 0], [1, 2, 3], [0, 0, 1]], "interpolation": "catmull-rom", "after": "loop"},
-                {"target": "rig", "property": "rotation", "times": [0.0, 1.0],
-                 "values": [[1, 0, 0, 0], [0, 0, 1, 0]], "interpolation": "slerp"}]}]}
+                {
+                    "type": "transform",
+                    "name": "rig",
+                    "id": "r",
+                    "translation": [0.5, 1.5, -2.5],
+                    "rotation": Rotation.from_euler("xyz", [10, 20, 30], degrees=True).as_quat()[[3, 0, 1, 2]].tolist(),
+                    "scale": [1.0, 2.0, 0.5],
+                    "children": [
+                        {"type": "shape", "mesh": "ring", "material": "gold"},
+                        {"type": "camera", "name": "cam", "fov_y_deg": 50.0, "near": 0.2, "far": 80.0},
+                        {
+                            "type": "light",
+                            "name": "key",
+                            "light": {
+                                "type": "spot",
+                                "position": [1.0, 2.0, 3.0],
+                                "direction": [0.0, -1.0, 0.5],
+                                "cutoff_deg": 25.0,
+                                "exponent": 12.0,
+                                "attenuation": [1.0, 0.1, 0.01],
+                                "name": "key",
+                            },
+                        },
+                    ],
+                },
+            ],
+        },
+        "animations": [
+            {
+                "name": "go",
+                "tracks": [
+                    {
+                        "target": "r",
+                        "property": "translation",
+                        "times": [0.0, 0.5, 2.0],
+                        "values": [[0, 0, 0], [1, 2, 3], [0, 0, 1]],
+                        "interpolation": "catmull-rom",
+                        "after": "loop",
+                    },
+                    {
+                        "target": "rig",
+                        "property": "rotation",
+                        "times": [0.0, 1.0],
+                        "values": [[1, 0, 0, 0], [0, 0, 1, 0]],
+                        "interpolation": "slerp",
+                    },
+                ],
+            }
+        ],
+    }
 
 
 @pytest.mark.parametrize("name,embed", [("t.glb", True), ("t.gltf", True), ("t.gltf", False)])
@@ -349,8 +495,12 @@ def test_round_trip(tmp_path, name, embed):
         assert np.allclose(rig[key], desc["root"]["children"][1][key], rtol=0, atol=1e-15)
     shape = next(c for c in rig["children"] if c["type"] == "shape")
     mesh, src = back["meshes"][shape["mesh"]]["data"], desc["meshes"]["ring"]["data"]
-    for a, b in ((mesh.vertices, src.vertices), (mesh.normals, src.normals), (mesh.uvs, src.uvs),
-                 (mesh.colors, src.colors)):
+    for a, b in (
+        (mesh.vertices, src.vertices),
+        (mesh.normals, src.normals),
+        (mesh.uvs, src.uvs),
+        (mesh.colors, src.colors),
+    ):
         assert np.allclose(a, b, **F32)
     assert np.array_equal(mesh.faces, src.faces)
     mat = back["materials"][shape["material"]]
@@ -364,8 +514,12 @@ def test_round_trip(tmp_path, name, embed):
     light = key["children"][0]["light"] if key["type"] == "transform" else key["light"]
     for k in ("cutoff_deg", "exponent", "attenuation"):
         assert light[k] == pytest.approx(desc["root"]["children"][1]["children"][2]["light"][k])
-    assert back["root"]["children"][0]["light"] == {"type": "ambient", "color": [1.0, 1.0, 1.0],
-                                                   "intensity": 0.3, "name": "sky"}
+    assert back["root"]["children"][0]["light"] == {
+        "type": "ambient",
+        "color": [1.0, 1.0, 1.0],
+        "intensity": 0.3,
+        "name": "sky",
+    }
     assert back["active_camera"] == "cam"
     tracks = back["animations"][0]["tracks"]
     assert tracks[0]["interpolation"] == "catmull-rom" and tracks[0]["after"] == "loop"
@@ -376,13 +530,20 @@ def test_round_trip(tmp_path, name, embed):
 def test_mesh_file_materials_become_primitives(tmp_path):
     from durer.geometry.mesh import MeshMaterial, concatenate
 
-    a = type(prim.box(1.0))(prim.box(1.0).vertices, prim.box(1.0).faces,
-                            materials=[MeshMaterial("red", kd=(1, 0, 0))], face_groups=np.zeros(12, int))
-    b = type(a)(a.vertices + 3, a.faces, materials=[MeshMaterial("blue", kd=(0, 0, 1), ns=50)],
-                face_groups=np.zeros(12, int))
+    a = type(prim.box(1.0))(
+        prim.box(1.0).vertices,
+        prim.box(1.0).faces,
+        materials=[MeshMaterial("red", kd=(1, 0, 0))],
+        face_groups=np.zeros(12, int),
+    )
+    b = type(a)(
+        a.vertices + 3, a.faces, materials=[MeshMaterial("blue", kd=(0, 0, 1), ns=50)], face_groups=np.zeros(12, int)
+    )
     both = concatenate([a, b])
-    desc = {"type": "scene", "root": {"type": "group", "children": [
-        {"type": "shape", "geometry": {"type": "mesh", "data": both}}]}}
+    desc = {
+        "type": "scene",
+        "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "mesh", "data": both}}]},
+    }
     write_gltf(desc, tmp_path / "m.glb")
     back = read_gltf(tmp_path / "m.glb")
     shapes = [c for n in back["root"]["children"] for c in n["children"]]
@@ -393,11 +554,21 @@ def test_mesh_file_materials_become_primitives(tmp_path):
 def test_bump_maps_travel_in_extras(tmp_path):
     rng = np.random.default_rng(7)
     colours, heights = rng.integers(0, 256, (4, 6, 3)).astype(np.uint8), rng.integers(0, 256, (5, 3)).astype(np.uint8)
-    desc = {"type": "scene", "materials": {"rough": {"name": "rough", "texture": colours, "normal_map": heights,
-                                                     "normal_map_kind": "bump", "bump_scale": 0.3,
-                                                     "filter": "nearest", "wrap": "clamp"}},
-            "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "box"},
-                                                      "material": "rough"}]}}
+    desc = {
+        "type": "scene",
+        "materials": {
+            "rough": {
+                "name": "rough",
+                "texture": colours,
+                "normal_map": heights,
+                "normal_map_kind": "bump",
+                "bump_scale": 0.3,
+                "filter": "nearest",
+                "wrap": "clamp",
+            }
+        },
+        "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "box"}, "material": "rough"}]},
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         write_gltf(desc, tmp_path / "b.glb")
@@ -419,8 +590,7 @@ def test_mesh_file_materials_keep_how_durer_draws_them(tmp_path):
 
     box = prim.box(1.0)
     shiny = MeshMaterial("shiny", ka=(0.1, 0.05, 0.0), kd=(0.5, 0.2, 0.1), ks=(0.9, 0.8, 0.7), ns=60.0)
-    mesh = type(box)(box.vertices, box.faces, materials=[shiny, None],
-                     face_groups=np.repeat([0, 1], [6, 6]))
+    mesh = type(box)(box.vertices, box.faces, materials=[shiny, None], face_groups=np.repeat([0, 1], [6, 6]))
     save_scene(Scene(Group([Shape(mesh)])), tmp_path / "m.glb")
     shapes = [n for n in load_scene(tmp_path / "m.glb").root.traverse() if isinstance(n, Shape)]
     assert [s.geometry.n_faces for s in shapes] == [6, 6]
@@ -461,12 +631,17 @@ def test_strips_and_fans_against_the_spec_formulas(n):
 # --- errors ------------------------------------------------------------------------------------
 def minimal(**changes):
     data = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0]], np.float32).tobytes()
-    doc = {"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": [{"mesh": 0}],
-           "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-           "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
-           "bufferViews": [{"buffer": 0, "byteLength": 36}],
-           "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64," +
-                        base64.b64encode(data).decode()}]}
+    doc = {
+        "asset": {"version": "2.0"},
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3"}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [
+            {"byteLength": 36, "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}
+        ],
+    }
     for path, value in changes.items():
         *head, last = path.split(".")
         target = doc
@@ -484,26 +659,41 @@ def test_minimal_file_reads():
     assert desc["meshes"]["mesh0"]["data"].n_faces == 1
 
 
-@pytest.mark.parametrize("changes,error,words", [
-    ({"meshes.0.primitives.0.attributes.POSITION": 7}, SceneError,
-     "m.gltf: meshes[0].primitives[0].attributes.POSITION: accessor 7 out of range (1 accessors)"),
-    ({"nodes.0.mesh": 3}, SceneError, "m.gltf: nodes[0]: mesh 3 out of range (1 meshes)"),
-    ({"meshes.0.primitives.0.attributes": {}}, SceneError, "meshes[0].primitives[0].attributes: missing POSITION"),
-    ({"meshes.0.primitives.0.indices": 0}, SceneError, "indices: must be a SCALAR accessor"),
-    ({"accessors.0.count": 4}, MeshFormatError, "accessors[0]: 4 elements need 48 bytes"),
-    ({"bufferViews.0.byteLength": 40}, MeshFormatError, "bufferViews[0]: bytes 0..40 lie outside the buffer"),
-    ({"accessors.0.componentType": 5127}, SceneError, "accessors[0]: unknown componentType 5127"),
-    ({"asset.version": "1.0"}, SceneError, "glTF version 1.0 is not supported"),
-    ({"extensionsRequired": ["KHR_draco_mesh_compression"]}, SceneError, "KHR_draco_mesh_compression not supported"),
-    ({"buffers.0.uri": "missing.bin"}, MeshFormatError, "buffers[0]: cannot read 'missing.bin'"),
-    ({"nodes.0.children": [0]}, SceneError, "nodes[0]: is used twice in the hierarchy"),
-    ({"meshes.0.primitives.0.mode": 9}, SceneError, "unknown mode 9"),
-    ({"cameras": [{"type": "perspective", "perspective": {"yfov": "wide", "znear": 0.1}}],
-      "nodes.0.camera": 0}, SceneError, "cameras[0].perspective: yfov must be a finite number, got 'wide'"),
-    ({"materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1, 0]}}],
-      "meshes.0.primitives.0.material": 0}, SceneError,
-     "materials[0].pbrMetallicRoughness: baseColorFactor must be 4 finite numbers"),
-])
+@pytest.mark.parametrize(
+    "changes,error,words",
+    [
+        (
+            {"meshes.0.primitives.0.attributes.POSITION": 7},
+            SceneError,
+            "m.gltf: meshes[0].primitives[0].attributes.POSITION: accessor 7 out of range (1 accessors)",
+        ),
+        ({"nodes.0.mesh": 3}, SceneError, "m.gltf: nodes[0]: mesh 3 out of range (1 meshes)"),
+        ({"meshes.0.primitives.0.attributes": {}}, SceneError, "meshes[0].primitives[0].attributes: missing POSITION"),
+        ({"meshes.0.primitives.0.indices": 0}, SceneError, "indices: must be a SCALAR accessor"),
+        ({"accessors.0.count": 4}, MeshFormatError, "accessors[0]: 4 elements need 48 bytes"),
+        ({"bufferViews.0.byteLength": 40}, MeshFormatError, "bufferViews[0]: bytes 0..40 lie outside the buffer"),
+        ({"accessors.0.componentType": 5127}, SceneError, "accessors[0]: unknown componentType 5127"),
+        ({"asset.version": "1.0"}, SceneError, "glTF version 1.0 is not supported"),
+        (
+            {"extensionsRequired": ["KHR_draco_mesh_compression"]},
+            SceneError,
+            "KHR_draco_mesh_compression not supported",
+        ),
+        ({"buffers.0.uri": "missing.bin"}, MeshFormatError, "buffers[0]: cannot read 'missing.bin'"),
+        ({"nodes.0.children": [0]}, SceneError, "nodes[0]: is used twice in the hierarchy"),
+        ({"meshes.0.primitives.0.mode": 9}, SceneError, "unknown mode 9"),
+        (
+            {"cameras": [{"type": "perspective", "perspective": {"yfov": "wide", "znear": 0.1}}], "nodes.0.camera": 0},
+            SceneError,
+            "cameras[0].perspective: yfov must be a finite number, got 'wide'",
+        ),
+        (
+            {"materials": [{"pbrMetallicRoughness": {"baseColorFactor": [1, 0]}}], "meshes.0.primitives.0.material": 0},
+            SceneError,
+            "materials[0].pbrMetallicRoughness: baseColorFactor must be 4 finite numbers",
+        ),
+    ],
+)
 def test_errors_name_the_json_path(changes, error, words):
     with pytest.raises(error) as info:
         parse_gltf(minimal(**changes), "m.gltf")
@@ -519,7 +709,9 @@ def test_index_out_of_range_and_container_errors(tmp_path):
     doc["bufferViews"].append({"buffer": 0, "byteOffset": 36, "byteLength": 6})
     doc["accessors"].append({"bufferView": 1, "componentType": 5123, "count": 3, "type": "SCALAR"})
     doc["meshes"][0]["primitives"][0]["indices"] = 1
-    with pytest.raises(MeshFormatError, match=r"meshes\[0\].primitives\[0\].indices: index 5 out of range \(3 vertices\)"):
+    with pytest.raises(
+        MeshFormatError, match=r"meshes\[0\].primitives\[0\].indices: index 5 out of range \(3 vertices\)"
+    ):
         parse_gltf(json.dumps(doc).encode(), "i.gltf")
     with pytest.raises(MeshFormatError, match="not valid JSON"):
         parse_gltf(b'{"asset": ', "j.gltf")
@@ -560,6 +752,7 @@ def test_writes_are_atomic(tmp_path, monkeypatch):
 
     def boom(doc, data):
         raise RuntimeError("disk full")
+
     monkeypatch.setattr(gltf_module, "_glb", boom)
     with pytest.raises(RuntimeError):
         write_gltf(scene_to_write(), path)
@@ -586,11 +779,23 @@ def test_damaged_json_raises_only_durer_errors(tmp_path):
 
     write_gltf(scene_to_write(), tmp_path / "f.gltf")
     box = {"type": "shape", "geometry": {"type": "box"}}
-    write_gltf({"type": "scene", "root": {"type": "group", "children": [
-        {"type": "switch", "which": 1, "children": [box, box]}, {"type": "lod", "ranges": [3.0], "children": [box, box]},
-        {"type": "light", "name": "lamp", "light": {"type": "point", "name": "lamp"}}]},
-        "animations": [{"tracks": [{"target": "lamp", "property": "intensity", "times": [0, 1],
-                                    "values": [1, 2]}]}]}, tmp_path / "g.gltf")
+    write_gltf(
+        {
+            "type": "scene",
+            "root": {
+                "type": "group",
+                "children": [
+                    {"type": "switch", "which": 1, "children": [box, box]},
+                    {"type": "lod", "ranges": [3.0], "children": [box, box]},
+                    {"type": "light", "name": "lamp", "light": {"type": "point", "name": "lamp"}},
+                ],
+            },
+            "animations": [
+                {"tracks": [{"target": "lamp", "property": "intensity", "times": [0, 1], "values": [1, 2]}]}
+            ],
+        },
+        tmp_path / "g.gltf",
+    )
     junk = [None, -1, 0, 7, 1e9, "x", [], {}, [1, 2], {"a": 1}, True, 0.5, float("nan")]
     rng = random.Random(5)
     for name in ("f.gltf", "g.gltf"):
@@ -617,8 +822,15 @@ class Sample:
 
     def __init__(self):
         self.data = b""
-        self.doc = {"asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": []}], "nodes": [],
-                    "meshes": [], "accessors": [], "bufferViews": []}
+        self.doc = {
+            "asset": {"version": "2.0"},
+            "scene": 0,
+            "scenes": [{"nodes": []}],
+            "nodes": [],
+            "meshes": [],
+            "accessors": [],
+            "bufferViews": [],
+        }
 
     def accessor(self, values, ctype=5126, kind=None):
         a = np.asarray(values, {5126: np.float32, 5123: np.uint16}[ctype])
@@ -626,8 +838,9 @@ class Sample:
         self.doc["bufferViews"].append({"buffer": 0, "byteOffset": len(self.data), "byteLength": a.nbytes})
         self.data += a.tobytes()
         kind = kind or {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4"}[a.shape[1] if a.ndim == 2 else 1]
-        self.doc["accessors"].append({"bufferView": len(self.doc["bufferViews"]) - 1, "componentType": ctype,
-                                      "count": len(a), "type": kind})
+        self.doc["accessors"].append(
+            {"bufferView": len(self.doc["bufferViews"]) - 1, "componentType": ctype, "count": len(a), "type": kind}
+        )
         return len(self.doc["accessors"]) - 1
 
     def node(self, **node):
@@ -636,8 +849,15 @@ class Sample:
         return len(self.doc["nodes"]) - 1
 
     def read(self, path="sample.gltf"):
-        doc = dict(self.doc, buffers=[{"byteLength": len(self.data), "uri":
-                                       "data:application/octet-stream;base64," + base64.b64encode(self.data).decode()}])
+        doc = dict(
+            self.doc,
+            buffers=[
+                {
+                    "byteLength": len(self.data),
+                    "uri": "data:application/octet-stream;base64," + base64.b64encode(self.data).decode(),
+                }
+            ],
+        )
         return parse_gltf(json.dumps(doc).encode(), path)
 
 
@@ -670,8 +890,11 @@ def test_primitive_without_material_gets_the_gltf_default_material():
         got = only_material(triangle(indexed=indexed).read())
         # glTF 2.0, 3.9.6: no material means baseColorFactor (1, 1, 1, 1), metallic 1, roughness 1
         assert got == only_material(triangle({}).read())  # the same as an empty material
-        assert got == only_material(triangle({"pbrMetallicRoughness": {
-            "baseColorFactor": [1, 1, 1, 1], "metallicFactor": 1, "roughnessFactor": 1}}).read())
+        assert got == only_material(
+            triangle(
+                {"pbrMetallicRoughness": {"baseColorFactor": [1, 1, 1, 1], "metallicFactor": 1, "roughnessFactor": 1}}
+            ).read()
+        )
         m = Material(**got)
         assert m.color == (1.0, 1.0, 1.0) and m.kd == 1.0 and m.ks == 0.0  # white, Lambertian
         assert m.color != Material().color  # not durer's grey default
@@ -686,8 +909,12 @@ def test_triangle_without_material_renders_white():
     desc = triangle().read()
     desc["root"]["children"] += [
         {"type": "light", "light": {"type": "directional", "direction": [0.0, 0.0, -1.0]}},
-        {"type": "transform", "translation": [0.3, 0.3, 2.0], "children": [
-            {"type": "camera", "name": "eye", "fov_y_deg": 10.0}]}]
+        {
+            "type": "transform",
+            "translation": [0.3, 0.3, 2.0],
+            "children": [{"type": "camera", "name": "eye", "fov_y_deg": 10.0}],
+        },
+    ]
     fb = durer.render(build_scene(desc), width=9, height=9)
     assert fb.color[4, 4] == pytest.approx([1.0, 1.0, 1.0], abs=1e-5)
 
@@ -695,8 +922,7 @@ def test_triangle_without_material_renders_white():
 def test_durer_default_material_is_written_and_read_back_as_none(tmp_path):
     from durer.scene.build import build_scene
 
-    desc = {"type": "scene", "root": {"type": "group", "children": [
-        {"type": "shape", "geometry": {"type": "sphere"}}]}}
+    desc = {"type": "scene", "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "sphere"}}]}}
     write_gltf(desc, tmp_path / "d.gltf")
     doc = json.loads((tmp_path / "d.gltf").read_text())
     (mat,) = doc["materials"]
@@ -711,11 +937,14 @@ def test_durer_default_material_is_written_and_read_back_as_none(tmp_path):
 def simple_morph(mesh_weights=None, node_weights=(), animate=False):
     """Khronos' SimpleMorph: a triangle, two POSITION targets moving its top vertex."""
     s = Sample()
-    targets = [{"POSITION": s.accessor([[0, 0, 0], [0, 0, 0], [0, 1, 0]]),
-                "NORMAL": s.accessor([[0, 0, 0], [0, 0, 0], [0, 1, -1]])},
-               {"POSITION": s.accessor([[0, 0, 0], [0, 0, 0], [1, 0, 0]])}]
-    attrs = {"POSITION": s.accessor([[0, 0, 0], [1, 0, 0], [0.5, 0.5, 0]]),
-             "NORMAL": s.accessor([[0, 0, 1]] * 3)}
+    targets = [
+        {
+            "POSITION": s.accessor([[0, 0, 0], [0, 0, 0], [0, 1, 0]]),
+            "NORMAL": s.accessor([[0, 0, 0], [0, 0, 0], [0, 1, -1]]),
+        },
+        {"POSITION": s.accessor([[0, 0, 0], [0, 0, 0], [1, 0, 0]])},
+    ]
+    attrs = {"POSITION": s.accessor([[0, 0, 0], [1, 0, 0], [0.5, 0.5, 0]]), "NORMAL": s.accessor([[0, 0, 1]] * 3)}
     mesh = {"primitives": [{"attributes": attrs, "targets": targets}]}
     if mesh_weights is not None:
         mesh["weights"] = mesh_weights
@@ -724,8 +953,12 @@ def simple_morph(mesh_weights=None, node_weights=(), animate=False):
     for w in node_weights:
         s.node(mesh=0, weights=w)
     if animate:
-        s.doc["animations"] = [{"samplers": [{"input": s.accessor([[0], [1]]), "output": s.accessor(
-            [[0], [1], [1], [0]])}], "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}]}]
+        s.doc["animations"] = [
+            {
+                "samplers": [{"input": s.accessor([[0], [1]]), "output": s.accessor([[0], [1], [1], [0]])}],
+                "channels": [{"sampler": 0, "target": {"node": 0, "path": "weights"}}],
+            }
+        ]
     return s
 
 
@@ -766,14 +999,18 @@ def textured_quad(samplers, textures):
     s.doc["images"] = [{"uri": "data:image/png;base64," + base64.b64encode(png).decode()}]
     s.doc["samplers"] = samplers
     s.doc["textures"] = [{"source": 0} if t is None else {"source": 0, "sampler": t} for t in textures]
-    s.doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}}
-                          for i in range(len(textures))]
+    s.doc["materials"] = [{"pbrMetallicRoughness": {"baseColorTexture": {"index": i}}} for i in range(len(textures))]
     pos = s.accessor([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]])
     uv = s.accessor([[0, 1], [1, 1], [1, 0], [0, 0]])
     idx = s.accessor([0, 1, 2, 0, 2, 3], 5123)
-    s.doc["meshes"].append({"primitives": [
-        {"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "indices": idx, "material": i}
-        for i in range(len(textures))]})
+    s.doc["meshes"].append(
+        {
+            "primitives": [
+                {"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "indices": idx, "material": i}
+                for i in range(len(textures))
+            ]
+        }
+    )
     s.node(mesh=0)
     return s
 
@@ -796,7 +1033,8 @@ def test_mirrored_repeat_is_one_clear_warning():
 def test_box_vertex_colors_and_texture_filters_read_without_warnings():
     s = triangle()
     s.doc["meshes"][0]["primitives"][0]["attributes"]["COLOR_0"] = s.accessor(
-        [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 0.5]])
+        [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 0.5]]
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         (mesh,) = drawn_meshes(s.read())
@@ -804,15 +1042,18 @@ def test_box_vertex_colors_and_texture_filters_read_without_warnings():
     assert np.array_equal(mesh.colors, [[1, 0, 0, 1], [0, 1, 0, 1], [0, 0, 1, 0.5]])
 
 
-@pytest.mark.parametrize("data,words", [
-    (b"", "e.glb: not a glTF or GLB file: it is empty"),
-    (b"  \n", "not a glTF or GLB file: it holds only white space"),
-    (b"\x89PNG\r\n\x1a\n" + bytes(12), r"it starts with b'\x89PNG\r\n\x1a\n\x00\x00"),
-    (b"\x89PNG\r\n\x1a\n" + bytes(12), "(it looks like a PNG image)"),
-    (b"name: scene\nnodes: []\n", "e.glb: not a glTF or GLB file: it starts with b'name: scene\\nnode'"),
-    (bytes(range(200, 230)), "not a glTF or GLB file: it starts with b'\\xc8\\xc9"),
-    (b'{"scenes": []}', "not a glTF file: JSON without the 'asset' object"),
-])
+@pytest.mark.parametrize(
+    "data,words",
+    [
+        (b"", "e.glb: not a glTF or GLB file: it is empty"),
+        (b"  \n", "not a glTF or GLB file: it holds only white space"),
+        (b"\x89PNG\r\n\x1a\n" + bytes(12), r"it starts with b'\x89PNG\r\n\x1a\n\x00\x00"),
+        (b"\x89PNG\r\n\x1a\n" + bytes(12), "(it looks like a PNG image)"),
+        (b"name: scene\nnodes: []\n", "e.glb: not a glTF or GLB file: it starts with b'name: scene\\nnode'"),
+        (bytes(range(200, 230)), "not a glTF or GLB file: it starts with b'\\xc8\\xc9"),
+        (b'{"scenes": []}', "not a glTF file: JSON without the 'asset' object"),
+    ],
+)
 def test_not_a_gltf_file_says_so(tmp_path, data, words):
     (tmp_path / "e.glb").write_bytes(data)
     with pytest.raises((SceneError, MeshFormatError)) as info:
@@ -822,8 +1063,11 @@ def test_not_a_gltf_file_says_so(tmp_path, data, words):
 
 
 def test_render_settings_stay_integers(tmp_path):
-    desc = {"type": "scene", "render": {"width": 800, "height": 600, "ssaa": 2, "background": [0, 0.5, 1]},
-            "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "box"}}]}}
+    desc = {
+        "type": "scene",
+        "render": {"width": 800, "height": 600, "ssaa": 2, "background": [0, 0.5, 1]},
+        "root": {"type": "group", "children": [{"type": "shape", "geometry": {"type": "box"}}]},
+    }
     write_gltf(desc, tmp_path / "r.glb")
     render = read_gltf(tmp_path / "r.glb")["render"]
     assert render == {"width": 800, "height": 600, "ssaa": 2, "background": [0.0, 0.5, 1.0]}
@@ -837,28 +1081,70 @@ def test_render_settings_stay_integers(tmp_path):
 
 
 def test_cameras_come_back_exactly(tmp_path):
-    desc = {"type": "scene", "root": {"type": "group", "children": [
-        {"type": "camera", "name": "wide", "fov_y_deg": 29.0, "near": 0.1, "far": 60.0},
-        {"type": "camera", "name": "shifted", "kind": "frustum", "left": -0.05, "right": 0.15,
-         "bottom": -0.1, "top": 0.08, "near": 0.1, "far": 50.0}]}}
+    desc = {
+        "type": "scene",
+        "root": {
+            "type": "group",
+            "children": [
+                {"type": "camera", "name": "wide", "fov_y_deg": 29.0, "near": 0.1, "far": 60.0},
+                {
+                    "type": "camera",
+                    "name": "shifted",
+                    "kind": "frustum",
+                    "left": -0.05,
+                    "right": 0.15,
+                    "bottom": -0.1,
+                    "top": 0.08,
+                    "near": 0.1,
+                    "far": 50.0,
+                },
+            ],
+        },
+    }
     assert math.degrees(math.radians(29.0)) != 29.0  # why the degrees travel in extras
     with pytest.warns(DurerWarning, match="off-axis frustum"):
         write_gltf(desc, tmp_path / "c.glb")
-    cams = {c["name"]: c for n in read_gltf(tmp_path / "c.glb")["root"]["children"]
-            for c in [n, *n.get("children", ())] if c["type"] == "camera"}
+    cams = {
+        c["name"]: c
+        for n in read_gltf(tmp_path / "c.glb")["root"]["children"]
+        for c in [n, *n.get("children", ())]
+        if c["type"] == "camera"
+    }
     assert cams["wide"]["fov_y_deg"] == 29.0
     shifted = cams["shifted"]
     assert shifted["kind"] == "frustum" and "fov_y_deg" not in shifted
-    assert [shifted[k] for k in ("left", "right", "bottom", "top", "near", "far")] == [-0.05, 0.15, -0.1, 0.08, 0.1, 50.0]
+    assert [shifted[k] for k in ("left", "right", "bottom", "top", "near", "far")] == [
+        -0.05,
+        0.15,
+        -0.1,
+        0.08,
+        0.1,
+        50.0,
+    ]
 
 
 def test_switch_and_lod_travel_whole(tmp_path):
     box, ball = {"type": "shape", "geometry": {"type": "box"}}, {"type": "shape", "geometry": {"type": "sphere"}}
-    desc = {"type": "scene", "root": {"type": "group", "children": [
-        {"type": "switch", "name": "lamps", "which": 1, "children": [
-            box, {"type": "transform", "name": "moved", "translation": [0, 2, 0], "children": [ball]}, box]},
-        {"type": "switch", "name": "off", "which": -1, "children": [box]},
-        {"type": "lod", "name": "detail", "ranges": [5.0, 9.0], "children": [ball, box, ball]}]}}
+    desc = {
+        "type": "scene",
+        "root": {
+            "type": "group",
+            "children": [
+                {
+                    "type": "switch",
+                    "name": "lamps",
+                    "which": 1,
+                    "children": [
+                        box,
+                        {"type": "transform", "name": "moved", "translation": [0, 2, 0], "children": [ball]},
+                        box,
+                    ],
+                },
+                {"type": "switch", "name": "off", "which": -1, "children": [box]},
+                {"type": "lod", "name": "detail", "ranges": [5.0, 9.0], "children": [ball, box, ball]},
+            ],
+        },
+    }
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # nothing is lost for durer
         write_gltf(desc, tmp_path / "s.gltf")
@@ -877,14 +1163,32 @@ def test_switch_and_lod_travel_whole(tmp_path):
 def test_parameter_tracks_travel_in_extras_and_the_rest_is_named(tmp_path):
     from durer.scene.build import build_scene, load_scene, save_scene
 
-    scene = build_scene({"type": "scene", "root": {"type": "group", "children": [
-        {"type": "group", "children": [
-            {"type": "light", "name": "lamp", "light": {"type": "point"}},
-            {"type": "shape", "geometry": {"type": "box"}, "material": {"opacity": 1.0}}]}]},
-        "animations": [{"name": "dim", "tracks": [
-            {"target": "lamp", "property": "intensity", "times": [0, 1], "values": [1, 0]}]}]})
-    scene.animations[0].tracks.append(type(scene.animations[0].tracks[0])(
-        ("root/#0/#1", "material", "opacity"), [0.0, 1.0], [1.0, 0.5], "linear"))
+    scene = build_scene(
+        {
+            "type": "scene",
+            "root": {
+                "type": "group",
+                "children": [
+                    {
+                        "type": "group",
+                        "children": [
+                            {"type": "light", "name": "lamp", "light": {"type": "point"}},
+                            {"type": "shape", "geometry": {"type": "box"}, "material": {"opacity": 1.0}},
+                        ],
+                    }
+                ],
+            },
+            "animations": [
+                {
+                    "name": "dim",
+                    "tracks": [{"target": "lamp", "property": "intensity", "times": [0, 1], "values": [1, 0]}],
+                }
+            ],
+        }
+    )
+    scene.animations[0].tracks.append(
+        type(scene.animations[0].tracks[0])(("root/#0/#1", "material", "opacity"), [0.0, 1.0], [1.0, 0.5], "linear")
+    )
     with pytest.warns(DurerWarning) as seen:
         save_scene(scene, tmp_path / "a.glb")
     (message,) = [str(w.message) for w in seen]

@@ -79,9 +79,11 @@ def test_rotation_forms_agree_with_scipy():
           - {type: transform, rotation: [2, 0, 0, 0]}
         """)
     got = [n["rotation"] for n in d["root"]["children"]]
-    want = [Rotation.from_euler("XYZ", [10, 20, 30], degrees=True),
-            Rotation.from_euler("zyx", [10, 20, 30], degrees=True),
-            Rotation.from_rotvec(np.radians(75) * np.array([1, 2, 2]) / 3.0)]
+    want = [
+        Rotation.from_euler("XYZ", [10, 20, 30], degrees=True),
+        Rotation.from_euler("zyx", [10, 20, 30], degrees=True),
+        Rotation.from_rotvec(np.radians(75) * np.array([1, 2, 2]) / 3.0),
+    ]
     for q, r in zip(got, want):
         assert np.allclose(Rotation.from_quat(np.roll(q, -1)).as_matrix(), r.as_matrix(), atol=1e-12)
     assert got[3] == [1.0, 0.0, 0.0, 0.0]  # normalised
@@ -142,46 +144,80 @@ def test_examples_parse(name):
 
 
 # --- errors name the line ---------------------------------------------------------------------
-@pytest.mark.parametrize("text,line,words", [
-    ("nodes:\n  - {type: light, name: key, kind: spot,\n     cutoff_deg: 120}\n", 3,
-     "light 'key': cutoff_deg must be between 0 and 90 degrees, got 120"),
-    ("nodes:\n  - type: light\n    kind: spot\n    cutof_deg: 12\n", 4,
-     "unknown key 'cutof_deg' (did you mean 'cutoff_deg'?); allowed: attenuation, cast_shadows"),
-    ("nodes:\n  - type: light\n    kind: point\n    cutoff_deg: 12\n", 4, "a point light has no key 'cutoff_deg'"),
-    ("materials:\n  a: {color: [1, 0, 0]}\n  a: {color: [0, 1, 0]}\n", 3, "duplicate key 'a' (first at line 2)"),
-    ("nodes:\n  - {type: shape geometry: sphere}\n", 2, "not valid YAML"),
-    ("nodes:\n  - {type: shape, geometry: sphere, material: missing}\n", 2, "no material named 'missing'"),
-    ("nodes:\n  - {type: shape, mesh: nothing}\n", 2, "no mesh named 'nothing'"),
-    ("nodes:\n  - {type: shape}\n", 2, "exactly one of geometry, mesh"),
-    ("nodes:\n  - {type: shape, geometry: cylinder}\n", 2, "not an analytic shape"),
-    ("nodes:\n  - {type: shape, geometry: {type: torus, minor: 1}}\n", 2, "unknown key 'minor'"),
-    ("nodes:\n  - {type: camera, near: 5, far: 1}\n", 2, "far must be greater than near"),
-    ("nodes:\n  - {type: camera, kind: orthographic, left: 1}\n", 2, "needs right, bottom, top"),
-    ("nodes:\n  - {type: transform, rotation: [1, 0, 0, 0],\n     euler_deg: [0, 0, 0]}\n", 2,
-     "give the rotation once"),
-    ("nodes:\n  - {type: transform, scale: [1, 0, 1]}\n", 2, "scale must not be zero"),
-    ("nodes:\n  - {type: lod, ranges: [5, 2]}\n", 2, "ranges must be strictly increasing"),
-    ("nodes:\n  - {type: lod, ranges: [1], pixels: [9]}\n", 2, "not both"),
-    ("nodes:\n  - {type: sprite}\n", 2, "type must be one of group, transform"),
-    ("nodes:\n  - {type: shape, geometry: sphere, material: {colour: 1}}\n", 2, "unknown key 'colour'"),
-    ("materials:\n  a: {opacity: 2}\n", 2, "material 'a': opacity must be between 0 and 1, got 2"),
-    ("materials:\n  a: {color: '#12345'}\n", 2, "color must be linear RGB"),
-    ("nodes:\n  - {type: switch, which: -2}\n", 2, "which must be an integer >= -1"),
-    (("nodes:\n  - type: switch\n    name: lamps\n    children:\n      - {type: shape, geometry: box}\n"
-     "      - {type: shape, geometry: sphere}\n    which: 3\n"), 7,
-     "switch 'lamps': which 3 is out of range (2 children)"),
-    ("nodes:\n  - {type: switch, which: 0}\n", 2, "switch: which 0 is out of range (0 children)"),
-    ("nodes:\n  - {type: group, name: a/b}\n", 2, "name must be a non-empty string without '/'"),
-    ("camera: eye\nnodes: []\n", 1, "no camera node has that name"),
-    ("scenery: 1\n", 1, "unknown key 'scenery'"),
-    (("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
-     "    - {target: t, property: translation, times: [0, 1], values: [[0, 0], [1, 1]]}\n"), 4,
-     "values of translation must each have 3 numbers"),
-    (("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
-     "    - {target: u, property: scale, times: [0, 1], values: [1, 2]}\n"), 4, "target 'u': no node"),
-    (("nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
-     "    - {target: t, property: scale, times: [1, 0], values: [1, 2]}\n"), 4, "strictly increasing"),
-])
+@pytest.mark.parametrize(
+    "text,line,words",
+    [
+        (
+            "nodes:\n  - {type: light, name: key, kind: spot,\n     cutoff_deg: 120}\n",
+            3,
+            "light 'key': cutoff_deg must be between 0 and 90 degrees, got 120",
+        ),
+        (
+            "nodes:\n  - type: light\n    kind: spot\n    cutof_deg: 12\n",
+            4,
+            "unknown key 'cutof_deg' (did you mean 'cutoff_deg'?); allowed: attenuation, cast_shadows",
+        ),
+        ("nodes:\n  - type: light\n    kind: point\n    cutoff_deg: 12\n", 4, "a point light has no key 'cutoff_deg'"),
+        ("materials:\n  a: {color: [1, 0, 0]}\n  a: {color: [0, 1, 0]}\n", 3, "duplicate key 'a' (first at line 2)"),
+        ("nodes:\n  - {type: shape geometry: sphere}\n", 2, "not valid YAML"),
+        ("nodes:\n  - {type: shape, geometry: sphere, material: missing}\n", 2, "no material named 'missing'"),
+        ("nodes:\n  - {type: shape, mesh: nothing}\n", 2, "no mesh named 'nothing'"),
+        ("nodes:\n  - {type: shape}\n", 2, "exactly one of geometry, mesh"),
+        ("nodes:\n  - {type: shape, geometry: cylinder}\n", 2, "not an analytic shape"),
+        ("nodes:\n  - {type: shape, geometry: {type: torus, minor: 1}}\n", 2, "unknown key 'minor'"),
+        ("nodes:\n  - {type: camera, near: 5, far: 1}\n", 2, "far must be greater than near"),
+        ("nodes:\n  - {type: camera, kind: orthographic, left: 1}\n", 2, "needs right, bottom, top"),
+        (
+            "nodes:\n  - {type: transform, rotation: [1, 0, 0, 0],\n     euler_deg: [0, 0, 0]}\n",
+            2,
+            "give the rotation once",
+        ),
+        ("nodes:\n  - {type: transform, scale: [1, 0, 1]}\n", 2, "scale must not be zero"),
+        ("nodes:\n  - {type: lod, ranges: [5, 2]}\n", 2, "ranges must be strictly increasing"),
+        ("nodes:\n  - {type: lod, ranges: [1], pixels: [9]}\n", 2, "not both"),
+        ("nodes:\n  - {type: sprite}\n", 2, "type must be one of group, transform"),
+        ("nodes:\n  - {type: shape, geometry: sphere, material: {colour: 1}}\n", 2, "unknown key 'colour'"),
+        ("materials:\n  a: {opacity: 2}\n", 2, "material 'a': opacity must be between 0 and 1, got 2"),
+        ("materials:\n  a: {color: '#12345'}\n", 2, "color must be linear RGB"),
+        ("nodes:\n  - {type: switch, which: -2}\n", 2, "which must be an integer >= -1"),
+        (
+            (
+                "nodes:\n  - type: switch\n    name: lamps\n    children:\n      - {type: shape, geometry: box}\n"
+                "      - {type: shape, geometry: sphere}\n    which: 3\n"
+            ),
+            7,
+            "switch 'lamps': which 3 is out of range (2 children)",
+        ),
+        ("nodes:\n  - {type: switch, which: 0}\n", 2, "switch: which 0 is out of range (0 children)"),
+        ("nodes:\n  - {type: group, name: a/b}\n", 2, "name must be a non-empty string without '/'"),
+        ("camera: eye\nnodes: []\n", 1, "no camera node has that name"),
+        ("scenery: 1\n", 1, "unknown key 'scenery'"),
+        (
+            (
+                "nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
+                "    - {target: t, property: translation, times: [0, 1], values: [[0, 0], [1, 1]]}\n"
+            ),
+            4,
+            "values of translation must each have 3 numbers",
+        ),
+        (
+            (
+                "nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
+                "    - {target: u, property: scale, times: [0, 1], values: [1, 2]}\n"
+            ),
+            4,
+            "target 'u': no node",
+        ),
+        (
+            (
+                "nodes: [{type: transform, name: t}]\nanimations:\n  - tracks:\n"
+                "    - {target: t, property: scale, times: [1, 0], values: [1, 2]}\n"
+            ),
+            4,
+            "strictly increasing",
+        ),
+    ],
+)
 def test_errors_name_the_line(text, line, words):
     message = error_of(text)
     assert message.startswith(f"scene.yaml:{line}: "), message
@@ -215,10 +251,22 @@ _pos = st.floats(0.01, 10, allow_nan=False)
 _vec3 = st.lists(_num, min_size=3, max_size=3)
 _light = st.one_of(
     st.fixed_dictionaries({"kind": st.just("point"), "position": _vec3, "intensity": _pos}),
-    st.fixed_dictionaries({"kind": st.just("spot"), "cutoff_deg": st.floats(0.5, 90),
-                           "exponent": _pos, "color": st.lists(_pos, min_size=3, max_size=3)}))
-_transform = st.fixed_dictionaries({"translation": _vec3, "scale": st.lists(_pos, min_size=3, max_size=3),
-                                    "rotation": st.lists(st.floats(0.1, 1), min_size=4, max_size=4)})
+    st.fixed_dictionaries(
+        {
+            "kind": st.just("spot"),
+            "cutoff_deg": st.floats(0.5, 90),
+            "exponent": _pos,
+            "color": st.lists(_pos, min_size=3, max_size=3),
+        }
+    ),
+)
+_transform = st.fixed_dictionaries(
+    {
+        "translation": _vec3,
+        "scale": st.lists(_pos, min_size=3, max_size=3),
+        "rotation": st.lists(st.floats(0.1, 1), min_size=4, max_size=4),
+    }
+)
 
 
 @settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
@@ -235,12 +283,19 @@ def test_round_trip_of_random_scenes(transforms, lights):
 def test_write_puts_mesh_data_and_images_in_files(tmp_path):
     mesh = prim.torus(1.0, 0.3, 12, 8)
     image = (np.arange(4 * 5 * 3) % 256).astype(np.uint8).reshape(4, 5, 3)
-    desc = {"type": "scene", "materials": {"m": {"color": [1, 0, 0], "texture": image}},
-            "meshes": {"ring": {"type": "mesh", "data": mesh}},
-            "root": {"type": "group", "children": [
+    desc = {
+        "type": "scene",
+        "materials": {"m": {"color": [1, 0, 0], "texture": image}},
+        "meshes": {"ring": {"type": "mesh", "data": mesh}},
+        "root": {
+            "type": "group",
+            "children": [
                 {"type": "shape", "mesh": "ring", "material": "m"},
                 {"type": "shape", "mesh": "ring"},
-                {"type": "texture", "texture": image}]}}
+                {"type": "texture", "texture": image},
+            ],
+        },
+    }
     path = tmp_path / "out" / "scene.yaml"
     path.parent.mkdir()
     write_scene_yaml(desc, path)
@@ -266,10 +321,22 @@ def test_write_rebases_file_references(tmp_path):
 
 
 def test_track_targets_get_unique_names_when_written():
-    desc = {"type": "scene", "root": {"type": "group", "children": [
-        {"type": "transform", "id": "n1", "name": "twin"}, {"type": "transform", "id": "n2", "name": "twin"}]},
-        "animations": [{"name": "a", "tracks": [
-            {"target": "n2", "property": "translation", "times": [0.0], "values": [[1.0, 2.0, 3.0]]}]}]}
+    desc = {
+        "type": "scene",
+        "root": {
+            "type": "group",
+            "children": [
+                {"type": "transform", "id": "n1", "name": "twin"},
+                {"type": "transform", "id": "n2", "name": "twin"},
+            ],
+        },
+        "animations": [
+            {
+                "name": "a",
+                "tracks": [{"target": "n2", "property": "translation", "times": [0.0], "values": [[1.0, 2.0, 3.0]]}],
+            }
+        ],
+    }
     back = parse_scene_yaml(dump_scene_yaml(desc), "x.yaml")
     second = back["root"]["children"][1]
     assert second["name"] == back["animations"][0]["tracks"][0]["target"] != "twin"
@@ -290,6 +357,7 @@ def test_damaged_files_raise_only_scene_errors():
         items = obj.items() if isinstance(obj, dict) else enumerate(obj) if isinstance(obj, list) else ()
         for k, v in items:
             yield from paths(v, path + (k,))
+
     every = list(paths(base))[1:]
     junk = [None, -1, 0, 1e9, "x", [], {}, [1, 2], [1, 2, 3], {"a": 1}, True, float("nan"), "#ff00ff"]
     rng = random.Random(11)

@@ -48,8 +48,13 @@ def scene():
 
 def test_interpolators_drive_the_transform(scene):
     rig = scene.find("Rig")
-    for t, want in ((0.0, [0, 0, 0]), (1.0, [1, 0, 0]), (2.0, [2, 0, 0]), (3.0, [2, 2, 0]),
-                    (5.0, [1, 0, 0])):  # the key fractions times cycleInterval 4; loop TRUE repeats
+    for t, want in (
+        (0.0, [0, 0, 0]),
+        (1.0, [1, 0, 0]),
+        (2.0, [2, 0, 0]),
+        (3.0, [2, 2, 0]),
+        (5.0, [1, 0, 0]),
+    ):  # the key fractions times cycleInterval 4; loop TRUE repeats
         scene.advance(t)
         np.testing.assert_allclose(rig.translation, want, atol=1e-12)
     scene.advance(2.0)  # halfway through the orientation keys: 1.5 rad about +Y (slerp)

@@ -66,8 +66,7 @@ def test_circle_round_a_closed_circle_is_a_torus():
     b = 2 * np.pi * np.arange(n_spine + 1) / n_spine
     spine = np.stack([big * np.cos(b), 0 * b, big * np.sin(b)], axis=1)
     spine[-1] = spine[0]
-    m = vg.extrusion(circle(n_cs, small), spine, begin_cap=False, end_cap=False,
-                     crease_angle=1.0)
+    m = vg.extrusion(circle(n_cs, small), spine, begin_cap=False, end_cap=False, crease_angle=1.0)
     # Each cross-section lies in a meridian plane; between two planes Delta apart the solid
     # sweeps every point at radius rho along a chord, volume sin(Delta) * area * centroid rho.
     section = 0.5 * n_cs * small**2 * np.sin(2 * np.pi / n_cs)
@@ -226,8 +225,7 @@ def test_extrusion_texture_coordinates():
 
 def test_extrusion_bad_values_name_the_field():
     with pytest.raises(DurerError, match="scale"):
-        vg.extrusion(vg.DEFAULT_CROSS_SECTION, [(0, 0, 0), (0, 1, 0), (0, 2, 0)],
-                     scale=[(1, 1), (2, 2)])
+        vg.extrusion(vg.DEFAULT_CROSS_SECTION, [(0, 0, 0), (0, 1, 0), (0, 2, 0)], scale=[(1, 1), (2, 2)])
     with pytest.raises(DurerError, match="scale"):
         vg.extrusion(vg.DEFAULT_CROSS_SECTION, [(0, 0, 0), (0, 1, 0)], scale=[(1, -1)])
     with pytest.raises(DurerError, match="spine"):
@@ -246,8 +244,7 @@ def test_elevation_grid_of_a_plane():
         np.testing.assert_allclose(m.normals, np.tile(normal, (len(m.normals), 1)), atol=1e-12)
         np.testing.assert_allclose(face_normals(m), np.tile(normal, (len(m.faces), 1)), atol=1e-12)
         assert len(m.positions) == xd * zd and len(m.faces) == 2 * (xd - 1) * (zd - 1)
-    np.testing.assert_allclose(area(m.positions, m.faces),
-                               (xd - 1) * xs * (zd - 1) * zs * np.sqrt(1 + a * a + b * b))
+    np.testing.assert_allclose(area(m.positions, m.faces), (xd - 1) * xs * (zd - 1) * zs * np.sqrt(1 + a * a + b * b))
     flipped = vg.elevation_grid(h, xd, zd, xs, zs, ccw=False)
     np.testing.assert_allclose(face_normals(flipped), -face_normals(m), atol=1e-12)
     np.testing.assert_allclose(flipped.normals[flipped.faces], -m.normals[m.faces], atol=1e-12)
@@ -271,8 +268,7 @@ def test_elevation_grid_layout_and_texture_corners():
 def test_elevation_grid_colours_per_quad_and_per_vertex():
     xd, zd = 4, 3
     quad = np.random.default_rng(1).uniform(size=((xd - 1) * (zd - 1), 3))
-    m = vg.elevation_grid(np.zeros(xd * zd), xd, zd, color=quad, color_per_vertex=False,
-                          crease_angle=1.0)
+    m = vg.elevation_grid(np.zeros(xd * zd), xd, zd, color=quad, color_per_vertex=False, crease_angle=1.0)
     corner = m.positions[m.faces].mean(axis=1)  # a triangle's centroid lies in its quad
     qi, qj = np.floor(corner[:, 0]).astype(int), np.floor(corner[:, 2]).astype(int)
     for k in range(3):
@@ -317,8 +313,9 @@ def test_fine_sphere_with_a_crease_is_smooth():
     assert len(r.positions) == len(ico.vertices)
     assert np.einsum("ij,ij->i", r.normals, r.positions).min() > 1 - 1e-4
     flat = vg.crease_normals(ico.vertices, ico.faces, None, 0.0)
-    np.testing.assert_allclose(flat.normals[flat.faces[:, 1]], trimesh.Trimesh(
-        ico.vertices, ico.faces, process=False).face_normals, atol=1e-12)
+    np.testing.assert_allclose(
+        flat.normals[flat.faces[:, 1]], trimesh.Trimesh(ico.vertices, ico.faces, process=False).face_normals, atol=1e-12
+    )
 
 
 def test_crease_rule_is_per_face_not_transitive():
@@ -352,12 +349,15 @@ def test_polygons_share_their_normal():
 
 
 # --- Box, Cone, Cylinder, Sphere --------------------------------------------------------------
-@pytest.mark.parametrize("make, exact, rtol", [
-    (lambda: vg.box((1, 2, 3)), 6.0, 1e-12),
-    (lambda: vg.sphere(1.5, 64, 32), 4 / 3 * np.pi * 1.5**3, 0.01),
-    (lambda: vg.cylinder(0.5, 3.0, segments=64), np.pi * 0.25 * 3, 0.005),
-    (lambda: vg.cone(0.5, 3.0, segments=64), np.pi * 0.25 * 3 / 3, 0.005),
-])
+@pytest.mark.parametrize(
+    "make, exact, rtol",
+    [
+        (lambda: vg.box((1, 2, 3)), 6.0, 1e-12),
+        (lambda: vg.sphere(1.5, 64, 32), 4 / 3 * np.pi * 1.5**3, 0.01),
+        (lambda: vg.cylinder(0.5, 3.0, segments=64), np.pi * 0.25 * 3, 0.005),
+        (lambda: vg.cone(0.5, 3.0, segments=64), np.pi * 0.25 * 3 / 3, 0.005),
+    ],
+)
 def test_closed_primitives_are_watertight_with_positive_volume(make, exact, rtol):
     m = make()
     assert closed(m)
@@ -366,8 +366,7 @@ def test_closed_primitives_are_watertight_with_positive_volume(make, exact, rtol
     assert m.faces.dtype == np.int64
 
 
-@pytest.mark.parametrize("side, bottom", [(True, True), (True, False), (False, True),
-                                          (False, False)])
+@pytest.mark.parametrize("side, bottom", [(True, True), (True, False), (False, True), (False, False)])
 def test_cone_parts(side, bottom):
     r, h, k = 0.8, 2.5, 48
     m = vg.cone(r, h, side=side, bottom=bottom, segments=k)
@@ -375,16 +374,16 @@ def test_cone_parts(side, bottom):
     chord = 2 * r * np.sin(np.pi / k)
     lateral = k * 0.5 * chord * np.hypot(h, r * np.cos(np.pi / k))  # k triangles to the apex
     disc = 0.5 * k * r * r * np.sin(2 * np.pi / k)
-    np.testing.assert_allclose(area(m.positions, m.faces) if len(m.faces) else 0.0,
-                               side * lateral + bottom * disc)
+    np.testing.assert_allclose(area(m.positions, m.faces) if len(m.faces) else 0.0, side * lateral + bottom * disc)
     if side:
         np.testing.assert_allclose(lateral, np.pi * r * np.hypot(r, h), rtol=0.005)
         assert m.positions[:, 1].max() == h / 2  # the apex at +height/2
         assert np.all(m.positions[m.positions[:, 1] == h / 2][:, [0, 2]] == 0)
 
 
-@pytest.mark.parametrize("side, top, bottom", [(True, True, True), (True, False, True),
-                                               (False, True, False), (True, False, False)])
+@pytest.mark.parametrize(
+    "side, top, bottom", [(True, True, True), (True, False, True), (False, True, False), (True, False, False)]
+)
 def test_cylinder_parts(side, top, bottom):
     r, h, k = 0.7, 1.5, 40
     m = vg.cylinder(r, h, side=side, top=top, bottom=bottom, segments=k)
@@ -406,17 +405,14 @@ def test_round_side_normals():
     m = vg.cone(r, h, bottom=False)
     slant = np.array([r, -h]) / np.hypot(r, h)  # down the side, in the (rho, y) plane
     rho = m.normals[:, [0, 2]]
-    np.testing.assert_allclose(np.linalg.norm(rho, axis=1) * slant[0] + m.normals[:, 1] * slant[1],
-                               0, atol=1e-15)
+    np.testing.assert_allclose(np.linalg.norm(rho, axis=1) * slant[0] + m.normals[:, 1] * slant[1], 0, atol=1e-15)
 
 
 def test_round_texture_seam_at_the_back_counter_clockwise_from_above():
-    for m in (vg.sphere(1.0, 16, 8), vg.cylinder(1.0, 2.0, top=False, bottom=False),
-              vg.cone(1.0, 2.0, bottom=False)):
+    for m in (vg.sphere(1.0, 16, 8), vg.cylinder(1.0, 2.0, top=False, bottom=False), vg.cone(1.0, 2.0, bottom=False)):
         p, s = m.positions, m.uvs[:, 0]
         ring_pts = np.linalg.norm(p[:, [0, 2]], axis=1) > 0.5
-        for value, direction in ((0.0, (0, -1)), (0.25, (-1, 0)), (0.5, (0, 1)),
-                                 (0.75, (1, 0)), (1.0, (0, -1))):
+        for value, direction in ((0.0, (0, -1)), (0.25, (-1, 0)), (0.5, (0, 1)), (0.75, (1, 0)), (1.0, (0, -1))):
             at = ring_pts & np.isclose(s, value)
             assert at.any()
             d = p[at][:, [0, 2]] / np.linalg.norm(p[at][:, [0, 2]], axis=1, keepdims=True)
@@ -443,9 +439,14 @@ def test_box_sides_map_the_whole_texture_upright():
     np.testing.assert_allclose(m.positions.min(axis=0), [-1, -2, -3])
     n, p, uv = m.normals, m.positions, m.uvs
     # (normal, right, up) as seen from outside; +Y seen with -Z up, -Y with +Z up
-    views = [((0, 0, 1), (1, 0, 0), (0, 1, 0)), ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
-             ((1, 0, 0), (0, 0, -1), (0, 1, 0)), ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
-             ((0, 1, 0), (1, 0, 0), (0, 0, -1)), ((0, -1, 0), (1, 0, 0), (0, 0, 1))]
+    views = [
+        ((0, 0, 1), (1, 0, 0), (0, 1, 0)),
+        ((0, 0, -1), (-1, 0, 0), (0, 1, 0)),
+        ((1, 0, 0), (0, 0, -1), (0, 1, 0)),
+        ((-1, 0, 0), (0, 0, 1), (0, 1, 0)),
+        ((0, 1, 0), (1, 0, 0), (0, 0, -1)),
+        ((0, -1, 0), (1, 0, 0), (0, 0, 1)),
+    ]
     for normal, right, up in views:
         at = np.all(n == normal, axis=1)
         assert at.sum() == 4

@@ -17,6 +17,7 @@ def lin(c):
     c = np.asarray(c, np.float64)
     return np.where(c <= 0.04045, c / 12.92, ((c + 0.055) / 1.055) ** 2.4)
 
+
 HEADER = "#VRML V2.0 utf8\n"
 QUAD = """IndexedFaceSet {
   coord DEF C Coordinate { point [ 0 0 0, 1 0 0, 1 1 0, 0 1 0 ] }
@@ -43,11 +44,13 @@ def _rot(r):
 def test_nested_transforms_match_the_vrml_formula(tmp_path):
     t, c, s = np.array([1.0, -2.0, 0.5]), np.array([0.5, 0.5, 0.0]), np.array([2.0, 1.0, 3.0])
     r, so = [0.3, 1.0, -0.2, 0.7], [1.0, 0.0, 1.0, 0.4]
-    body = (f"Transform {{ translation 0 0 -5 rotation 0 0 1 1.5707963267948966 children [\n"
-            f"  Transform {{ translation {' '.join(map(str, t))} center {' '.join(map(str, c))}"
-            f" scale {' '.join(map(str, s))} rotation {' '.join(map(str, r))}"
-            f" scaleOrientation {' '.join(map(str, so))} children [\n"
-            f"    Shape {{ geometry {QUAD % ''} }} ] }} ] }}")
+    body = (
+        f"Transform {{ translation 0 0 -5 rotation 0 0 1 1.5707963267948966 children [\n"
+        f"  Transform {{ translation {' '.join(map(str, t))} center {' '.join(map(str, c))}"
+        f" scale {' '.join(map(str, s))} rotation {' '.join(map(str, r))}"
+        f" scaleOrientation {' '.join(map(str, so))} children [\n"
+        f"    Shape {{ geometry {QUAD % ''} }} ] }} ] }}"
+    )
     m = read_vrml(wrl(tmp_path, body))
     p = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
     sr = _rot(so)
@@ -57,10 +60,15 @@ def test_nested_transforms_match_the_vrml_formula(tmp_path):
     np.testing.assert_allclose(m.vertices, outer, atol=1e-12)
 
 
-@pytest.mark.parametrize("transform, ccw, flipped", [
-    ("", "TRUE", False), ("", "FALSE", True), ("scale -1 1 1", "TRUE", True),
-    ("scale -1 1 1", "FALSE", False),
-])
+@pytest.mark.parametrize(
+    "transform, ccw, flipped",
+    [
+        ("", "TRUE", False),
+        ("", "FALSE", True),
+        ("scale -1 1 1", "TRUE", True),
+        ("scale -1 1 1", "FALSE", False),
+    ],
+)
 def test_winding_follows_ccw_and_mirrors(tmp_path, transform, ccw, flipped):
     body = f"Transform {{ {transform} children Shape {{ geometry {QUAD % ('ccw ' + ccw)} }} }}"
     c = soup(read_vrml(wrl(tmp_path, body)))
@@ -75,8 +83,7 @@ def test_attribute_indexing_rules(tmp_path):
       normal Normal { vector [ 0 0 1, 0 0 -1 ] } normalPerVertex FALSE normalIndex [ 1 ]
       color Color { color [ 1 0 0, 0 1 0 ] } colorPerVertex FALSE"""
     m = read_vrml(wrl(tmp_path, "Shape { geometry %s }" % (QUAD % attrs)))
-    np.testing.assert_array_equal(m.uvs[m.faces], [[[0.5, 0.5], [1, 0], [1, 1]],
-                                                    [[0.5, 0.5], [1, 1], [0, 1]]])
+    np.testing.assert_array_equal(m.uvs[m.faces], [[[0.5, 0.5], [1, 0], [1, 1]], [[0.5, 0.5], [1, 1], [0, 1]]])
     np.testing.assert_array_equal(m.normals, np.tile([0, 0, -1.0], (4, 1)))
     np.testing.assert_array_equal(m.colors, np.tile([1, 0, 0.0], (4, 1)))
 
@@ -90,7 +97,7 @@ def test_materials_textures_and_use(tmp_path):
                                       emissiveColor 0 0 0.1 shininess 0.25 transparency 0.2
                                       ambientIntensity 0.5 }}
         texture ImageTexture {{ url [ "missing.png" "tex.png" ] }} }}
-      geometry DEF G {QUAD % ''} }} }}
+      geometry DEF G {QUAD % ""} }} }}
     Transform {{ translation 2 0 0 children USE Part }}
     Shape {{ geometry Sphere {{ }} }}
     """
@@ -111,23 +118,30 @@ def test_materials_textures_and_use(tmp_path):
 
 
 def test_missing_texture_warns(tmp_path):
-    body = ('Shape { appearance Appearance { texture ImageTexture { url "no.png" } } '
-            f'geometry {QUAD % ""} }}')
+    body = f'Shape {{ appearance Appearance {{ texture ImageTexture {{ url "no.png" }} }} geometry {QUAD % ""} }}'
     with pytest.warns(DurerWarning, match="no.png"):
         m = read_vrml(wrl(tmp_path, body))
     assert m.materials[0].diffuse_image is None
 
 
-@pytest.mark.parametrize("body, line, words", [
-    ("Shape {\n geometry IndexedFaceSet {\n coord Coordinate { point [ 0 0 0 ] }\n"
-     " coordIndex [ 0 0 5 -1 ] } }", 3, "coordIndex refers to point 5"),
-    ("Shape { geometry\n IndexedFaceSet { coord Coordinate { point [ 0 0 0 1 0 0 0 1 0 ] }\n"
-     " coordIndex [ 0 1 2 -1 ] normal Normal { vector [ 0 0 1 ] } normalIndex [ 0 0 ] } }",
-     3, "normalIndex has 2 entries for 3"),
-    ("Shape { geometry IndexedFaceSet {\n coord Coordinate {\n point [ 0 0 0 1 ] } } }",
-     3, "not a multiple of 3"),
-    ("Transform {\n translation 1 2 children [ ] }", 2, "translation needs 3"),
-])
+@pytest.mark.parametrize(
+    "body, line, words",
+    [
+        (
+            "Shape {\n geometry IndexedFaceSet {\n coord Coordinate { point [ 0 0 0 ] }\n coordIndex [ 0 0 5 -1 ] } }",
+            3,
+            "coordIndex refers to point 5",
+        ),
+        (
+            "Shape { geometry\n IndexedFaceSet { coord Coordinate { point [ 0 0 0 1 0 0 0 1 0 ] }\n"
+            " coordIndex [ 0 1 2 -1 ] normal Normal { vector [ 0 0 1 ] } normalIndex [ 0 0 ] } }",
+            3,
+            "normalIndex has 2 entries for 3",
+        ),
+        ("Shape { geometry IndexedFaceSet {\n coord Coordinate {\n point [ 0 0 0 1 ] } } }", 3, "not a multiple of 3"),
+        ("Transform {\n translation 1 2 children [ ] }", 2, "translation needs 3"),
+    ],
+)
 def test_bad_geometry_names_the_node_line(tmp_path, body, line, words):
     with pytest.raises(MeshFormatError, match=words) as e:
         read_vrml(wrl(tmp_path, body))
@@ -141,10 +155,13 @@ def test_no_faces_at_all(tmp_path):
         read_vrml(wrl(tmp_path, 'Shape { geometry Text { string "hi" } }'))
 
 
-@pytest.mark.parametrize("body,area,volume", [
-    ("Box { size 1 2 3 }", 2 * (2 + 6 + 3), 6.0),
-    ("Cylinder { radius 1 height 2 top FALSE bottom FALSE }", None, None),
-])
+@pytest.mark.parametrize(
+    "body,area,volume",
+    [
+        ("Box { size 1 2 3 }", 2 * (2 + 6 + 3), 6.0),
+        ("Cylinder { radius 1 height 2 top FALSE bottom FALSE }", None, None),
+    ],
+)
 def test_primitives_are_meshes(tmp_path, body, area, volume):
     m = read_vrml(wrl(tmp_path, f"Shape {{ geometry {body} }}"))
     tri = m.vertices[m.faces]
@@ -163,8 +180,7 @@ def test_write_read_keeps_groups_and_materials(tmp_path):
     back = read_vrml(tmp_path / "c.wrl")
     assert back.group_names == ["front", "back"]
     for g in (0, 1):
-        np.testing.assert_array_equal(soup(back)[back.face_groups == g],
-                                      soup(mesh)[mesh.face_groups == g])
+        np.testing.assert_array_equal(soup(back)[back.face_groups == g], soup(mesh)[mesh.face_groups == g])
         a, b = back.materials[g], mesh.materials[g]
         for got, want in ((a.kd, b.kd), (a.ks, b.ks), (a.ke, b.ke)):  # sRGB in the file, linear here
             np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)

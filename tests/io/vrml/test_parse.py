@@ -15,7 +15,9 @@ HEADER = "#VRML V2.0 utf8\n"
 
 
 def test_values_of_every_shape():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     # a comment
     DEF T Transform {
       translation 1 2 3   rotation 0 1 0 1.5708
@@ -27,7 +29,8 @@ def test_values_of_every_shape():
     Switch { whichChoice -1 choice [] }
     Shape { geometry IndexedFaceSet { solid FALSE coordIndex [ 0 1 2 -1 ] color NULL
             texCoord TextureCoordinate { point [ 0x10 0.5, 1e-1 .5 ] } } }
-    """)
+    """
+    )
     t, switch, shape = doc.nodes
     assert t.name == "T" and doc.defs["T"] is t
     np.testing.assert_array_equal(t.floats("translation"), [1, 2, 3])
@@ -43,22 +46,28 @@ def test_values_of_every_shape():
 
 
 def test_use_is_the_same_node_and_routes_are_kept():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     DEF M Material { diffuseColor 1 0 0 }
     Shape { appearance Appearance { material USE M } }
     DEF TS TimeSensor { loop TRUE }
     ROUTE TS.fraction_changed TO M.set_transparency
-    """)
+    """
+    )
     assert doc.nodes[1].node("appearance").node("material") is doc.nodes[0]
     assert doc.routes == [(doc.defs["TS"], "fraction_changed", doc.nodes[0], "set_transparency")]
     assert doc.nodes[2].flag("loop", False) is True
 
 
 def test_script_interface_declarations():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     Script { eventIn SFFloat set_x eventOut SFFloat x_changed field SFFloat x 0.5
              field MFString names [ "a" ] url "javascript: function set_x(v) {}" }
-    """)
+    """
+    )
     s = doc.nodes[0]
     np.testing.assert_array_equal(s.floats("x"), [0.5])
     assert s.strings("names") == ["a"] and "set_x" not in s.fields
@@ -66,41 +75,47 @@ def test_script_interface_declarations():
 
 def test_big_numeric_lists_parse_in_bulk_and_count_lines():
     pts = ",\n".join(f"{i} {i + 0.5} {-i}" for i in range(2000))
-    doc = parse_vrml(HEADER + f"Coordinate {{ point [\n{pts}\n] }}\nFoo {{ bar }}\n"
-                     .replace("Foo { bar }", "Group { }"))
+    doc = parse_vrml(
+        HEADER + f"Coordinate {{ point [\n{pts}\n] }}\nFoo {{ bar }}\n".replace("Foo { bar }", "Group { }")
+    )
     p = doc.nodes[0].floats("point").reshape(-1, 3)
     np.testing.assert_array_equal(p[:, 0], np.arange(2000))
     assert doc.nodes[1].line == 2000 + 4  # line numbers kept through the bulk path
 
 
-@pytest.mark.parametrize("text, line, words", [
-    ("Group {\n children [\n Shape { }\n", 5, "file ends"),
-    ("Shape {\n geometry USE Nothing\n}\n", 3, "USE of 'Nothing'"),
-    ("PROTO Thing [ field SFFloat a 1 ] { Group { } }\nThing {\n b 2 }\n", 4,
-     "Thing has no field 'b'"),
-    ("PROTO Thing [ field SFFloat a 1 ] {\n Material { diffuseColor IS c } }\n", 3,
-     "PROTO Thing declares no 'c'"),
-    ("PROTO Thing [ field SFFloat a 1 ] { Group { } }\nThing { a \"x\" }\n", 3,
-     r"Thing.a \(SFFloat\) needs numbers"),
-    ("PROTO Thing [ field SFFloat a 1 ] {\n Group { }\n", 4, "file ends inside the body"),
-    ("Group {\n ROUTE A.x TO B.y\n}\n", 3, "no node is DEF 'A' in this file"),
-    ("Coordinate {\n point [ 1 2 3,\n 4 x 6 ]\n}\n", 4, "unexpected 'x'"),
-    ("Group }\n", 2, "expected '{'"),
-    ("Script { url \"javascript:\n function f() { }\n\" }\nGroup }\n", 5, "expected '{'"),
-    ("Transform { translation 1 2 3 ' }\n", 2, "unexpected character"),
-    ("WorldInfo {\n title \"never closed }\n", 3, "unexpected character"),
-    ("Material { diffuseColor IS c }\n", 2, "IS"),
-])
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        ("Group {\n children [\n Shape { }\n", 5, "file ends"),
+        ("Shape {\n geometry USE Nothing\n}\n", 3, "USE of 'Nothing'"),
+        ("PROTO Thing [ field SFFloat a 1 ] { Group { } }\nThing {\n b 2 }\n", 4, "Thing has no field 'b'"),
+        ("PROTO Thing [ field SFFloat a 1 ] {\n Material { diffuseColor IS c } }\n", 3, "PROTO Thing declares no 'c'"),
+        ('PROTO Thing [ field SFFloat a 1 ] { Group { } }\nThing { a "x" }\n', 3, r"Thing.a \(SFFloat\) needs numbers"),
+        ("PROTO Thing [ field SFFloat a 1 ] {\n Group { }\n", 4, "file ends inside the body"),
+        ("Group {\n ROUTE A.x TO B.y\n}\n", 3, "no node is DEF 'A' in this file"),
+        ("Coordinate {\n point [ 1 2 3,\n 4 x 6 ]\n}\n", 4, "unexpected 'x'"),
+        ("Group }\n", 2, "expected '{'"),
+        ('Script { url "javascript:\n function f() { }\n" }\nGroup }\n', 5, "expected '{'"),
+        ("Transform { translation 1 2 3 ' }\n", 2, "unexpected character"),
+        ('WorldInfo {\n title "never closed }\n', 3, "unexpected character"),
+        ("Material { diffuseColor IS c }\n", 2, "IS"),
+    ],
+)
 def test_errors_name_the_line(text, line, words):
     with pytest.raises(MeshFormatError, match=words) as e:
         parse_vrml(HEADER + text, "x.wrl")
     assert e.value.line == line
 
 
-@pytest.mark.parametrize("data, words", [
-    ("", "empty"), ("#VRML V1.0 ascii\nSeparator { }\n", "VRML 1.0"),
-    ("Group { }\n", "#VRML V2.0"), (b"#VRML V2.0 utf8\nWorldInfo { title \"\xff\" }", "UTF-8"),
-])
+@pytest.mark.parametrize(
+    "data, words",
+    [
+        ("", "empty"),
+        ("#VRML V1.0 ascii\nSeparator { }\n", "VRML 1.0"),
+        ("Group { }\n", "#VRML V2.0"),
+        (b'#VRML V2.0 utf8\nWorldInfo { title "\xff" }', "UTF-8"),
+    ],
+)
 def test_header_and_encoding(data, words):
     with pytest.raises(MeshFormatError, match=words):
         parse_vrml(data, "x.wrl")

@@ -14,7 +14,9 @@ from durer.io.vrml.proto import Is
 
 HEADER = "#VRML V2.0 utf8\n"
 
-THING = HEADER + """
+THING = (
+    HEADER
+    + """
 PROTO Thing [
   field SFVec3f size 1 2 3
   field SFBool solid TRUE
@@ -38,6 +40,7 @@ DEF B Thing { size 4 5 6 solid FALSE title "b" names "only" look Appearance { }
               extra [ Group { } Shape { } ] index [ 0 1 2 -1 ] }
 DEF C Thing { extra Group { } }
 """
+)
 
 
 def _expanded(doc) -> int:
@@ -72,8 +75,7 @@ def test_defaults_and_overrides_of_every_type():
     assert shape.node("geometry").flag("solid", False) is True
     assert shape.node("geometry").floats("coordIndex").size == 0
     assert info.get("title") == "default" and info.strings("info") == ["a", "b"]
-    np.testing.assert_array_equal(shape.node("appearance").node("material")
-                                  .floats("diffuseColor"), [1, 0, 0])
+    np.testing.assert_array_equal(shape.node("appearance").node("material").floats("diffuseColor"), [1, 0, 0])
     assert group.nodes("children") == []
     shape, group, info, box = _parts(b)
     np.testing.assert_array_equal(box.floats("size"), [4, 5, 6])
@@ -95,7 +97,9 @@ def test_instances_are_distinct_nodes_defaults_included():
 
 
 def test_nested_protos_pass_values_through():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     PROTO Paint [ field SFColor c 0 0 1 ] { Material { diffuseColor IS c } }
     PROTO Ball [ field SFColor colour 0 1 0 field SFFloat r 1 ] {
       Shape { appearance Appearance { material Paint { c IS colour } }
@@ -104,7 +108,8 @@ def test_nested_protos_pass_values_through():
     }
     Ball { }
     Ball { colour 1 0 0 r 2.5 }
-    """)
+    """
+    )
     first, second = doc.nodes
     assert _expanded(doc) == 2 * 7  # 2 Shapes, 2 Appearances, 2 Materials, a Sphere
     for node, colour, r in ((first, [0, 1, 0], 1), (second, [1, 0, 0], 2.5)):
@@ -113,19 +118,21 @@ def test_nested_protos_pass_values_through():
         np.testing.assert_array_equal(mat.floats("diffuseColor"), colour)
         np.testing.assert_array_equal(node.node("geometry").floats("radius"), [r])
         (rest,) = node.hidden  # the body's second Shape: there, not rendered
-        np.testing.assert_array_equal(rest.node("appearance").node("material")
-                                      .floats("diffuseColor"), [0, 0, 1])
+        np.testing.assert_array_equal(rest.node("appearance").node("material").floats("diffuseColor"), [0, 0, 1])
 
 
 def test_proto_declared_in_a_body_is_local_to_it():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     PROTO Outer [ field SFFloat r 2 ] {
       PROTO Ball [ field SFFloat radius 1 ] { Shape { geometry Sphere { radius IS radius } } }
       Group { children [ Ball { radius IS r } Ball { } ] }
     }
     Outer { r 3 }
     Ball { radius 7 }
-    """)
+    """
+    )
     outer, ball = doc.nodes
     radii = [s.node("geometry").floats("radius")[0] for s in outer.nodes("children")]
     assert radii == [3.0, 1.0]
@@ -133,7 +140,9 @@ def test_proto_declared_in_a_body_is_local_to_it():
 
 
 def test_def_names_and_routes_are_per_instance():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     PROTO Spin [ ] {
       DEF T Transform { children DEF S Shape { } }
       DEF TS TimeSensor { loop TRUE }
@@ -142,26 +151,30 @@ def test_def_names_and_routes_are_per_instance():
     DEF T Group { }
     DEF A Spin { }
     DEF B Spin { }
-    """)
+    """
+    )
     top, a, b = doc.nodes
     assert doc.defs["T"] is top and "TS" not in doc.defs and "S" not in doc.defs
     assert a is not b and a.name == "A" and b.name == "B"
     (ts_a,), (ts_b,) = a.hidden, b.hidden
     assert ts_a is not ts_b and ts_a.type == "TimeSensor" and ts_a.flag("loop", False)
     assert a.nodes("children")[0] is not b.nodes("children")[0]
-    assert doc.routes == [(ts_a, "fraction_changed", a, "set_rotation"),
-                          (ts_b, "fraction_changed", b, "set_rotation")]
+    assert doc.routes == [(ts_a, "fraction_changed", a, "set_rotation"), (ts_b, "fraction_changed", b, "set_rotation")]
 
 
 def test_a_body_does_not_see_the_files_def_names():
     with pytest.raises(MeshFormatError, match="USE of 'M'") as e:
-        parse_vrml(HEADER + "DEF M Material { }\nPROTO P [ ] {\n Shape { appearance "
-                   "Appearance { material USE M } } }\n", "x.wrl")
+        parse_vrml(
+            HEADER + "DEF M Material { }\nPROTO P [ ] {\n Shape { appearance Appearance { material USE M } } }\n",
+            "x.wrl",
+        )
     assert e.value.line == 4
 
 
 def test_is_on_events_connects_routes_to_the_inner_nodes():
-    doc = parse_vrml(HEADER + """
+    doc = parse_vrml(
+        HEADER
+        + """
     PROTO Door [ eventIn SFTime open exposedField SFVec3f where 0 0 0 eventOut SFBool isOpen ] {
       Transform { translation IS where children DEF TS TimeSensor { startTime IS open
                                                                     isActive IS isOpen } }
@@ -174,51 +187,70 @@ def test_is_on_events_connects_routes_to_the_inner_nodes():
     ROUTE D.isOpen TO Sink.got
     DEF Mover PositionInterpolator { }
     ROUTE Mover.value_changed TO D.set_where
-    """)
+    """
+    )
     door, clock, sink, mover = doc.nodes
     assert _expanded(doc) == 3 + 3  # the body's 3 and the file's 3
     ts, (script,) = door.node("children"), door.hidden
     np.testing.assert_array_equal(door.floats("translation"), [1, 2, 3])
     assert "startTime" not in ts.fields  # an eventIn holds no value: the field's default stays
-    assert doc.routes == [(clock, "touchTime", ts, "startTime"), (clock, "touchTime", script, "go"),
-                          (ts, "isActive", sink, "got"),
-                          (mover, "value_changed", door, "translation")]
+    assert doc.routes == [
+        (clock, "touchTime", ts, "startTime"),
+        (clock, "touchTime", script, "go"),
+        (ts, "isActive", sink, "got"),
+        (mover, "value_changed", door, "translation"),
+    ]
 
 
 def test_a_route_before_its_def_and_to_an_unknown_interface_field():
     doc = parse_vrml(HEADER + "ROUTE A.x TO B.y\nDEF A Group { }\nDEF B Group { }\n")
     assert doc.routes == [(doc.nodes[0], "x", doc.nodes[1], "y")]
     with pytest.raises(MeshFormatError, match="an instance of P, has no field 'shut'") as e:
-        parse_vrml(HEADER + "PROTO P [ eventIn SFBool open ] { Group { } }\nDEF D P { }\n"
-                   "DEF G Group { }\nROUTE G.x TO D.shut\n", "x.wrl")
+        parse_vrml(
+            HEADER + "PROTO P [ eventIn SFBool open ] { Group { } }\nDEF D P { }\n"
+            "DEF G Group { }\nROUTE G.x TO D.shut\n",
+            "x.wrl",
+        )
     assert e.value.line == 5
 
 
-@pytest.mark.parametrize("text, line, words", [
-    ("PROTO P [ field SFVec3f s 1 1 1 ] { Group { } }\nP {\n s 1 2 }\n", 4,
-     r"P.s \(SFVec3f\) needs 3 numbers, got 2"),
-    ("PROTO P [ field SFBool b TRUE ] { Group { } }\nP { b 1 }\n", 3, "needs TRUE or FALSE"),
-    ("PROTO P [ field MFInt32 i [] ] { Group { } }\nP { i [ 1.5 ] }\n", 3, "needs integers"),
-    ("PROTO P [ field SFNode n NULL ] { Group { } }\nP { n \"x\" }\n", 3, "needs a node"),
-    ("PROTO P [ eventIn SFBool go ] { Group { } }\nP {\n go TRUE }\n", 4, "it takes no value"),
-    (("PROTO P [ field SFFloat f 1 ] {\n Group { } }\nPROTO Q [ field SFColor c 1 1 1 ] {\n"
-      " P { f IS c } }\n"), 5, "a SFFloat cannot stand for the SFColor c"),
-    ("PROTO P [ field SFThing f 1 ] { Group { } }\n", 2, "unknown field type 'SFThing'"),
-    ("PROTO P [ field SFFloat f 1\n field SFFloat f 2 ] { Group { } }\n", 3, "declares 'f' twice"),
-    ("PROTO P [ ] { }\n", 2, "empty body"),
-    ("Group { children IS kids }\n", 2, "only valid inside a PROTO body"),
-])
+@pytest.mark.parametrize(
+    "text, line, words",
+    [
+        (
+            "PROTO P [ field SFVec3f s 1 1 1 ] { Group { } }\nP {\n s 1 2 }\n",
+            4,
+            r"P.s \(SFVec3f\) needs 3 numbers, got 2",
+        ),
+        ("PROTO P [ field SFBool b TRUE ] { Group { } }\nP { b 1 }\n", 3, "needs TRUE or FALSE"),
+        ("PROTO P [ field MFInt32 i [] ] { Group { } }\nP { i [ 1.5 ] }\n", 3, "needs integers"),
+        ('PROTO P [ field SFNode n NULL ] { Group { } }\nP { n "x" }\n', 3, "needs a node"),
+        ("PROTO P [ eventIn SFBool go ] { Group { } }\nP {\n go TRUE }\n", 4, "it takes no value"),
+        (
+            ("PROTO P [ field SFFloat f 1 ] {\n Group { } }\nPROTO Q [ field SFColor c 1 1 1 ] {\n P { f IS c } }\n"),
+            5,
+            "a SFFloat cannot stand for the SFColor c",
+        ),
+        ("PROTO P [ field SFThing f 1 ] { Group { } }\n", 2, "unknown field type 'SFThing'"),
+        ("PROTO P [ field SFFloat f 1\n field SFFloat f 2 ] { Group { } }\n", 3, "declares 'f' twice"),
+        ("PROTO P [ ] { }\n", 2, "empty body"),
+        ("Group { children IS kids }\n", 2, "only valid inside a PROTO body"),
+    ],
+)
 def test_errors_name_the_line(text, line, words):
     with pytest.raises(MeshFormatError, match=words) as e:
         parse_vrml(HEADER + text, "x.wrl")
     assert e.value.line == line and e.value.path == "x.wrl"
 
 
-LIB = HEADER + """PROTO First [ field SFFloat r 1 ] { Shape { geometry Sphere { radius IS r } } }
+LIB = (
+    HEADER
+    + """PROTO First [ field SFFloat r 1 ] { Shape { geometry Sphere { radius IS r } } }
 PROTO Second [ field SFVec3f s 1 1 1 field SFFloat unused 0 ] {
   Shape { geometry Box { size IS s } }
 }
 """
+)
 
 
 @pytest.fixture
@@ -231,13 +263,16 @@ def lib(tmp_path):
 
 def test_externproto_with_and_without_a_name(lib):
     main = lib / "scenes" / "main.wrl"
-    main.write_text(HEADER + """
+    main.write_text(
+        HEADER
+        + """
     EXTERNPROTO Cube [ field SFVec3f s ] [ "missing.wrl#Second" "../protos/lib.wrl#Second" ]
     EXTERNPROTO Ball [ field SFFloat r ] "../protos/lib.wrl"
     Cube { }
     Cube { s 2 3 4 }
     Ball { }
-    """)
+    """
+    )
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # one url of a list missing is no cause to warn
         doc = load_vrml(main)
@@ -251,27 +286,32 @@ def test_externproto_with_and_without_a_name(lib):
 
 def test_externproto_types_must_match(lib):
     main = lib / "scenes" / "main.wrl"
-    main.write_text(HEADER + "EXTERNPROTO Cube [ field SFColor s ] \"../protos/lib.wrl#Second\"\n"
-                    "Cube { }\n")
+    main.write_text(HEADER + 'EXTERNPROTO Cube [ field SFColor s ] "../protos/lib.wrl#Second"\nCube { }\n')
     with pytest.raises(MeshFormatError, match="declares SFColor s, the PROTO SFVec3f s") as e:
         load_vrml(main)
     assert e.value.path == str(main) and e.value.line == 2
 
 
-@pytest.mark.parametrize("url, words", [
-    ("nowhere.wrl#Gone", "'nowhere.wrl#Gone': no such file"),
-    ("http://example.com/x.wrl#Gone", "is remote"),
-    ("../protos/lib.wrl#Third", "declares no PROTO Third"),
-])
+@pytest.mark.parametrize(
+    "url, words",
+    [
+        ("nowhere.wrl#Gone", "'nowhere.wrl#Gone': no such file"),
+        ("http://example.com/x.wrl#Gone", "is remote"),
+        ("../protos/lib.wrl#Third", "declares no PROTO Third"),
+    ],
+)
 def test_missing_or_remote_externproto_warns_once_and_drops_the_instances(lib, url, words):
     main = lib / "scenes" / "main.wrl"
-    main.write_text(HEADER + f"""EXTERNPROTO Gone [ field SFFloat r ] "{url}"
+    main.write_text(
+        HEADER
+        + f"""EXTERNPROTO Gone [ field SFFloat r ] "{url}"
     Group {{ children [ Gone {{ r 2 }} Gone {{ }} Shape {{ }} ] }}
     Shape {{ geometry Gone {{ }} }}
     DEF G Gone {{ }}
     DEF T TimeSensor {{ }}
     ROUTE T.fraction_changed TO G.r
-    """)
+    """
+    )
     with pytest.warns(DurerWarning, match=words) as got:
         doc = load_vrml(main)
     assert len([w for w in got if issubclass(w.category, DurerWarning)]) == 1

@@ -150,6 +150,7 @@ def world_vertices(desc):
             out.append(v @ m[:3, :3].T + m[:3, 3])
         for c in n.get("children", ()):
             walk(c, m)
+
     walk(desc["root"], np.eye(4))
     return np.concatenate(out)
 
@@ -174,24 +175,35 @@ def test_placement_agrees_with_the_mesh_reader(tmp_path):
 
 
 def test_skipped_nodes_warn_once():
-    text = "#VRML V2.0 utf8\nShape { geometry Text { string \"hi\" } }\nInline { url \"x.wrl\" }\n" \
-           "DEF T TimeSensor { }\nDEF X Transform { }\nROUTE T.fraction_changed TO X.set_translation\n"
+    text = (
+        '#VRML V2.0 utf8\nShape { geometry Text { string "hi" } }\nInline { url "x.wrl" }\n'
+        "DEF T TimeSensor { }\nDEF X Transform { }\nROUTE T.fraction_changed TO X.set_translation\n"
+    )
     with pytest.warns(DurerWarning) as caught:
         parse_vrml_scene(text, "s.wrl")
     said = [str(w.message) for w in caught]
     assert "s.wrl:3: Inline left out: 'x.wrl': no such file" in said
-    assert "s.wrl: skipped what durer does not model: ROUTE TimeSensor.fraction -> Transform.translation x1, Text x1" in said
+    assert (
+        "s.wrl: skipped what durer does not model: ROUTE TimeSensor.fraction -> Transform.translation x1, Text x1"
+        in said
+    )
 
 
-@pytest.mark.parametrize("body,error,words", [
-    ("Transform { scale 1 0 1 }", MeshFormatError, "s.wrl:2: Transform: scale must not be zero"),
-    ("Viewpoint { fieldOfView 4 }", MeshFormatError, "s.wrl:2: Viewpoint: fieldOfView must be between 0 and pi"),
-    ("LOD { range [5 1] }", MeshFormatError, "s.wrl:2: LOD: range must be increasing"),
-    ("Transform { translation 1 2 }", MeshFormatError, "s.wrl:2: Transform: translation needs 3 finite numbers"),
-    ("Shape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0] } coordIndex [0 1 2] } }",
-     MeshFormatError, "coordIndex refers to point 2"),
-    ("Transform { children [ Shape { ", MeshFormatError, "expected"),
-])
+@pytest.mark.parametrize(
+    "body,error,words",
+    [
+        ("Transform { scale 1 0 1 }", MeshFormatError, "s.wrl:2: Transform: scale must not be zero"),
+        ("Viewpoint { fieldOfView 4 }", MeshFormatError, "s.wrl:2: Viewpoint: fieldOfView must be between 0 and pi"),
+        ("LOD { range [5 1] }", MeshFormatError, "s.wrl:2: LOD: range must be increasing"),
+        ("Transform { translation 1 2 }", MeshFormatError, "s.wrl:2: Transform: translation needs 3 finite numbers"),
+        (
+            "Shape { geometry IndexedFaceSet { coord Coordinate { point [0 0 0] } coordIndex [0 1 2] } }",
+            MeshFormatError,
+            "coordIndex refers to point 2",
+        ),
+        ("Transform { children [ Shape { ", MeshFormatError, "expected"),
+    ],
+)
 def test_errors_name_the_line(body, error, words):
     with pytest.raises(error) as info:
         parse_vrml_scene("#VRML V2.0 utf8\n" + body + "\n", "s.wrl")
@@ -211,11 +223,13 @@ def test_solid_false_and_unlit_and_colours_render_as_a_browser_shows_them(tmp_pa
     import durer
 
     path = tmp_path / "c.wrl"  # seen from behind; no lights at all but the headlight
-    path.write_text("#VRML V2.0 utf8\nViewpoint { position 0 0 -4 orientation 0 1 0 3.14159265 }\n"
-                    "Background { skyColor [0.2 0.4 0.6] }\n"
-                    "Shape { appearance Appearance { material Material { diffuseColor 0.5 0.5 0.5 ambientIntensity 0 } }\n"
-                    "  geometry IndexedFaceSet { coord Coordinate { point [-1 -1 0, 1 -1 0, 1 1 0, -1 1 0] }\n"
-                    "  coordIndex [0 1 2 3] solid FALSE } }\n")
+    path.write_text(
+        "#VRML V2.0 utf8\nViewpoint { position 0 0 -4 orientation 0 1 0 3.14159265 }\n"
+        "Background { skyColor [0.2 0.4 0.6] }\n"
+        "Shape { appearance Appearance { material Material { diffuseColor 0.5 0.5 0.5 ambientIntensity 0 } }\n"
+        "  geometry IndexedFaceSet { coord Coordinate { point [-1 -1 0, 1 -1 0, 1 1 0, -1 1 0] }\n"
+        "  coordIndex [0 1 2 3] solid FALSE } }\n"
+    )
     for renderer in ("raster", "raytrace"):
         fb = durer.render(path, width=32, height=32, renderer=renderer)
         img = fb.to_uint8(True)

@@ -53,8 +53,10 @@ def _sampler_track(f: GltfFile, sampler: dict, path: str, here: str) -> dict:
     k, width = len(times), _PATHS[path]
     per_key = 3 if kind == "CUBICSPLINE" else 1
     if values.shape != (per_key * k, width):
-        raise f.error(f"{here}.output", f"expected {per_key * k} {width}-component values for "
-                      f"{k} {path} keys, got shape {values.shape}")
+        raise f.error(
+            f"{here}.output",
+            f"expected {per_key * k} {width}-component values for {k} {path} keys, got shape {values.shape}",
+        )
     track = {"property": path, "times": times.tolist(), "interpolation": _READ[kind]}
     if kind == "CUBICSPLINE":
         tangents = 0.5 * (values[0::3] + values[2::3])  # in- and out-tangents, one per key
@@ -84,8 +86,11 @@ def _same_in_float32(exact, rounded) -> bool:
     try:
         e = np.asarray(exact, np.float64)
         r = np.asarray(rounded, np.float64)
-        return e.shape == r.shape and bool(np.all(np.isfinite(e))) and \
-            np.array_equal(e.astype(np.float32), r.astype(np.float32))
+        return (
+            e.shape == r.shape
+            and bool(np.all(np.isfinite(e)))
+            and np.array_equal(e.astype(np.float32), r.astype(np.float32))
+        )
     except (TypeError, ValueError):
         return False
 
@@ -96,16 +101,18 @@ def _channel(f, anim, samplers, ch, where, nodes_in_scene):
     if not isinstance(node, int) or node not in nodes_in_scene:
         return None  # animates something outside the scene that is read
     if path == "weights":
-        f.note("animated morph-target weights are skipped: the meshes are drawn with their "
-               "static weights (node or mesh weights)", where)
+        f.note(
+            "animated morph-target weights are skipped: the meshes are drawn with their "
+            "static weights (node or mesh weights)",
+            where,
+        )
         return None
     if not isinstance(path, str) or path not in _PATHS:
         raise f.error(f"{where}.target", f"path must be translation, rotation, scale or weights, got {path!r}")
     if "matrix" in f.item("nodes", node, f"{where}.target"):
         raise f.error(f"{where}.target", f"node {node} has a matrix, which cannot be animated")
     s = f.required(ch, "sampler", where)
-    if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < len(samplers) or \
-            not isinstance(samplers[s], dict):
+    if isinstance(s, bool) or not isinstance(s, int) or not 0 <= s < len(samplers) or not isinstance(samplers[s], dict):
         raise f.error(where, f"sampler {s!r} out of range ({len(samplers)} samplers)")
     track = _sampler_track(f, samplers[s], path, f"{where.rsplit('.', 1)[0]}.samplers[{s}]")
     track["target"] = f"nodes[{node}]"
@@ -122,8 +129,9 @@ def read_animations(f: GltfFile, nodes_in_scene) -> list:
         f.required(anim, "samplers", here)
         f.required(anim, "channels", here)
         samplers, channels = f.list_of(anim, "samplers", here), f.list_of(anim, "channels", here)
-        tracks = [_channel(f, anim, samplers, ch, f"{here}.channels[{c}]", nodes_in_scene)
-                  for c, ch in enumerate(channels)]
+        tracks = [
+            _channel(f, anim, samplers, ch, f"{here}.channels[{c}]", nodes_in_scene) for c, ch in enumerate(channels)
+        ]
         tracks = [t for t in tracks if t is not None]
         if tracks:
             by_index[a] = {"name": str(anim.get("name") or f"animation{a}"), "tracks": tracks}
@@ -133,8 +141,10 @@ def read_animations(f: GltfFile, nodes_in_scene) -> list:
         here = f"extras.durer.animations[{k}]"
         if not isinstance(own, dict):
             raise f.error(here, "must be a JSON object")
-        tracks = [_durer_track_read(f, t, f"{here}.tracks[{j}]", nodes_in_scene)
-                  for j, t in enumerate(f.list_of(own, "tracks", here))]
+        tracks = [
+            _durer_track_read(f, t, f"{here}.tracks[{j}]", nodes_in_scene)
+            for j, t in enumerate(f.list_of(own, "tracks", here))
+        ]
         gltf = own.get("gltf")
         anim = by_index.get(gltf) if isinstance(gltf, int) else None
         if anim is None:
@@ -148,8 +158,12 @@ def read_animations(f: GltfFile, nodes_in_scene) -> list:
 def _durer_track_read(f: GltfFile, t, where, nodes_in_scene) -> dict:
     """A description track of one durer wrote into extras (see :func:`write_animations`)."""
     node, part = f.required(t, "node", where), t.get("part", "node")
-    if isinstance(node, bool) or not isinstance(node, int) or node not in nodes_in_scene or \
-            part not in ("node", "light", "camera"):
+    if (
+        isinstance(node, bool)
+        or not isinstance(node, int)
+        or node not in nodes_in_scene
+        or part not in ("node", "light", "camera")
+    ):
         raise f.error(where, f"node {node!r} ({part!r}) is not a node of the scene")
     prop = f.required(t, "property", where)
     if not isinstance(prop, str) or not prop:
@@ -159,11 +173,21 @@ def _durer_track_read(f: GltfFile, t, where, nodes_in_scene) -> dict:
         values = np.asarray(f.required(t, "values", where), np.float64)
     except (TypeError, ValueError):
         raise f.error(where, "times and values must be numbers, one value per key time") from None
-    if times.ndim != 1 or not len(times) or values.ndim == 0 or len(values) != len(times) or \
-            not (np.all(np.isfinite(times)) and np.all(np.isfinite(values))):
+    if (
+        times.ndim != 1
+        or not len(times)
+        or values.ndim == 0
+        or len(values) != len(times)
+        or not (np.all(np.isfinite(times)) and np.all(np.isfinite(values)))
+    ):
         raise f.error(where, "times and values must be finite numbers, one value per key time")
-    track = {"target": f"nodes[{node}]" + ("" if part == "node" else f".{part}"), "property": prop,
-             "times": times.tolist(), "values": values.tolist(), "_where": where}
+    track = {
+        "target": f"nodes[{node}]" + ("" if part == "node" else f".{part}"),
+        "property": prop,
+        "times": times.tolist(),
+        "values": values.tolist(),
+        "_where": where,
+    }
     for key in ("interpolation", "before", "after", "tangents"):
         if key in t:
             track[key] = t[key]  # checked when the track is built
@@ -174,8 +198,9 @@ def _output(track, values, times):
     """(glTF interpolation, output rows) of a track's keys."""
     interp = track.get("interpolation", "linear")
     if interp in ("hermite", "catmull-rom"):
-        tangents = np.asarray(track["tangents"], np.float64) if interp == "hermite" \
-            else catmull_rom_tangents(times, values)
+        tangents = (
+            np.asarray(track["tangents"], np.float64) if interp == "hermite" else catmull_rom_tangents(times, values)
+        )
         return "CUBICSPLINE", np.stack([tangents, values, tangents], axis=1).reshape(-1, values.shape[1])
     return ("STEP" if interp == "step" else "LINEAR"), values
 
@@ -195,10 +220,14 @@ def _unrounded(track, times, values, prop) -> dict:
 
 def _durer_track(track, target) -> dict:
     """A track glTF cannot hold, as durer keeps it in extras: its node (index, part) and keys."""
-    out = {"node": target[0], "part": target[1], "property": str(track["property"]),
-           "times": np.asarray(track["times"], np.float64).tolist(),
-           "values": np.asarray(track["values"], np.float64).tolist(),
-           "interpolation": track.get("interpolation", "linear")}
+    out = {
+        "node": target[0],
+        "part": target[1],
+        "property": str(track["property"]),
+        "times": np.asarray(track["times"], np.float64).tolist(),
+        "values": np.asarray(track["values"], np.float64).tolist(),
+        "interpolation": track.get("interpolation", "linear"),
+    }
     for key in ("before", "after"):
         if track.get(key, "clamp") != "clamp":
             out[key] = track[key]
@@ -226,8 +255,7 @@ def write_animations(buf: BufferBuilder, animations: list, node_index, label=rep
                 if where is not None and prop not in _PATHS:
                     params.append(_durer_track(track, where))
                 else:
-                    skipped.append(f"{prop} of {label(track['target'])} in animation "
-                                   f"{anim.get('name') or a!r}")
+                    skipped.append(f"{prop} of {label(track['target'])} in animation {anim.get('name') or a!r}")
                 continue
             times = np.asarray(track["times"], np.float64)
             values = np.asarray(track["values"], np.float64).reshape(len(times), -1)
@@ -240,8 +268,7 @@ def write_animations(buf: BufferBuilder, animations: list, node_index, label=rep
             if track.get("interpolation") == "catmull-rom":
                 extras["interpolation"] = "catmull-rom"
             extras.update(_unrounded(track, times, values, prop))
-            sampler = {"input": buf.accessor(times, bounds=True), "output": buf.accessor(rows),
-                       "interpolation": interp}
+            sampler = {"input": buf.accessor(times, bounds=True), "output": buf.accessor(rows), "interpolation": interp}
             if extras:
                 sampler["extras"] = {"durer": extras}
             samplers.append(sampler)
@@ -252,11 +279,14 @@ def write_animations(buf: BufferBuilder, animations: list, node_index, label=rep
                 entry["name"] = str(anim["name"])
             out.append(entry)
         if params:
-            own.append({"name": anim.get("name"), "gltf": len(out) - 1 if channels else None,
-                        "tracks": params})
+            own.append({"name": anim.get("name"), "gltf": len(out) - 1 if channels else None, "tracks": params})
     if skipped:
-        warnings.warn(f"glTF animates only the translation, rotation and scale of nodes, and "
-                      f"durer keeps the tracks of lights, cameras and nodes in extras: "
-                      f"{len(skipped)} track{'s' if len(skipped) > 1 else ''} of other things not "
-                      f"written ({'; '.join(skipped)})", DurerWarning, stacklevel=3)
+        warnings.warn(
+            f"glTF animates only the translation, rotation and scale of nodes, and "
+            f"durer keeps the tracks of lights, cameras and nodes in extras: "
+            f"{len(skipped)} track{'s' if len(skipped) > 1 else ''} of other things not "
+            f"written ({'; '.join(skipped)})",
+            DurerWarning,
+            stacklevel=3,
+        )
     return out, own

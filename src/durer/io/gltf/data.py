@@ -26,8 +26,14 @@ __all__ = ["BIN_CHUNK", "COMPONENTS", "GLB_MAGIC", "JSON_CHUNK", "WIDTHS", "Gltf
 GLB_MAGIC = b"glTF"
 JSON_CHUNK, BIN_CHUNK = 0x4E4F534A, 0x004E4942
 #: componentType -> numpy dtype (little-endian, as glTF stores everything)
-COMPONENTS = {5120: np.dtype("i1"), 5121: np.dtype("u1"), 5122: np.dtype("<i2"),
-              5123: np.dtype("<u2"), 5125: np.dtype("<u4"), 5126: np.dtype("<f4")}
+COMPONENTS = {
+    5120: np.dtype("i1"),
+    5121: np.dtype("u1"),
+    5122: np.dtype("<i2"),
+    5123: np.dtype("<u2"),
+    5125: np.dtype("<u4"),
+    5126: np.dtype("<f4"),
+}
 #: accessor type -> components per element
 WIDTHS = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT2": 4, "MAT3": 9, "MAT4": 16}
 # normalized integers -> [0, 1] or [-1, 1] (glTF 2.0, 3.11: c / max, signed clamped at -1)
@@ -44,15 +50,13 @@ def _split_glb(data: bytes, path):
     if version != 2:
         raise MeshFormatError(f"GLB version {version} is not supported (only 2)", path, offset=4)
     if length > len(data):
-        raise MeshFormatError(f"truncated: the header says {length} bytes, the file has "
-                              f"{len(data)}", path, offset=8)
+        raise MeshFormatError(f"truncated: the header says {length} bytes, the file has {len(data)}", path, offset=8)
     chunks, at = [], 12
     while at + 8 <= length:
         size, kind = struct.unpack_from("<II", data, at)
         if at + 8 + size > length:
-            raise MeshFormatError(f"chunk of {size} bytes runs past the end of the file", path,
-                                  offset=at)
-        chunks.append((kind, data[at + 8:at + 8 + size]))
+            raise MeshFormatError(f"chunk of {size} bytes runs past the end of the file", path, offset=at)
+        chunks.append((kind, data[at + 8 : at + 8 + size]))
         at += 8 + size + (-size % 4)
     if not chunks or chunks[0][0] != JSON_CHUNK:
         raise MeshFormatError("the first GLB chunk must be JSON", path, offset=12)
@@ -61,10 +65,17 @@ def _split_glb(data: bytes, path):
 
 
 #: What a file that is not glTF may be, by its first bytes (for the message that says so).
-_OTHER_FORMATS = ((b"\x89PNG", "a PNG image"), (b"\xff\xd8\xff", "a JPEG image"),
-                  (b"PK\x03\x04", "a ZIP archive"), (b"\x1f\x8b", "gzip-compressed data"),
-                  (b"ply", "a PLY mesh"), (b"solid", "an ASCII STL mesh"), (b"#VRML", "a VRML file"),
-                  (b"OFF", "an OFF mesh"), (b"BM", "a BMP image"))
+_OTHER_FORMATS = (
+    (b"\x89PNG", "a PNG image"),
+    (b"\xff\xd8\xff", "a JPEG image"),
+    (b"PK\x03\x04", "a ZIP archive"),
+    (b"\x1f\x8b", "gzip-compressed data"),
+    (b"ply", "a PLY mesh"),
+    (b"solid", "an ASCII STL mesh"),
+    (b"#VRML", "a VRML file"),
+    (b"OFF", "an OFF mesh"),
+    (b"BM", "a BMP image"),
+)
 
 
 def _not_gltf(data: bytes, path) -> MeshFormatError:
@@ -74,9 +85,12 @@ def _not_gltf(data: bytes, path) -> MeshFormatError:
         return MeshFormatError(f"not a glTF or GLB file: {what}", path)
     head = data[:16]
     kind = next((name for magic, name in _OTHER_FORMATS if data.startswith(magic)), None)
-    return MeshFormatError(f"not a glTF or GLB file: it starts with {head!r}"
-                           f"{f' (it looks like {kind})' if kind else ''}; a .glb starts with "
-                           "b'glTF' and a .gltf is a JSON object, starting with '{'", path)
+    return MeshFormatError(
+        f"not a glTF or GLB file: it starts with {head!r}"
+        f"{f' (it looks like {kind})' if kind else ''}; a .glb starts with "
+        "b'glTF' and a .gltf is a JSON object, starting with '{'",
+        path,
+    )
 
 
 def _json_text(data: bytes, path) -> str:
@@ -111,12 +125,12 @@ class GltfFile:
         if not isinstance(self.json, dict):
             raise self.error("", "the top level must be a JSON object")
         if "asset" not in self.json:
-            raise self.error("", "not a glTF file: JSON without the 'asset' object every glTF "
-                             "file has (it names the glTF version)")
+            raise self.error(
+                "", "not a glTF file: JSON without the 'asset' object every glTF file has (it names the glTF version)"
+            )
         version = str(self.dict_of(self.json, "asset", "").get("version", ""))
         if not version.startswith("2"):
-            raise self.error("asset", f"glTF version {version or 'missing'} is not supported "
-                             "(only 2.0)")
+            raise self.error("asset", f"glTF version {version or 'missing'} is not supported (only 2.0)")
         self._buffers = {}
         self._accessors = {}
         self._notes = {}  # what durer does not model -> where it was met, warned once per kind
@@ -192,8 +206,11 @@ class GltfFile:
         if not isinstance(obj, dict):
             raise self.error(where, f"must be a JSON object, got {obj!r}")
         v = self.required(obj, key, where) if default is None else obj.get(key, default)
-        if not isinstance(v, list) or len(v) != n or not all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x) for x in v):
+        if (
+            not isinstance(v, list)
+            or len(v) != n
+            or not all(isinstance(x, (int, float)) and not isinstance(x, bool) and np.isfinite(x) for x in v)
+        ):
             raise self.error(where, f"{key} must be {n} finite numbers, got {v!r}")
         return [float(x) for x in v]
 
@@ -245,9 +262,8 @@ class GltfFile:
         if not all(isinstance(x, int) and not isinstance(x, bool) and x >= 0 for x in (start, length)):
             raise self.error(here, f"byteOffset and byteLength must be integers >= 0, got {start!r}, {length!r}")
         if start + length > len(data):
-            raise self.data_error(here, f"bytes {start}..{start + length} lie outside the buffer "
-                                  f"({len(data)} bytes)")
-        return data[start:start + length], stride
+            raise self.data_error(here, f"bytes {start}..{start + length} lie outside the buffer ({len(data)} bytes)")
+        return data[start : start + length], stride
 
     # --- accessors ------------------------------------------------------------------------
     def accessor(self, index, where: str, *, normalize: bool = True) -> np.ndarray:
@@ -263,8 +279,7 @@ class GltfFile:
     def _read_accessor(self, a, here, normalize):
         ctype, kind = self.required(a, "componentType", here), self.required(a, "type", here)
         count = self.required(a, "count", here)
-        if not isinstance(ctype, int) or not isinstance(kind, str) or ctype not in COMPONENTS \
-                or kind not in WIDTHS:
+        if not isinstance(ctype, int) or not isinstance(kind, str) or ctype not in COMPONENTS or kind not in WIDTHS:
             raise self.error(here, f"unknown componentType {ctype!r} or type {kind!r}")
         if isinstance(count, bool) or not isinstance(count, int) or count < 0:
             raise self.error(here, f"count must be a non-negative integer, got {count!r}")
@@ -273,8 +288,9 @@ class GltfFile:
             raise self.error(here, f"{kind} of {dtype.itemsize}-byte components is not supported")
         if "bufferView" in a:
             data, stride = self.view(a["bufferView"], here)
-            values = _strided(data, a.get("byteOffset", 0), stride, count, dtype, width,
-                              lambda msg: self.data_error(here, msg))
+            values = _strided(
+                data, a.get("byteOffset", 0), stride, count, dtype, width, lambda msg: self.data_error(here, msg)
+            )
         else:
             values = np.zeros((count, width), dtype)
         if "sparse" in a:
@@ -319,8 +335,7 @@ def _strided(data: bytes, offset, stride, count, dtype, width, error) -> np.ndar
         raise error(f"{count} elements need {end} bytes of the buffer view, which holds {len(data)}")
     if stride == elem:
         return np.frombuffer(data, dtype, count * width, offset).reshape(count, width)
-    return np.ndarray((count, width), dtype, buffer=data, offset=offset,
-                      strides=(stride, dtype.itemsize))
+    return np.ndarray((count, width), dtype, buffer=data, offset=offset, strides=(stride, dtype.itemsize))
 
 
 class BufferBuilder:
@@ -355,8 +370,12 @@ class BufferBuilder:
         a2 = a.reshape(len(a), -1)
         kind = kind or {1: "SCALAR", 2: "VEC2", 3: "VEC3", 4: "VEC4", 16: "MAT4"}[a2.shape[1]]
         ctype = next(c for c, d in COMPONENTS.items() if d == np.dtype(dtype).newbyteorder("<"))
-        acc = {"bufferView": self.view(a.astype(np.dtype(dtype).newbyteorder("<")).tobytes(), target),
-               "componentType": ctype, "count": len(a2), "type": kind}
+        acc = {
+            "bufferView": self.view(a.astype(np.dtype(dtype).newbyteorder("<")).tobytes(), target),
+            "componentType": ctype,
+            "count": len(a2),
+            "type": kind,
+        }
         if bounds and len(a2):
             acc["min"] = a2.min(axis=0).astype(np.float64).tolist()
             acc["max"] = a2.max(axis=0).astype(np.float64).tolist()

@@ -55,8 +55,7 @@ def write_gltf(description: dict, path, *, embed: bool = True) -> None:
             f.write(_glb(doc, data))
         return
     if data and embed:
-        doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + \
-            base64.b64encode(data).decode("ascii")
+        doc["buffers"][0]["uri"] = "data:application/octet-stream;base64," + base64.b64encode(data).decode("ascii")
     elif data:
         name = os.path.splitext(os.path.basename(path))[0] + ".bin"
         doc["buffers"][0]["uri"] = name

@@ -43,13 +43,39 @@ import numpy as np
 from durer.errors import DurerWarning
 from durer.io.gltf.data import BufferBuilder, GltfFile
 
-__all__ = ["PHONG_KEYS", "decode_image", "pbr_from_phong", "phong_from_pbr", "read_material",
-           "write_default_material", "write_material"]
+__all__ = [
+    "PHONG_KEYS",
+    "decode_image",
+    "pbr_from_phong",
+    "phong_from_pbr",
+    "read_material",
+    "write_default_material",
+    "write_material",
+]
 
 #: Material fields stored in extras.durer (all but images and the name).
-PHONG_KEYS = ("color", "ka", "kd", "ks", "shininess", "emissive", "opacity", "shading", "specular",
-              "specular_color", "normal_map_kind", "bump_scale", "filter", "wrap", "kr", "kt",
-              "ior", "checker_scale", "checker_color", "double_sided")
+PHONG_KEYS = (
+    "color",
+    "ka",
+    "kd",
+    "ks",
+    "shininess",
+    "emissive",
+    "opacity",
+    "shading",
+    "specular",
+    "specular_color",
+    "normal_map_kind",
+    "bump_scale",
+    "filter",
+    "wrap",
+    "kr",
+    "kt",
+    "ior",
+    "checker_scale",
+    "checker_color",
+    "double_sided",
+)
 _NEAREST, _LINEAR, _CLAMP, _REPEAT, _MIRROR = 9728, 9729, 33071, 10497, 33648
 _MIPMAPS = (9984, 9985, 9986, 9987)
 
@@ -59,10 +85,16 @@ def phong_from_pbr(base_rgb, metallic: float, roughness: float) -> dict:
     m = min(max(float(metallic), 0.0), 1.0)
     r = min(max(float(roughness), 0.0), 1.0)
     base = np.clip(np.asarray(base_rgb, dtype=np.float64)[:3], 0.0, None)
-    shininess = 1024.0 if r < 1e-3 else min(max(2.0 / r ** 4 - 2.0, 1.0), 1024.0)
-    return {"color": base.tolist(), "ka": 0.2, "kd": 1.0 - 0.5 * m * (1.0 - r),
-            "ks": 0.5 * (1.0 + m) * (1.0 - r), "shininess": shininess, "specular": "blinn",
-            "specular_color": ((1.0 - m) + m * base).tolist()}
+    shininess = 1024.0 if r < 1e-3 else min(max(2.0 / r**4 - 2.0, 1.0), 1024.0)
+    return {
+        "color": base.tolist(),
+        "ka": 0.2,
+        "kd": 1.0 - 0.5 * m * (1.0 - r),
+        "ks": 0.5 * (1.0 + m) * (1.0 - r),
+        "shininess": shininess,
+        "specular": "blinn",
+        "specular_color": ((1.0 - m) + m * base).tolist(),
+    }
 
 
 def pbr_from_phong(mat: dict) -> dict:
@@ -71,8 +103,11 @@ def pbr_from_phong(mat: dict) -> dict:
     n = float(mat.get("shininess", 32.0))
     roughness = (2.0 / (n + 2.0)) ** 0.25
     tinted = any(c < 0.999 for c in mat.get("specular_color", (1.0, 1.0, 1.0)))
-    return {"baseColorFactor": [float(c) for c in color] + [float(mat.get("opacity", 1.0))],
-            "metallicFactor": 1.0 if tinted else 0.0, "roughnessFactor": min(roughness, 1.0)}
+    return {
+        "baseColorFactor": [float(c) for c in color] + [float(mat.get("opacity", 1.0))],
+        "metallicFactor": 1.0 if tinted else 0.0,
+        "roughnessFactor": min(roughness, 1.0),
+    }
 
 
 def decode_image(data: bytes, where: str, f: GltfFile) -> np.ndarray:
@@ -107,8 +142,7 @@ class ImageCache:
         if "source" in tex:
             f.item("images", tex["source"], f"textures[{tex_index}]", "image")
         if info.get("texCoord", 0) != 0:
-            warnings.warn(f"{f.path}: {where}: only TEXCOORD_0 is supported; using it",
-                          DurerWarning, stacklevel=5)
+            warnings.warn(f"{f.path}: {where}: only TEXCOORD_0 is supported; using it", DurerWarning, stacklevel=5)
         source = tex.get("source")
         if source is None:
             return None
@@ -120,8 +154,7 @@ class ImageCache:
             else:
                 data, _ = f.view(f.required(img, "bufferView", here), here)
             self.images[source] = decode_image(data, here, f)
-        sampler = f.item("samplers", tex["sampler"], f"textures[{tex_index}]", "sampler") \
-            if "sampler" in tex else {}
+        sampler = f.item("samplers", tex["sampler"], f"textures[{tex_index}]", "sampler") if "sampler" in tex else {}
         return self.images[source], _filter(sampler), self.wrap(sampler, tex.get("sampler"))
 
     def wrap(self, s: dict, index) -> str:
@@ -130,11 +163,16 @@ class ImageCache:
         if index not in self.samplers_seen:  # a sampler used by several textures: noted once
             self.samplers_seen.add(index)
             if _MIRROR in modes:
-                self.f.note("MIRRORED_REPEAT texture wrapping is drawn as REPEAT (durer's "
-                            "textures repeat or clamp)", f"samplers[{index}]")
+                self.f.note(
+                    "MIRRORED_REPEAT texture wrapping is drawn as REPEAT (durer's textures repeat or clamp)",
+                    f"samplers[{index}]",
+                )
             if modes[0] != modes[1] and _CLAMP in modes:
-                self.f.note("samplers that clamp on one axis and repeat on the other are drawn "
-                            "clamped on both (durer has one wrap mode per texture)", f"samplers[{index}]")
+                self.f.note(
+                    "samplers that clamp on one axis and repeat on the other are drawn "
+                    "clamped on both (durer has one wrap mode per texture)",
+                    f"samplers[{index}]",
+                )
         return "clamp" if _CLAMP in modes else "repeat"
 
 
@@ -158,8 +196,11 @@ def read_material(f: GltfFile, index, images: ImageCache, where: str) -> dict | 
     if "durer" in extras:  # written by durer: its Phong fields are all there (or durer's defaults)
         out = {k: v for k, v in out.items() if k in ("texture", "normal_map")}
         out.update({k: v for k, v in own.items() if k in PHONG_KEYS})
-        bump = images.texture({"index": own["bump_texture"]}, f"{here}.extras.durer.bump_texture") \
-            if "bump_texture" in own else None
+        bump = (
+            images.texture({"index": own["bump_texture"]}, f"{here}.extras.durer.bump_texture")
+            if "bump_texture" in own
+            else None
+        )
         if bump is not None:
             out["normal_map"] = bump[0]
     if m.get("name"):
@@ -171,11 +212,14 @@ def _mapped(f: GltfFile, m: dict, here: str, images: ImageCache) -> dict:
     """Phong fields of a glTF material by the mapping of the module notes."""
     pbr, at = f.dict_of(m, "pbrMetallicRoughness", here), f"{here}.pbrMetallicRoughness"
     base = f.numbers(pbr, "baseColorFactor", 4, at, [1.0, 1.0, 1.0, 1.0])
-    out = phong_from_pbr(base, f.number(pbr, "metallicFactor", at, 1.0),
-                         f.number(pbr, "roughnessFactor", at, 1.0))
+    out = phong_from_pbr(base, f.number(pbr, "metallicFactor", at, 1.0), f.number(pbr, "roughnessFactor", at, 1.0))
     ext = f.dict_of(m, "extensions", here)
-    strength = f.number(f.dict_of(ext, "KHR_materials_emissive_strength", f"{here}.extensions"),
-                        "emissiveStrength", f"{here}.extensions", 1.0)
+    strength = f.number(
+        f.dict_of(ext, "KHR_materials_emissive_strength", f"{here}.extensions"),
+        "emissiveStrength",
+        f"{here}.extensions",
+        1.0,
+    )
     out["emissive"] = [max(x, 0.0) * strength for x in f.numbers(m, "emissiveFactor", 3, here, [0.0] * 3)]
     out["opacity"] = min(max(base[3], 0.0), 1.0) if m.get("alphaMode") == "BLEND" else 1.0
     out["double_sided"] = bool(m.get("doubleSided", False))
@@ -204,8 +248,7 @@ def _texture_info(buf: BufferBuilder, images: dict, img, filt: str, wrap: str, p
         minf = {"nearest": _NEAREST, "bilinear": _LINEAR}.get(filt, 9987)
         w = _CLAMP if wrap == "clamp" else _REPEAT
         doc.setdefault("samplers", []).append({"magFilter": mag, "minFilter": minf, "wrapS": w, "wrapT": w})
-        doc.setdefault("textures", []).append({"source": images[id(img)],
-                                               "sampler": len(doc["samplers"]) - 1})
+        doc.setdefault("textures", []).append({"source": images[id(img)], "sampler": len(doc["samplers"]) - 1})
         images[key] = len(doc["textures"]) - 1
     return images[key]
 
@@ -227,7 +270,8 @@ def write_material(buf: BufferBuilder, mat: dict, images: dict, png) -> dict:
     filt, wrap = mat.get("filter", "trilinear"), mat.get("wrap", "repeat")
     if mat.get("texture") is not None:
         out["pbrMetallicRoughness"]["baseColorTexture"] = {
-            "index": _texture_info(buf, images, mat["texture"], filt, wrap, png)}
+            "index": _texture_info(buf, images, mat["texture"], filt, wrap, png)
+        }
     own = {k: _plain(mat[k]) for k in PHONG_KEYS if mat.get(k) is not None}
     if mat.get("normal_map") is not None:
         index = _texture_info(buf, images, mat["normal_map"], filt, wrap, png)

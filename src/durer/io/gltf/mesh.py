@@ -28,8 +28,15 @@ from durer.io.gltf.data import BufferBuilder, GltfFile
 __all__ = ["fan_triangles", "read_primitive", "strip_triangles", "write_primitive"]
 
 _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
-_MODES = {0: "points", 1: "lines", 2: "line loop", 3: "line strip", 4: "triangles",
-          5: "triangle strip", 6: "triangle fan"}
+_MODES = {
+    0: "points",
+    1: "lines",
+    2: "line loop",
+    3: "line strip",
+    4: "triangles",
+    5: "triangle strip",
+    6: "triangle fan",
+}
 
 
 def strip_triangles(idx: np.ndarray) -> np.ndarray:
@@ -60,8 +67,10 @@ def _attribute(f: GltfFile, attrs, key, widths, n, where):
         return None
     a = f.accessor(attrs[key], f"{where}.{key}")
     if a.shape[1] not in widths or len(a) != n:
-        raise f.error(f"{where}.{key}", f"expected {n} elements of "
-                      f"{' or '.join(map(str, widths))} components, got shape {a.shape}")
+        raise f.error(
+            f"{where}.{key}",
+            f"expected {n} elements of {' or '.join(map(str, widths))} components, got shape {a.shape}",
+        )
     if not np.all(np.isfinite(a)):
         raise f.data_error(f"{where}.{key}", "holds values that are not finite")
     return a
@@ -84,13 +93,13 @@ def _morph(f: GltfFile, prim, where, base: dict, weights) -> dict:
             d = _attribute(f, t, key, widths, n, here) if w and out[key] is not None else None
             if d is not None:
                 if d.shape[1] != out[key].shape[1]:
-                    raise f.error(f"{here}.{key}", f"has {d.shape[1]} components, the base "
-                                  f"attribute {out[key].shape[1]}")
+                    raise f.error(
+                        f"{here}.{key}", f"has {d.shape[1]} components, the base attribute {out[key].shape[1]}"
+                    )
                 out[key] = out[key] + w * d
     if out["NORMAL"] is not None:
         length = np.linalg.norm(out["NORMAL"], axis=1, keepdims=True)
-        out["NORMAL"] = np.divide(out["NORMAL"], length, out=np.zeros_like(out["NORMAL"]),
-                                  where=length > 0)
+        out["NORMAL"] = np.divide(out["NORMAL"], length, out=np.zeros_like(out["NORMAL"]), where=length > 0)
     return out
 
 
@@ -99,8 +108,9 @@ def _faces(f: GltfFile, prim, n, where):
     if isinstance(mode, bool) or not isinstance(mode, int) or mode not in _MODES:
         raise f.error(where, f"unknown mode {mode!r}")
     if mode < 4:
-        warnings.warn(f"{f.path}: {where}: {_MODES[mode]} skipped (durer draws surfaces only)",
-                      DurerWarning, stacklevel=4)
+        warnings.warn(
+            f"{f.path}: {where}: {_MODES[mode]} skipped (durer draws surfaces only)", DurerWarning, stacklevel=4
+        )
         return None
     if "indices" in prim:
         idx = f.accessor(prim["indices"], f"{where}.indices", normalize=False)
@@ -108,8 +118,7 @@ def _faces(f: GltfFile, prim, n, where):
             raise f.error(f"{where}.indices", "must be a SCALAR accessor of unsigned integers")
         idx = idx[:, 0]
         if len(idx) and (idx.min() < 0 or idx.max() >= n):
-            raise MeshFormatError(f"{where}.indices: index {int(idx.max())} out of range "
-                                  f"({n} vertices)", f.path)
+            raise MeshFormatError(f"{where}.indices: index {int(idx.max())} out of range ({n} vertices)", f.path)
     else:
         idx = np.arange(n, dtype=np.int64)
     if mode == 4:
@@ -144,8 +153,7 @@ def read_primitive(f: GltfFile, prim: dict, where: str, name: str, weights=()) -
     faces = _faces(f, prim, n, where)
     if faces is None:
         return None
-    a = {key: _attribute(f, attrs, key, widths, n, f"{where}.attributes")
-         for key, widths in _MORPHED.items()}
+    a = {key: _attribute(f, attrs, key, widths, n, f"{where}.attributes") for key, widths in _MORPHED.items()}
     a = _morph(f, prim, where, a, weights)
     uv = a["TEXCOORD_0"]
     if uv is not None:
@@ -169,10 +177,12 @@ def write_primitive(buf: BufferBuilder, mesh: TriangleMesh, faces: np.ndarray | 
         attrs["NORMAL"] = buf.accessor(mesh.normals[used], target=_ARRAY_BUFFER)
     if mesh.uvs is not None:
         uv = mesh.uvs[used]
-        attrs["TEXCOORD_0"] = buf.accessor(np.column_stack([uv[:, 0], 1.0 - uv[:, 1]]),
-                                           target=_ARRAY_BUFFER)
+        attrs["TEXCOORD_0"] = buf.accessor(np.column_stack([uv[:, 0], 1.0 - uv[:, 1]]), target=_ARRAY_BUFFER)
     if mesh.colors is not None:
         attrs["COLOR_0"] = buf.accessor(mesh.colors[used], target=_ARRAY_BUFFER)
     itype = np.uint16 if len(used) < 65536 else np.uint32
-    return {"attributes": attrs, "mode": 4,
-            "indices": buf.accessor(faces.reshape(-1), dtype=itype, target=_ELEMENT_ARRAY_BUFFER)}
+    return {
+        "attributes": attrs,
+        "mode": 4,
+        "indices": buf.accessor(faces.reshape(-1), dtype=itype, target=_ELEMENT_ARRAY_BUFFER),
+    }

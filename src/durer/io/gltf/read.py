@@ -36,8 +36,7 @@ from durer.io.gltf.mesh import read_primitive
 
 __all__ = ["SUPPORTED_EXTENSIONS", "node_label", "read_description", "spot_exponent"]
 
-SUPPORTED_EXTENSIONS = ("KHR_lights_punctual", "KHR_materials_unlit",
-                        "KHR_materials_emissive_strength")
+SUPPORTED_EXTENSIONS = ("KHR_lights_punctual", "KHR_materials_unlit", "KHR_materials_emissive_strength")
 _LIGHTS = "KHR_lights_punctual"
 
 
@@ -136,15 +135,26 @@ class _Reader:
         if kind == "perspective":
             p, at = f.required(cam, "perspective", here), f"{here}.perspective"
             near = f.number(p, "znear", at)
-            out.update(kind="perspective", fov_y_deg=math.degrees(f.number(p, "yfov", at)), near=near,
-                       far=f.number(p, "zfar", at, 1000.0 * near))
+            out.update(
+                kind="perspective",
+                fov_y_deg=math.degrees(f.number(p, "yfov", at)),
+                near=near,
+                far=f.number(p, "zfar", at, 1000.0 * near),
+            )
             if "aspectRatio" in p:
                 out["aspect"] = f.number(p, "aspectRatio", at)
         elif kind == "orthographic":
             o, at = f.required(cam, "orthographic", here), f"{here}.orthographic"
             x, y = abs(f.number(o, "xmag", at)), abs(f.number(o, "ymag", at))
-            out.update(kind="orthographic", left=-x, right=x, bottom=-y, top=y,
-                       near=f.number(o, "znear", at), far=f.number(o, "zfar", at))
+            out.update(
+                kind="orthographic",
+                left=-x,
+                right=x,
+                bottom=-y,
+                top=y,
+                near=f.number(o, "znear", at),
+                far=f.number(o, "zfar", at),
+            )
         else:
             raise f.error(here, f"camera type must be perspective or orthographic, got {kind!r}")
         own = f.dict_of(f.dict_of(cam, "extras", here), "durer", f"{here}.extras")
@@ -156,8 +166,9 @@ class _Reader:
 
     def light(self, index, where):
         f = self.f
-        lights = f.list_of(f.dict_of(f.dict_of(f.json, "extensions", ""), _LIGHTS, "extensions"),
-                           "lights", f"extensions.{_LIGHTS}")
+        lights = f.list_of(
+            f.dict_of(f.dict_of(f.json, "extensions", ""), _LIGHTS, "extensions"), "lights", f"extensions.{_LIGHTS}"
+        )
         here = f"extensions.{_LIGHTS}.lights[{index}]"
         if isinstance(index, bool) or not isinstance(index, int) or not 0 <= index < len(lights):
             raise f.error(where, f"light {index!r} out of range ({len(lights)} lights)")
@@ -165,8 +176,11 @@ class _Reader:
         kind = f.required(spec, "type", here)
         if not isinstance(kind, str):
             raise f.error(here, f"type must be a string, got {kind!r}")
-        light = {"type": kind, "color": f.numbers(spec, "color", 3, here, [1.0, 1.0, 1.0]),
-                 "intensity": f.number(spec, "intensity", here, 1.0)}
+        light = {
+            "type": kind,
+            "color": f.numbers(spec, "color", 3, here, [1.0, 1.0, 1.0]),
+            "intensity": f.number(spec, "intensity", here, 1.0),
+        }
         if kind in ("point", "spot"):
             light.update(position=[0.0, 0.0, 0.0], attenuation=[0.0, 0.0, 1.0])
         if kind in ("directional", "spot"):
@@ -176,14 +190,16 @@ class _Reader:
             inner = f.number(s, "innerConeAngle", f"{here}.spot", 0.0)
             outer = f.number(s, "outerConeAngle", f"{here}.spot", math.pi / 4)
             if not 0.0 <= inner < outer <= math.pi / 2 + 1e-9:
-                raise f.error(f"{here}.spot", f"needs 0 <= innerConeAngle < outerConeAngle <= pi/2, "
-                              f"got {inner} and {outer}")
+                raise f.error(
+                    f"{here}.spot", f"needs 0 <= innerConeAngle < outerConeAngle <= pi/2, got {inner} and {outer}"
+                )
             light.update(cutoff_deg=min(math.degrees(outer), 90.0), exponent=spot_exponent(inner, outer))
         elif kind not in ("directional", "point"):
             raise f.error(here, f"light type must be directional, point or spot, got {kind!r}")
         extras = f.dict_of(f.dict_of(spec, "extras", here), "durer", f"{here}.extras")
-        light.update({k: v for k, v in extras.items() if k in ("attenuation", "exponent",
-                                                               "cutoff_deg", "cast_shadows")})
+        light.update(
+            {k: v for k, v in extras.items() if k in ("attenuation", "exponent", "cutoff_deg", "cast_shadows")}
+        )
         out = {"type": "light", "light": light, "_where": here}
         name = _name(spec.get("name"))
         if name:
@@ -205,15 +221,13 @@ class _Reader:
         choices = self.choices(n, here)
         if choices is not None:
             out.update(choices)
-            out["children"] = [self.node(c, f"{here}.extras.durer.choices", depth + 1)
-                               for c in out.pop("choices")]
+            out["children"] = [self.node(c, f"{here}.extras.durer.choices", depth + 1) for c in out.pop("choices")]
             return out
         out.update(self.placement(n, here))
         kids = []
         if "mesh" in n:
             if "skin" in n:
-                f.note("skinning is not supported; the meshes are drawn in their bind pose",
-                       node_label(n, here))
+                f.note("skinning is not supported; the meshes are drawn in their bind pose", node_label(n, here))
             for key, mat in self.mesh(n["mesh"], here, n.get("weights")):
                 shape = {"type": "shape", "mesh": key, "_where": here}
                 if mat is not None:
@@ -271,12 +285,16 @@ def node_label(n: dict, here: str) -> str:
 def _durer_camera(f: GltfFile, own: dict, out: dict, where: str) -> None:
     """Take the fields durer keeps in a camera's extras: fov_y_deg exactly (glTF's yfov is in
     radians, and degrees -> radians -> degrees may change the last digit), an off-axis frustum."""
+
     def finite(key):
         v = own.get(key)
         return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
 
-    if out["kind"] == "perspective" and finite("fov_y_deg") and \
-            abs(math.radians(own["fov_y_deg"]) - math.radians(out["fov_y_deg"])) < 1e-9:
+    if (
+        out["kind"] == "perspective"
+        and finite("fov_y_deg")
+        and abs(math.radians(own["fov_y_deg"]) - math.radians(out["fov_y_deg"])) < 1e-9
+    ):
         out["fov_y_deg"] = float(own["fov_y_deg"])
     box = ("left", "right", "bottom", "top")
     if out["kind"] == "perspective" and own.get("kind") == "frustum" and all(map(finite, box)):
@@ -294,8 +312,7 @@ def _render(f: GltfFile, render: dict) -> dict:
         v = out.get(key)
         if v is None:
             continue
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) \
-                or v != int(v) or v < 1:
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v != int(v) or v < 1:
             raise f.error("extras.durer.render", f"{key} must be a whole number >= 1, got {v!r}")
         out[key] = int(v)
     return out
@@ -308,11 +325,14 @@ def _roots(f: GltfFile) -> list:
         index = f.json.get("scene", 0)
         scene = f.item("scenes", index, "scene", "scene")
         return f.list_of(scene, "nodes", f"scenes[{index}]")
-    children = {c for n in f.items("nodes") for c in f.list_of(n, "children", "nodes")
-                if isinstance(c, int)}
-    children |= {c for n in f.items("nodes") if isinstance(n, dict) and isinstance(n.get("extras"), dict)
-                 and isinstance(n["extras"].get("durer"), dict)
-                 for c in f.list_of(n["extras"]["durer"], "choices", "nodes") if isinstance(c, int)}
+    children = {c for n in f.items("nodes") for c in f.list_of(n, "children", "nodes") if isinstance(c, int)}
+    children |= {
+        c
+        for n in f.items("nodes")
+        if isinstance(n, dict) and isinstance(n.get("extras"), dict) and isinstance(n["extras"].get("durer"), dict)
+        for c in f.list_of(n["extras"]["durer"], "choices", "nodes")
+        if isinstance(c, int)
+    }
     return [i for i in range(len(f.items("nodes"))) if i not in children]
 
 
@@ -322,8 +342,11 @@ def _ambient(f: GltfFile) -> list:
     out = []
     for i, a in enumerate(f.list_of(extras, "ambient", "extras.durer")):
         where = f"extras.durer.ambient[{i}]"
-        light = {"type": "ambient", "color": f.numbers(a, "color", 3, where, [1.0, 1.0, 1.0]),
-                 "intensity": f.number(a, "intensity", where, 1.0)}
+        light = {
+            "type": "ambient",
+            "color": f.numbers(a, "color", 3, where, [1.0, 1.0, 1.0]),
+            "intensity": f.number(a, "intensity", where, 1.0),
+        }
         node = {"type": "light", "light": light, "_where": f"extras.durer.ambient[{i}]"}
         if _name(a.get("name")):
             node["name"] = light["name"] = _name(a["name"])
@@ -337,13 +360,19 @@ def read_description(f: GltfFile) -> dict:
 
     missing = [str(e) for e in f.list_of(f.json, "extensionsRequired", "") if e not in SUPPORTED_EXTENSIONS]
     if missing:
-        raise f.error("extensionsRequired", f"{', '.join(missing)} not supported (durer reads "
-                      f"{', '.join(SUPPORTED_EXTENSIONS)})")
+        raise f.error(
+            "extensionsRequired", f"{', '.join(missing)} not supported (durer reads {', '.join(SUPPORTED_EXTENSIONS)})"
+        )
     r = _Reader(f)
     children = _ambient(f) + [r.node(i, "scenes") for i in _roots(f)]
-    desc = {"type": "scene", "_source": f.path, "root": {"type": "group", "children": children},
-            "materials": r.materials, "meshes": r.meshes,
-            "animations": read_animations(f, r.seen)}
+    desc = {
+        "type": "scene",
+        "_source": f.path,
+        "root": {"type": "group", "children": children},
+        "materials": r.materials,
+        "meshes": r.meshes,
+        "animations": read_animations(f, r.seen),
+    }
     scene = f.item("scenes", f.json.get("scene", 0), "scene", "scene") if f.items("scenes") else {}
     if _name(scene.get("name")):
         desc["name"] = _name(scene["name"])

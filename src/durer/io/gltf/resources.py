@@ -39,7 +39,6 @@ def _png(img) -> bytes:
     return out.getvalue()
 
 
-
 class ResourceWriter:
     """The document (``doc``, with ``buf`` its binary data) and its materials and meshes."""
 
@@ -93,11 +92,13 @@ class ResourceWriter:
                 raise SceneError(f"no mesh named {name!r} in the scene's meshes")
             geom = self.desc["meshes"][name]
         kind = geom.get("type")
-        key = (kind, float(shape.get("extent", 100.0)) if kind == "plane" else 0.0) \
-            if kind in SHAPE_KINDS else id(geom)  # every sphere is one tessellation, one glTF mesh
+        key = (
+            (kind, float(shape.get("extent", 100.0)) if kind == "plane" else 0.0) if kind in SHAPE_KINDS else id(geom)
+        )  # every sphere is one tessellation, one glTF mesh
         if key not in self.cache:
-            self.cache[key] = tessellate(*key) if kind in SHAPE_KINDS else \
-                geometry_mesh(geom, self.folder, cache=self.cache)
+            self.cache[key] = (
+                tessellate(*key) if kind in SHAPE_KINDS else geometry_mesh(geom, self.folder, cache=self.cache)
+            )
             if geom.get("_materials") is not None:  # its file materials as durer draws them
                 self.cache[("drawn materials", id(self.cache[key]))] = geom["_materials"]
         return self.cache[key]
@@ -132,8 +133,7 @@ class ResourceWriter:
             else:
                 key = ("mesh material", id(mm))
                 if key not in self.cache:
-                    self.cache[key] = drawn[g] if drawn is not None and drawn[g] is not None \
-                        else _mesh_material(mm)
+                    self.cache[key] = drawn[g] if drawn is not None and drawn[g] is not None else _mesh_material(mm)
                 p["material"] = self.material(self.cache[key])
             out.append(p)
         return out
@@ -143,9 +143,13 @@ def _mesh_material(mm) -> dict:
     """Material fields for a mesh file's (MTL-like) material when the description does not
     give the durer material it is drawn with (``_materials``, from a scene graph): Kd the base
     colour, Ns the shininess, Ke the emission, d the opacity, map_Kd the texture."""
-    out = {"name": mm.name, "color": [max(float(c), 0.0) for c in mm.kd],
-           "shininess": max(float(mm.ns), 1.0), "emissive": [max(float(c), 0.0) for c in mm.ke],
-           "opacity": min(max(float(mm.opacity), 0.0), 1.0)}
+    out = {
+        "name": mm.name,
+        "color": [max(float(c), 0.0) for c in mm.kd],
+        "shininess": max(float(mm.ns), 1.0),
+        "emissive": [max(float(c), 0.0) for c in mm.ke],
+        "opacity": min(max(float(mm.opacity), 0.0), 1.0),
+    }
     if mm.diffuse_image is not None:
         out["texture"] = mm.diffuse_image
     return out

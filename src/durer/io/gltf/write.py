@@ -75,8 +75,7 @@ class _Tree(ResourceWriter):
             return self.material(material)
         key = ("textured", id(material), id(texture))
         if key not in self.cache:
-            base = self.desc.get("materials", {}).get(material, material) if isinstance(material, str) \
-                else material
+            base = self.desc.get("materials", {}).get(material, material) if isinstance(material, str) else material
             fields = dict(base) if base is not None else {"color": [1.0, 1.0, 1.0], "name": "textured"}
             fields["texture"] = texture.get("texture")
             for k in ("filter", "wrap"):
@@ -126,8 +125,13 @@ class _Tree(ResourceWriter):
             which = int(d.get("which", -1))
             drawn, own = which, {"type": "switch", "which": which}
         else:
-            drawn, own = 0, {"type": "lod", **{k: _plain(d[k]) for k in ("ranges", "pixels", "center",
-                                                                          "radius") if d.get(k) is not None}}
+            drawn, own = (
+                0,
+                {
+                    "type": "lod",
+                    **{k: _plain(d[k]) for k in ("ranges", "pixels", "center", "radius") if d.get(k) is not None},
+                },
+            )
         indices = []
         for i, k in enumerate(kids):
             parent = g if i == drawn else {}  # {}: a parent no node lists, so not in the scene
@@ -170,16 +174,24 @@ class _Tree(ResourceWriter):
             cam["name"] = str(d["name"])
         placement = {}
         if kind == "orthographic":
-            cam["orthographic"] = {"xmag": 0.5 * (d["right"] - d["left"]),
-                                   "ymag": 0.5 * (d["top"] - d["bottom"]), "znear": near, "zfar": far}
+            cam["orthographic"] = {
+                "xmag": 0.5 * (d["right"] - d["left"]),
+                "ymag": 0.5 * (d["top"] - d["bottom"]),
+                "znear": near,
+                "zfar": far,
+            }
             shift = [0.5 * (d["right"] + d["left"]), 0.5 * (d["top"] + d["bottom"]), 0.0]
             if any(shift):
                 placement["translation"] = shift
         else:
             if kind == "frustum":  # glTF has no off-axis frustum: the symmetric one around it
-                warnings.warn(f"camera {d.get('name')!r}: glTF has no off-axis frustum; written "
-                              "as the symmetric perspective around it (durer reads the frustum "
-                              "back from the camera's extras)", DurerWarning, stacklevel=4)
+                warnings.warn(
+                    f"camera {d.get('name')!r}: glTF has no off-axis frustum; written "
+                    "as the symmetric perspective around it (durer reads the frustum "
+                    "back from the camera's extras)",
+                    DurerWarning,
+                    stacklevel=4,
+                )
                 half = max(abs(d["top"]), abs(d["bottom"]))
                 fov = 2.0 * math.atan(half / near)
                 aspect = max(abs(d["left"]), abs(d["right"])) / half
@@ -196,22 +208,28 @@ class _Tree(ResourceWriter):
         kind = light["type"]
         if kind == "ambient":
             named = {"name": d["name"], **light} if d.get("name") else light
-            self.ambient.append({k: _plain(named[k]) for k in ("color", "intensity", "name")
-                                 if named.get(k) is not None})
+            self.ambient.append(
+                {k: _plain(named[k]) for k in ("color", "intensity", "name") if named.get(k) is not None}
+            )
             return
-        spec = {"type": kind, "color": [float(c) for c in light.get("color", (1.0, 1.0, 1.0))],
-                "intensity": float(light.get("intensity", 1.0))}
+        spec = {
+            "type": kind,
+            "color": [float(c) for c in light.get("color", (1.0, 1.0, 1.0))],
+            "intensity": float(light.get("intensity", 1.0)),
+        }
         defaults = {"attenuation": [1.0, 0.0, 0.0], "exponent": 8.0, "cutoff_deg": 30.0}  # durer's
-        extras = {k: _plain(light.get(k, defaults.get(k))) for k in ("attenuation", "exponent", "cutoff_deg")
-                  if kind == "spot" or (kind == "point" and k == "attenuation")}
+        extras = {
+            k: _plain(light.get(k, defaults.get(k)))
+            for k in ("attenuation", "exponent", "cutoff_deg")
+            if kind == "spot" or (kind == "point" and k == "attenuation")
+        }
         if light.get("cast_shadows") is not None:
             extras["cast_shadows"] = bool(light["cast_shadows"])
         if kind == "spot":
             outer = math.radians(float(light.get("cutoff_deg", 30.0)))
             e = float(light.get("exponent", 8.0))
             mid = math.acos(0.5 ** (1.0 / e)) if e > 0 else outer
-            spec["spot"] = {"innerConeAngle": min(max(2.0 * mid - outer, 0.0), 0.999 * outer),
-                            "outerConeAngle": outer}
+            spec["spot"] = {"innerConeAngle": min(max(2.0 * mid - outer, 0.0), 0.999 * outer), "outerConeAngle": outer}
         if light.get("name") or d.get("name"):  # the node's name, where the light has none
             spec["name"] = str(light.get("name") or d["name"])
         spec["extras"] = {"durer": extras}
@@ -284,8 +302,11 @@ def build_document(desc: dict) -> tuple[dict, bytes]:
         extras["ambient"] = w.ambient
     for key in ("active_camera", "render", "hmd", "headlight"):
         if desc.get(key):
-            extras[key] = {k: _plain(v) if not isinstance(v, str) else v for k, v in desc[key].items()
-                           if not k.startswith("_")} if isinstance(desc[key], dict) else desc[key]
+            extras[key] = (
+                {k: _plain(v) if not isinstance(v, str) else v for k, v in desc[key].items() if not k.startswith("_")}
+                if isinstance(desc[key], dict)
+                else desc[key]
+            )
     if extras:
         w.doc["extras"] = {"durer": extras}
     anims, params = _animations(w, desc, root)
@@ -323,8 +344,9 @@ def _animations(w: _Tree, desc: dict, root: dict):
                 table.setdefault(d["name"], value)
             if d.get("id"):
                 table[d["id"]] = value
-    return write_animations(w.buf, desc.get("animations", []), by_name.get,
-                            lambda target: labels.get(target, repr(target)), holder.get)
+    return write_animations(
+        w.buf, desc.get("animations", []), by_name.get, lambda target: labels.get(target, repr(target)), holder.get
+    )
 
 
 def _walk(d, path):

@@ -49,8 +49,11 @@ class RowStarts:
 
 
 def _truncated(elem: PlyElement, path, at: int, need: int, have: int):
-    return MeshFormatError(f"file ends inside element '{elem.name}' ({elem.size} rows): needs "
-                           f"{need} more bytes, has {have}", path, offset=at)
+    return MeshFormatError(
+        f"file ends inside element '{elem.name}' ({elem.size} rows): needs {need} more bytes, has {have}",
+        path,
+        offset=at,
+    )
 
 
 def _uniform_dtype(elem: PlyElement, lengths: list[int]) -> np.dtype:
@@ -116,31 +119,47 @@ def _binary_walk(data, elem, offset, path):
 def read_binary_element(data: bytes, elem: PlyElement, offset: int, path):
     """Decode ``elem`` starting at byte ``offset``; returns ({name: column}, next offset)."""
     if elem.size == 0:
-        return {p.name: (np.zeros(0, p.type) if p.count is None else
-                         PlyList(np.zeros(0, p.type), np.zeros(0, np.int64), np.zeros(0)))
-                for p in elem.properties}, offset
+        return {
+            p.name: (
+                np.zeros(0, p.type)
+                if p.count is None
+                else PlyList(np.zeros(0, p.type), np.zeros(0, np.int64), np.zeros(0))
+            )
+            for p in elem.properties
+        }, offset
     lengths = _first_row_lengths(data, elem, offset, path) if elem.has_lists else None
     dt = _uniform_dtype(elem, lengths or [0] * len(elem.properties))
     need = dt.itemsize * elem.size
     if offset + need <= len(data) or not elem.has_lists:
         if offset + need > len(data):  # name the first row that is not all there
             whole = (len(data) - offset) // dt.itemsize
-            raise MeshFormatError(f"file ends inside element '{elem.name}': row {whole} of "
-                                  f"{elem.size} is incomplete ({need} bytes needed, "
-                                  f"{len(data) - offset} left)", path,
-                                  offset=offset + whole * dt.itemsize)
+            raise MeshFormatError(
+                f"file ends inside element '{elem.name}': row {whole} of "
+                f"{elem.size} is incomplete ({need} bytes needed, "
+                f"{len(data) - offset} left)",
+                path,
+                offset=offset + whole * dt.itemsize,
+            )
         rows = np.frombuffer(data, dt, elem.size, offset)
-        same = all(np.all(rows[f"n{j}"] == n) for j, (p, n) in
-                   enumerate(zip(elem.properties, lengths or []))
-                   if p.count is not None)
+        same = all(
+            np.all(rows[f"n{j}"] == n)
+            for j, (p, n) in enumerate(zip(elem.properties, lengths or []))
+            if p.count is not None
+        )
         if same:
             starts = RowStarts(offset, dt.itemsize)  # only error messages ask for one
             out = {}
             for j, p in enumerate(elem.properties):
-                out[p.name] = rows[f"p{j}"] if p.count is None else PlyList(  # a view, read-only
-                    _list_values(rows, j, p.type, lengths[j]),
-                    np.broadcast_to(np.int64(lengths[j]), (elem.size,)),  # no copy
-                    starts, lengths[j])
+                out[p.name] = (
+                    rows[f"p{j}"]
+                    if p.count is None
+                    else PlyList(  # a view, read-only
+                        _list_values(rows, j, p.type, lengths[j]),
+                        np.broadcast_to(np.int64(lengths[j]), (elem.size,)),  # no copy
+                        starts,
+                        lengths[j],
+                    )
+                )
             return out, offset + need
     return _binary_walk(data, elem, offset, path)
 
@@ -154,8 +173,14 @@ def _list_values(rows: np.ndarray, j: int, dtype: np.dtype, n: int) -> np.ndarra
     """
     if n == 0:
         return np.zeros(0, dtype)
-    raw = np.dtype({"names": ["v"], "formats": [f"V{n * dtype.itemsize}"],
-                    "offsets": [rows.dtype.fields[f"p{j}"][1]], "itemsize": rows.dtype.itemsize})
+    raw = np.dtype(
+        {
+            "names": ["v"],
+            "formats": [f"V{n * dtype.itemsize}"],
+            "offsets": [rows.dtype.fields[f"p{j}"][1]],
+            "itemsize": rows.dtype.itemsize,
+        }
+    )
     return rows.view(raw)["v"].copy().view(dtype)
 
 
@@ -167,13 +192,18 @@ def side_by_side(cols: list[np.ndarray]) -> np.ndarray | None:
         return None
     at = first.__array_interface__["data"][0]
     for k, c in enumerate(cols):
-        if (c.dtype != first.dtype or c.shape != first.shape or c.strides != first.strides
-                or c.base is not first.base or c.__array_interface__["data"][0] != at + k *
-                first.itemsize):
+        if (
+            c.dtype != first.dtype
+            or c.shape != first.shape
+            or c.strides != first.strides
+            or c.base is not first.base
+            or c.__array_interface__["data"][0] != at + k * first.itemsize
+        ):
             return None
     # element (i, k) is element i of cols[k]: the view reads only the columns' own bytes
-    return np.lib.stride_tricks.as_strided(first, (len(first), len(cols)),
-                                           (first.strides[0], first.itemsize), writeable=False)
+    return np.lib.stride_tricks.as_strided(
+        first, (len(first), len(cols)), (first.strides[0], first.itemsize), writeable=False
+    )
 
 
 class AsciiBody:
@@ -199,8 +229,7 @@ class AsciiBody:
                 end += 1
             if parse_block(self.data[at:end], np.float64, 1) is None:
                 tok = self.data[at:end].decode("utf-8", "replace")
-                raise MeshFormatError(f"{tok!r} is not a number", self.path,
-                                      line=self.line_of_token(k))
+                raise MeshFormatError(f"{tok!r} is not a number", self.path, line=self.line_of_token(k))
         raise MeshFormatError("unreadable ASCII body", self.path)
 
     def line_of_token(self, k: int) -> int:
@@ -215,40 +244,49 @@ class AsciiBody:
         bad = (values != np.floor(values)) | (values < info.min) | (values > info.max)
         if np.any(bad):
             k = int(np.argmax(bad))
-            raise MeshFormatError(f"{values[k]:g} is not a valid {dtype.name} in element "
-                                  f"'{elem.name}'", self.path, line=self.line_of_token(
-                                      int(tokens[k])))
+            raise MeshFormatError(
+                f"{values[k]:g} is not a valid {dtype.name} in element '{elem.name}'",
+                self.path,
+                line=self.line_of_token(int(tokens[k])),
+            )
         return values.astype(dtype)
 
     def _need(self, elem, k):
         if k > len(self.values):
-            raise MeshFormatError(f"file ends inside element '{elem.name}' ({elem.size} rows)",
-                                  self.path, line=self.data.count(b"\n") + 1)
+            raise MeshFormatError(
+                f"file ends inside element '{elem.name}' ({elem.size} rows)", self.path, line=self.data.count(b"\n") + 1
+            )
 
     def read(self, elem: PlyElement):
         """Decode the next element; returns {name: column}."""
         v, c = self.values, self.cursor
         if elem.size == 0:
-            return {p.name: np.zeros(0, p.type) if p.count is None else PlyList(
-                np.zeros(0, p.type), np.zeros(0, np.int64), np.zeros(0, np.int64))
-                for p in elem.properties}
+            return {
+                p.name: np.zeros(0, p.type)
+                if p.count is None
+                else PlyList(np.zeros(0, p.type), np.zeros(0, np.int64), np.zeros(0, np.int64))
+                for p in elem.properties
+            }
         if not elem.has_lists:
             k = len(elem.properties)
             self._need(elem, c + k * elem.size)
-            table = v[c:c + k * elem.size].reshape(elem.size, k)
+            table = v[c : c + k * elem.size].reshape(elem.size, k)
             tokens = c + np.arange(k * elem.size).reshape(elem.size, k)
             self.cursor = c + k * elem.size
-            return {p.name: self._typed(table[:, j], tokens[:, j], p.type, elem)
-                    for j, p in enumerate(elem.properties)}
+            return {p.name: self._typed(table[:, j], tokens[:, j], p.type, elem) for j, p in enumerate(elem.properties)}
         layout, width = [], 0  # first row: offset of each property, and the row's length
         for p in elem.properties:
             self._need(elem, c + width + 1)
             layout.append(width)
             width += 1 if p.count is None else 1 + int(v[c + width])
         rows = np.arange(elem.size) * width + c
-        same = (c + width * elem.size <= len(v)) and elem.size > 0 and all(
-            np.all(v[rows + off] == v[c + off])
-            for p, off in zip(elem.properties, layout) if p.count is not None)
+        same = (
+            (c + width * elem.size <= len(v))
+            and elem.size > 0
+            and all(
+                np.all(v[rows + off] == v[c + off]) for p, off in zip(elem.properties, layout) if p.count is not None
+            )
+        )
         if not same:
             return self._walk(elem)
         self.cursor = c + width * elem.size
@@ -259,8 +297,7 @@ class AsciiBody:
             else:
                 n = int(v[c + off])
                 at = ((rows + off + 1)[:, None] + np.arange(n)).reshape(-1)
-                out[p.name] = PlyList(self._typed(v[at], at, p.type, elem),
-                                      np.full(elem.size, n, np.int64), rows + off)
+                out[p.name] = PlyList(self._typed(v[at], at, p.type, elem), np.full(elem.size, n, np.int64), rows + off)
         return out
 
     def _walk(self, elem: PlyElement):
@@ -275,17 +312,18 @@ class AsciiBody:
             for p in elem.properties:
                 self._need(elem, c + 1)
                 if p.count is None:
-                    cols[p.name].append(v[c:c + 1])
+                    cols[p.name].append(v[c : c + 1])
                     at[p.name].append(np.arange(c, c + 1))
                     c += 1
                     continue
                 n = v[c]
                 if n < 0 or n != int(n):
-                    raise MeshFormatError(f"bad list length {n:g} in '{elem.name}'", self.path,
-                                          line=self.line_of_token(c))
+                    raise MeshFormatError(
+                        f"bad list length {n:g} in '{elem.name}'", self.path, line=self.line_of_token(c)
+                    )
                 starts[p.name].append(c)
                 self._need(elem, c + 1 + int(n))
-                cols[p.name].append(v[c + 1:c + 1 + int(n)])
+                cols[p.name].append(v[c + 1 : c + 1 + int(n)])
                 at[p.name].append(np.arange(c + 1, c + 1 + int(n)))
                 lens[p.name].append(int(n))
                 c += 1 + int(n)
@@ -295,6 +333,9 @@ class AsciiBody:
             flat = np.concatenate(cols[p.name]) if cols[p.name] else np.zeros(0)
             tokens = np.concatenate(at[p.name]) if at[p.name] else np.zeros(0, np.int64)
             flat = self._typed(flat, tokens, p.type, elem)
-            out[p.name] = flat if p.count is None else PlyList(
-                flat, np.array(lens[p.name], np.int64), np.array(starts[p.name], np.int64))
+            out[p.name] = (
+                flat
+                if p.count is None
+                else PlyList(flat, np.array(lens[p.name], np.int64), np.array(starts[p.name], np.int64))
+            )
         return out

@@ -12,10 +12,22 @@ __all__ = ["PlyProperty", "PlyElement", "PlyHeader", "parse_header", "SCALAR_TYP
 
 #: every PLY scalar type name, old and new spellings, as a numpy type code (byte order apart)
 SCALAR_TYPES = {
-    "char": "i1", "int8": "i1", "uchar": "u1", "uint8": "u1",
-    "short": "i2", "int16": "i2", "ushort": "u2", "uint16": "u2",
-    "int": "i4", "int32": "i4", "uint": "u4", "uint32": "u4",
-    "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
+    "char": "i1",
+    "int8": "i1",
+    "uchar": "u1",
+    "uint8": "u1",
+    "short": "i2",
+    "int16": "i2",
+    "ushort": "u2",
+    "uint16": "u2",
+    "int": "i4",
+    "int32": "i4",
+    "uint": "u4",
+    "uint32": "u4",
+    "float": "f4",
+    "float32": "f4",
+    "double": "f8",
+    "float64": "f8",
 }
 _FORMATS = {"ascii": "", "binary_little_endian": "<", "binary_big_endian": ">"}
 
@@ -74,11 +86,11 @@ def _end_of_header(data: bytes, complete: bool = True) -> int | None:
         at = data.find(b"end_header", at)
         if at < 0:
             return None
-        if at > 0 and data[at - 1:at] in (b"\n", b"\r"):
+        if at > 0 and data[at - 1 : at] in (b"\n", b"\r"):
             end = data.find(b"\n", at)
             if end < 0:
                 return len(data) if complete else None
-            if data[at + 10:end].strip() == b"":
+            if data[at + 10 : end].strip() == b"":
                 return end + 1
         at += 10
 
@@ -97,8 +109,7 @@ def _head(buf: np.ndarray) -> bytes:
 def _property(words, order, path, n) -> PlyProperty:
     if len(words) >= 2 and words[1] == "list":
         if len(words) != 5:
-            raise MeshFormatError("expected 'property list <count type> <type> <name>'",
-                                  path, line=n)
+            raise MeshFormatError("expected 'property list <count type> <type> <name>'", path, line=n)
         count = _type(words[2], order, path, n)
         if count.kind == "f":
             raise MeshFormatError(f"a list length cannot be of type {words[2]!r}", path, line=n)

@@ -25,8 +25,11 @@ from durer.io.ply.header import parse_header
 __all__ = ["read_ply", "decode_tristrips"]
 
 _UV_NAMES = [("u", "v"), ("s", "t"), ("texture_u", "texture_v"), ("texture_s", "texture_t")]
-_COLOUR_NAMES = [("red", "green", "blue", "alpha"), ("r", "g", "b", "a"),
-                 ("diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha")]
+_COLOUR_NAMES = [
+    ("red", "green", "blue", "alpha"),
+    ("r", "g", "b", "a"),
+    ("diffuse_red", "diffuse_green", "diffuse_blue", "diffuse_alpha"),
+]
 
 
 def decode_tristrips(indices: np.ndarray) -> np.ndarray:
@@ -56,7 +59,7 @@ def decode_tristrips(indices: np.ndarray) -> np.ndarray:
     # np.repeat (one value per strip), then xor (j & 1)
     first = np.flatnonzero(sep) + 1
     first = np.concatenate(([0], first))
-    flip = np.repeat((first & 1).astype(bool), np.diff(first, append=n))[:n - 2]
+    flip = np.repeat((first & 1).astype(bool), np.diff(first, append=n))[: n - 2]
     flip[1::2] ^= True
     s0, s1 = a[:-2][keep], a[1:-1][keep]
     swap = s0 ^ s1
@@ -126,15 +129,13 @@ def _vertex_columns(vertex: dict, path, where, elem):
         bad = ~np.isfinite(pos).all(axis=1)
         if bad.any():  # else the sum overflowed: all finite
             row = int(np.argmax(bad))
-            _raise_at(where, _row_start(where, elem, row), f"vertex {row} has a non-finite "
-                      "position", path)
+            _raise_at(where, _row_start(where, elem, row), f"vertex {row} has a non-finite position", path)
     normals = uvs = colours = None
     if all(n in vertex for n in ("nx", "ny", "nz")):
         normals = np.stack([np.asarray(vertex[n], np.float64) for n in ("nx", "ny", "nz")], 1)
     for u, v in _UV_NAMES:
         if u in vertex and v in vertex:
-            uvs = np.stack([np.asarray(vertex[u], np.float64), np.asarray(vertex[v],
-                                                                          np.float64)], 1)
+            uvs = np.stack([np.asarray(vertex[u], np.float64), np.asarray(vertex[v], np.float64)], 1)
             break
     for names in _COLOUR_NAMES:
         if all(n in vertex for n in names[:3]):
@@ -164,8 +165,9 @@ def _check_indices(values, lengths, row_starts, nv, where, path, what):
     if np.any(bad):
         k = int(np.argmax(bad))
         row = int(np.searchsorted(np.cumsum(lengths), k, side="right"))
-        _raise_at(where, row_starts[row], f"{what} {row}: vertex index {values[k]:g} out of "
-                  f"range ({nv} vertices)", path)
+        _raise_at(
+            where, row_starts[row], f"{what} {row}: vertex index {values[k]:g} out of range ({nv} vertices)", path
+        )
     return ints.astype(np.int64)
 
 
@@ -181,8 +183,12 @@ def _strip_indices(strips: PlyList, nv, where, path) -> np.ndarray:
         if np.any(bad):
             k = int(np.argmax(bad))
             row = int(np.searchsorted(np.cumsum(strips.lengths), k, side="right"))
-            _raise_at(where, strips.row_starts[row], f"tristrips {row}: vertex index "
-                      f"{flat[k]:g} out of range ({nv} vertices)", path)
+            _raise_at(
+                where,
+                strips.row_starts[row],
+                f"tristrips {row}: vertex index {flat[k]:g} out of range ({nv} vertices)",
+                path,
+            )
         flat = ints
     if len(strips.lengths) > 1:
         flat = np.insert(flat, np.cumsum(strips.lengths)[:-1], -1)
@@ -199,10 +205,13 @@ def _faces(elements, where, pos, path):
         short = lst.lengths < 3 if lst.same_length is None else np.full(1, lst.same_length < 3)
         if np.any(short):
             row = int(np.argmax(short))
-            _raise_at(where["face"], lst.row_starts[row],
-                      f"face {row} has {int(lst.lengths[row])} vertices (at least 3 needed)", path)
-        vi = _check_indices(lst.values, lst.lengths, lst.row_starts, nv, where["face"], path,
-                            "face")
+            _raise_at(
+                where["face"],
+                lst.row_starts[row],
+                f"face {row} has {int(lst.lengths[row])} vertices (at least 3 needed)",
+                path,
+            )
+        vi = _check_indices(lst.values, lst.lengths, lst.row_starts, nv, where["face"], path, "face")
         n = lst.uniform()
         if n == 3:
             parts.append(vi.reshape(-1, 3))
@@ -235,9 +244,15 @@ def read_ply(path, *, points: bool = False) -> TriangleMesh | PointCloud:
     faces = _faces(elements, where, arrays[0], path)
     # each array is converted or copied out of the file's bytes; copy any that is not
     pos, normals, uvs, colours, faces = (
-        a.copy() if a is not None and np.may_share_memory(a, buf) else a
-        for a in (*arrays, faces))
-    mesh = TriangleMesh(pos, faces, normals=normals, uvs=uvs, colors=colours,
-                        name=os.path.splitext(os.path.basename(os.fspath(path)))[0],
-                        _faces_in_range=True)  # _faces checked every index
+        a.copy() if a is not None and np.may_share_memory(a, buf) else a for a in (*arrays, faces)
+    )
+    mesh = TriangleMesh(
+        pos,
+        faces,
+        normals=normals,
+        uvs=uvs,
+        colors=colours,
+        name=os.path.splitext(os.path.basename(os.fspath(path)))[0],
+        _faces_in_range=True,
+    )  # _faces checked every index
     return PointCloud.from_mesh(mesh) if points and mesh.n_faces == 0 and mesh.n_vertices else mesh

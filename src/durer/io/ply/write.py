@@ -29,7 +29,7 @@ def _vertex_layout(mesh: TriangleMesh, real: str):
     table = np.hstack(cols) if cols else np.zeros((0, 3))
     colours = None
     if mesh.colors is not None:
-        chans = ("red", "green", "blue", "alpha")[:mesh.colors.shape[1]]
+        chans = ("red", "green", "blue", "alpha")[: mesh.colors.shape[1]]
         layout += [(c, "uchar") for c in chans]
         colours = np.clip(np.rint(mesh.colors * 255.0), 0, 255).astype(np.uint8)
     return layout, table, colours
@@ -41,8 +41,7 @@ def _header(mesh, layout, fmt: str) -> bytes:
         lines.append(f"comment name {' '.join(str(mesh.name).split())}")
     lines.append(f"element vertex {mesh.n_vertices}")
     lines += [f"property {t} {n}" for n, t in layout]
-    lines += [f"element face {mesh.n_faces}", "property list uchar int vertex_indices",
-              "end_header"]
+    lines += [f"element face {mesh.n_faces}", "property list uchar int vertex_indices", "end_header"]
     return ("\n".join(lines) + "\n").encode("ascii")
 
 
@@ -69,8 +68,7 @@ def _ascii_body(mesh, table, colours, double: bool) -> bytes:
     else:
         flat = rows.ravel().tolist()
     body = ((line + "\n") * len(rows)) % tuple(flat) if len(rows) else ""
-    body += ("3 %d %d %d\n" * mesh.n_faces) % tuple(mesh.faces.ravel().tolist()) \
-        if mesh.n_faces else ""
+    body += ("3 %d %d %d\n" * mesh.n_faces) % tuple(mesh.faces.ravel().tolist()) if mesh.n_faces else ""
     return body.encode("ascii")
 
 
@@ -86,8 +84,7 @@ def write_ply(mesh: TriangleMesh, path, *, ascii: bool = False, double: bool | N
     real, code = ("double", "<f8") if double else ("float", "<f4")
     layout, table, colours = _vertex_layout(mesh, real)
     fmt = "ascii" if ascii else "binary_little_endian"
-    body = _ascii_body(mesh, table, colours, double) if ascii else \
-        _binary_body(mesh, layout, table, colours, code)
+    body = _ascii_body(mesh, table, colours, double) if ascii else _binary_body(mesh, layout, table, colours, code)
     with atomic_write(path, "wb") as f:
         f.write(_header(mesh, layout, fmt))
         f.write(body)

@@ -16,8 +16,24 @@ import numpy as np
 from durer.errors import SceneError
 from durer.math.color import linear_from_srgb
 
-__all__ = ["ANY", "MAX_DEPTH", "At", "boolean", "choice", "color", "integer", "matrix4", "node_name",
-           "number", "quaternion", "scale3", "scene_error", "text", "times", "vector"]
+__all__ = [
+    "ANY",
+    "MAX_DEPTH",
+    "At",
+    "boolean",
+    "choice",
+    "color",
+    "integer",
+    "matrix4",
+    "node_name",
+    "number",
+    "quaternion",
+    "scale3",
+    "scene_error",
+    "text",
+    "times",
+    "vector",
+]
 
 #: Marks a key whose value the caller converts itself, rather than a check.
 ANY = object()
@@ -57,6 +73,7 @@ def _show(v) -> str:
 
 def number(lo=None, hi=None, *, lo_open=False, hi_open=False, unit=""):
     """A finite real number within [lo, hi] (ends open where asked); ``unit`` for messages."""
+
     def check(v, at):
         if not _is_number(v) or not math.isfinite(v):
             raise at.error(f"must be a finite number, got {_show(v)}")
@@ -71,6 +88,7 @@ def number(lo=None, hi=None, *, lo_open=False, hi_open=False, unit=""):
                 raise at.error(f"must be {'>' if lo_open else '>='} {lo:g}{tail}, got {v:g}")
             raise at.error(f"must be {'<' if hi_open else '<='} {hi:g}{tail}, got {v:g}")
         return v
+
     return check
 
 
@@ -81,11 +99,13 @@ def integer(lo=None):
         if lo is not None and v < lo:
             raise at.error(f"must be an integer >= {lo}, got {v}")
         return int(v)
+
     return check
 
 
 def vector(n: int, *, nonzero=False):
     """n finite numbers, as a list of floats."""
+
     def check(v, at):
         if not isinstance(v, list) or len(v) != n or not all(_is_number(x) for x in v):
             raise at.error(f"must be a list of {n} numbers, got {_show(v)}")
@@ -95,6 +115,7 @@ def vector(n: int, *, nonzero=False):
         if nonzero and not any(out):
             raise at.error("must not be the zero vector")
         return out
+
     return check
 
 
@@ -112,7 +133,7 @@ def color(v, at):
         s = v.strip()
         if len(s) == 7 and s[0] == "#":
             try:
-                rgb = [int(s[i:i + 2], 16) / 255.0 for i in (1, 3, 5)]
+                rgb = [int(s[i : i + 2], 16) / 255.0 for i in (1, 3, 5)]
             except ValueError:
                 rgb = None
             if rgb is not None:
@@ -137,6 +158,7 @@ def choice(*options):
         if v not in options or not isinstance(v, str):
             raise at.error(f"must be one of {', '.join(options)}, got {_show(v)}")
         return v
+
     return check
 
 
@@ -167,7 +189,7 @@ def matrix4(v, at):
     """A 4x4 matrix: four rows of four numbers (row-major, acting on column vectors)."""
     rows = v if isinstance(v, list) and len(v) == 4 and all(isinstance(r, list) for r in v) else None
     if rows is None and isinstance(v, list) and len(v) == 16:
-        rows = [v[i:i + 4] for i in range(0, 16, 4)]
+        rows = [v[i : i + 4] for i in range(0, 16, 4)]
     if rows is None or not all(len(r) == 4 and all(_is_number(x) for x in r) for r in rows):
         raise at.error("must be four rows of four numbers")
     m = np.array(rows, dtype=np.float64)

@@ -94,8 +94,11 @@ def parse_scene_yaml(text: str, source=None) -> dict:
     if doc is None:
         raise scene_error(source, None, "empty scene file")
     if not isinstance(doc, dict):
-        raise scene_error(source, getattr(doc, "line", 1), "a scene file is a mapping with keys "
-                          "such as nodes, materials, meshes, camera")
+        raise scene_error(
+            source,
+            getattr(doc, "line", 1),
+            "a scene file is a mapping with keys such as nodes, materials, meshes, camera",
+        )
     return scene_description(doc, source)
 
 
@@ -147,8 +150,7 @@ def _yaml_node(d: dict) -> dict:
         if k == "light":
             out["kind"] = v["type"]
             out.update({lk: lv for lk, lv in v.items() if lk not in ("type", "name") and lv is not None})
-        elif k == "geometry" and v.get("type") in SHAPE_KINDS and len(
-                [x for x in v if not x.startswith("_")]) == 1:
+        elif k == "geometry" and v.get("type") in SHAPE_KINDS and len([x for x in v if not x.startswith("_")]) == 1:
             out["geometry"] = v["type"]
         else:
             out[k] = _clean(v)

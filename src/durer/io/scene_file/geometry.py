@@ -14,8 +14,13 @@ from durer.geometry.pointcloud import LineSet, PointCloud
 __all__ = ["geometry_mesh", "resolve_path", "source_folder"]
 
 _PRIMITIVES = {
-    "uv_sphere": prim.uv_sphere, "icosphere": prim.icosphere, "cylinder": prim.cylinder,
-    "cone": prim.cone, "torus": prim.torus, "grid": prim.plane_grid, "cuboid": prim.box,
+    "uv_sphere": prim.uv_sphere,
+    "icosphere": prim.icosphere,
+    "cylinder": prim.cylinder,
+    "cone": prim.cone,
+    "torus": prim.torus,
+    "grid": prim.plane_grid,
+    "cuboid": prim.box,
 }
 
 
@@ -32,8 +37,7 @@ def resolve_path(ref: str, folder: str) -> str:
 
 
 def _params(geom: dict) -> dict:
-    return {k: v for k, v in geom.items()
-            if k not in ("type", "uv_scale", "name") and not k.startswith("_")}
+    return {k: v for k, v in geom.items() if k not in ("type", "uv_scale", "name") and not k.startswith("_")}
 
 
 def geometry_mesh(geom: dict, folder: str, *, cache: dict | None = None) -> TriangleMesh:
@@ -73,7 +77,15 @@ def geometry_mesh(geom: dict, folder: str, *, cache: dict | None = None) -> Tria
         raise SceneError(f"geometry type {kind!r} is not a mesh (mesh, {', '.join(_PRIMITIVES)})")
     k = geom.get("uv_scale")
     if k is not None and mesh.uvs is not None:
-        mesh = TriangleMesh(mesh.vertices, mesh.faces, normals=mesh.normals, uvs=mesh.uvs * k,
-                            colors=mesh.colors, face_groups=mesh.face_groups,
-                            group_names=mesh.group_names, materials=mesh.materials, name=mesh.name)
+        mesh = TriangleMesh(
+            mesh.vertices,
+            mesh.faces,
+            normals=mesh.normals,
+            uvs=mesh.uvs * k,
+            colors=mesh.colors,
+            face_groups=mesh.face_groups,
+            group_names=mesh.group_names,
+            materials=mesh.materials,
+            name=mesh.name,
+        )
     return mesh

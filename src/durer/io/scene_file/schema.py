@@ -26,28 +26,48 @@ __all__ = ["GEOMETRY_TYPES", "LIGHT_KEYS", "MATERIAL_KEYS", "NODE_KEYS", "scene_
 
 _ANY = ANY
 MATERIAL_KEYS = {
-    "name": ck.text, "color": ck.color, "ka": ck.number(0), "kd": ck.number(0),
-    "ks": ck.number(0), "shininess": ck.number(0), "emissive": ck.color,
-    "opacity": ck.number(0, 1), "shading": ck.choice("flat", "gouraud", "phong", "unlit", "normals", "depth"),
-    "specular": ck.choice("phong", "blinn"), "specular_color": ck.color, "texture": ck.text,
-    "normal_map": ck.text, "normal_map_kind": ck.choice("normal", "bump"),
-    "bump_scale": ck.number(0), "filter": ck.choice("nearest", "bilinear", "trilinear"),
-    "wrap": ck.choice("repeat", "clamp"), "kr": ck.number(0), "kt": ck.number(0),
-    "ior": ck.number(0, lo_open=True), "checker_scale": ck.number(0), "checker_color": ck.color,
+    "name": ck.text,
+    "color": ck.color,
+    "ka": ck.number(0),
+    "kd": ck.number(0),
+    "ks": ck.number(0),
+    "shininess": ck.number(0),
+    "emissive": ck.color,
+    "opacity": ck.number(0, 1),
+    "shading": ck.choice("flat", "gouraud", "phong", "unlit", "normals", "depth"),
+    "specular": ck.choice("phong", "blinn"),
+    "specular_color": ck.color,
+    "texture": ck.text,
+    "normal_map": ck.text,
+    "normal_map_kind": ck.choice("normal", "bump"),
+    "bump_scale": ck.number(0),
+    "filter": ck.choice("nearest", "bilinear", "trilinear"),
+    "wrap": ck.choice("repeat", "clamp"),
+    "kr": ck.number(0),
+    "kt": ck.number(0),
+    "ior": ck.number(0, lo_open=True),
+    "checker_scale": ck.number(0),
+    "checker_color": ck.color,
     "double_sided": ck.boolean,
 }
 
 _POSITIVE = ck.number(0, lo_open=True)
 #: Geometry a shape can draw: analytic shapes, mesh files, and meshes built from primitives.
 GEOMETRY_TYPES = {
-    "sphere": {}, "plane": {}, "box": {},
+    "sphere": {},
+    "plane": {},
+    "box": {},
     "mesh": {"file": ck.text},
     "uv_sphere": {"radius": _POSITIVE, "segments": ck.integer(3), "rings": ck.integer(2), "uvs": ck.boolean},
     "icosphere": {"radius": _POSITIVE, "subdivisions": ck.integer(0)},
     "cylinder": {"radius": _POSITIVE, "height": _POSITIVE, "segments": ck.integer(3), "capped": ck.boolean},
     "cone": {"radius": _POSITIVE, "height": _POSITIVE, "segments": ck.integer(3), "capped": ck.boolean},
-    "torus": {"major_radius": _POSITIVE, "minor_radius": _POSITIVE, "major_segments": ck.integer(3),
-              "minor_segments": ck.integer(3)},
+    "torus": {
+        "major_radius": _POSITIVE,
+        "minor_radius": _POSITIVE,
+        "major_segments": ck.integer(3),
+        "minor_segments": ck.integer(3),
+    },
     "grid": {"width": _POSITIVE, "depth": _POSITIVE, "nx": ck.integer(1), "nz": ck.integer(1)},
     "cuboid": {"size": ck.scale3, "center": ck.vector(3)},
 }
@@ -59,13 +79,17 @@ LIGHT_KEYS = {
     "ambient": _LIGHT_COMMON,
     "directional": {**_LIGHT_COMMON, "direction": ck.vector(3, nonzero=True)},
     "point": {**_LIGHT_COMMON, "position": ck.vector(3), "attenuation": _ATTENUATION},
-    "spot": {**_LIGHT_COMMON, "position": ck.vector(3), "attenuation": _ATTENUATION,
-             "direction": ck.vector(3, nonzero=True),
-             "cutoff_deg": ck.number(0, 90, lo_open=True, unit="degrees"), "exponent": ck.number(0)},
+    "spot": {
+        **_LIGHT_COMMON,
+        "position": ck.vector(3),
+        "attenuation": _ATTENUATION,
+        "direction": ck.vector(3, nonzero=True),
+        "cutoff_deg": ck.number(0, 90, lo_open=True, unit="degrees"),
+        "exponent": ck.number(0),
+    },
 }
 _CAMERA_KEYS = {
-    "perspective": {"fov_y_deg": ck.number(0, 180, lo_open=True, hi_open=True, unit="degrees"),
-                    "aspect": _POSITIVE},
+    "perspective": {"fov_y_deg": ck.number(0, 180, lo_open=True, hi_open=True, unit="degrees"), "aspect": _POSITIVE},
     "frustum": {"left": ck.number(), "right": ck.number(), "bottom": ck.number(), "top": ck.number()},
 }
 _CAMERA_KEYS["orthographic"] = _CAMERA_KEYS["frustum"]
@@ -73,29 +97,57 @@ _CAMERA_KEYS["orthographic"] = _CAMERA_KEYS["frustum"]
 _GROUP = {"children": _ANY}
 NODE_KEYS = {
     "group": _GROUP,
-    "transform": {**_GROUP, "translation": ck.vector(3), "rotation": ck.quaternion,
-                  "euler_deg": ck.vector(3), "order": ck.text, "axis_angle_deg": ck.vector(4),
-                  "look_at": ck.vector(3), "up": ck.vector(3, nonzero=True), "scale": ck.scale3,
-                  "center": ck.vector(3), "matrix": ck.matrix4},
+    "transform": {
+        **_GROUP,
+        "translation": ck.vector(3),
+        "rotation": ck.quaternion,
+        "euler_deg": ck.vector(3),
+        "order": ck.text,
+        "axis_angle_deg": ck.vector(4),
+        "look_at": ck.vector(3),
+        "up": ck.vector(3, nonzero=True),
+        "scale": ck.scale3,
+        "center": ck.vector(3),
+        "matrix": ck.matrix4,
+    },
     "switch": {**_GROUP, "which": ck.integer(-1)},
     "lod": {**_GROUP, "ranges": _ANY, "pixels": _ANY, "center": ck.vector(3), "radius": _POSITIVE},
-    "shape": {"geometry": _ANY, "mesh": ck.text, "file": ck.text, "material": _ANY,
-              "extent": _POSITIVE},
+    "shape": {"geometry": _ANY, "mesh": ck.text, "file": ck.text, "material": _ANY, "extent": _POSITIVE},
     "material": {"material": _ANY},
     "texture": {"texture": ck.text, "filter": MATERIAL_KEYS["filter"], "wrap": MATERIAL_KEYS["wrap"]},
     "light": {"kind": ck.choice(*LIGHT_KEYS), **{k: _ANY for v in LIGHT_KEYS.values() for k in v}},
-    "camera": {"kind": ck.choice("perspective", "frustum", "orthographic"), "near": ck.number(),
-               "far": ck.number(), **{k: _ANY for v in _CAMERA_KEYS.values() for k in v}},
+    "camera": {
+        "kind": ck.choice("perspective", "frustum", "orthographic"),
+        "near": ck.number(),
+        "far": ck.number(),
+        **{k: _ANY for v in _CAMERA_KEYS.values() for k in v},
+    },
 }
 _TOP_KEYS = ("name", "camera", "render", "hmd", "headlight", "materials", "meshes", "nodes", "animations")
-_RENDER_KEYS = {"width": ck.integer(1), "height": ck.integer(1), "background": ck.color,
-                "ssaa": ck.integer(1)}
+_RENDER_KEYS = {"width": ck.integer(1), "height": ck.integer(1), "background": ck.color, "ssaa": ck.integer(1)}
 #: A head-mounted display (durer.scene.hmd.HMD's fields, millimetres); the optics' own rules
 #: (d' < f, the lens within its half-screen, ...) are checked when the scene is built.
-HMD_KEYS = {"preset": ck.text, "name": ck.text, "resolution": ck.vector(2), "chromatic": ck.vector(3),
-            "k1": ck.number(), "k2": ck.number(),
-            **{k: _POSITIVE for k in ("focal_length", "lens_diameter", "ipd", "lens_to_screen", "eye_relief",
-                                      "screen_width", "screen_height", "meters_per_unit")}}
+HMD_KEYS = {
+    "preset": ck.text,
+    "name": ck.text,
+    "resolution": ck.vector(2),
+    "chromatic": ck.vector(3),
+    "k1": ck.number(),
+    "k2": ck.number(),
+    **{
+        k: _POSITIVE
+        for k in (
+            "focal_length",
+            "lens_diameter",
+            "ipd",
+            "lens_to_screen",
+            "eye_relief",
+            "screen_width",
+            "screen_height",
+            "meters_per_unit",
+        )
+    },
+}
 
 
 class _Reader:
@@ -113,8 +165,11 @@ class _Reader:
 
     def mapping(self, value, line, who, what):
         if not isinstance(value, dict):
-            raise self.fail(getattr(value, "line", line), who, f"{what} must be a mapping of keys "
-                            f"to values, got {type(value).__name__}")
+            raise self.fail(
+                getattr(value, "line", line),
+                who,
+                f"{what} must be a mapping of keys to values, got {type(value).__name__}",
+            )
         return value
 
     def keys(self, m, who, table, exclude=("type",)):
@@ -133,8 +188,9 @@ class _Reader:
         allowed = sorted(table)
         near = difflib.get_close_matches(str(key), allowed, n=1)
         hint = f" (did you mean {near[0]!r}?)" if near else ""
-        return self.fail(m.lines.get(key, m.line), who, f"unknown key {key!r}{hint}; allowed: "
-                         f"{', '.join(allowed) or 'none'}")
+        return self.fail(
+            m.lines.get(key, m.line), who, f"unknown key {key!r}{hint}; allowed: {', '.join(allowed) or 'none'}"
+        )
 
     def sequence(self, value, line, who, what):
         if not isinstance(value, list):
@@ -161,16 +217,20 @@ def _material(r: _Reader, value, line, who, inline=True):
 def _geometry(r: _Reader, value, line, who):
     if isinstance(value, str):
         if value not in SHAPE_KINDS:
-            raise r.fail(line, who, f"geometry {value!r} is not an analytic shape "
-                         f"({', '.join(SHAPE_KINDS)}); give a mapping with a type, or mesh: / file:")
+            raise r.fail(
+                line,
+                who,
+                f"geometry {value!r} is not an analytic shape "
+                f"({', '.join(SHAPE_KINDS)}); give a mapping with a type, or mesh: / file:",
+            )
         return {"type": value, "_line": line}
     m = r.mapping(value, line, who, "geometry")
     kind = m.get("type")
     if not isinstance(kind, str) or kind not in GEOMETRY_TYPES:
-        raise r.fail(m.lines.get("type", m.line), who, f"geometry type must be one of "
-                     f"{', '.join(GEOMETRY_TYPES)}, got {kind!r}")
-    table = GEOMETRY_TYPES[kind] if kind in SHAPE_KINDS else \
-        {**GEOMETRY_TYPES[kind], **_MESH_EXTRA}
+        raise r.fail(
+            m.lines.get("type", m.line), who, f"geometry type must be one of {', '.join(GEOMETRY_TYPES)}, got {kind!r}"
+        )
+    table = GEOMETRY_TYPES[kind] if kind in SHAPE_KINDS else {**GEOMETRY_TYPES[kind], **_MESH_EXTRA}
     out = r.keys(m, f"{who} {kind}", table)
     if kind == "mesh" and "file" not in out:
         raise r.fail(m.line, who, "a mesh geometry needs a file")
@@ -180,8 +240,12 @@ def _geometry(r: _Reader, value, line, who):
 def _shape(r, m, out, who):
     given = [k for k in ("geometry", "mesh", "file") if k in m]
     if len(given) != 1:
-        raise r.fail(m.line, who, "a shape needs exactly one of geometry, mesh (a name from "
-                     f"meshes) or file; got {', '.join(given) or 'none'}")
+        raise r.fail(
+            m.line,
+            who,
+            "a shape needs exactly one of geometry, mesh (a name from "
+            f"meshes) or file; got {', '.join(given) or 'none'}",
+        )
     if "geometry" in out:
         out["geometry"] = _geometry(r, m["geometry"], m.lines["geometry"], who)
     elif "file" in out:
@@ -207,8 +271,9 @@ def _transform(r, m, out, who):
     if len(forms) > 1:
         raise r.fail(m.line, who, f"give the rotation once: {' and '.join(forms)} were both given")
     if "matrix" in out and any(k in out for k in ("translation", "scale", "center", *forms)):
-        raise r.fail(m.lines["matrix"], who, "matrix replaces translation, rotation, scale and "
-                     "center: give one or the other")
+        raise r.fail(
+            m.lines["matrix"], who, "matrix replaces translation, rotation, scale and center: give one or the other"
+        )
     for lonely, needs in (("order", "euler_deg"), ("up", "look_at")):
         if lonely in out and needs not in out:
             raise r.fail(m.lines[lonely], who, f"{lonely} goes with {needs}")
@@ -225,8 +290,9 @@ def _transform(r, m, out, who):
         out["rotation"] = Quaternion.from_axis_angle(aa[:3], np.radians(aa[3])).array.tolist()
     elif "look_at" in out:
         at = r.at(m, "look_at", who)
-        out["rotation"] = _look_at(out.get("translation", (0, 0, 0)), out.pop("look_at"),
-                                   out.pop("up", (0.0, 1.0, 0.0)), at)
+        out["rotation"] = _look_at(
+            out.get("translation", (0, 0, 0)), out.pop("look_at"), out.pop("up", (0.0, 1.0, 0.0)), at
+        )
 
 
 def _light(r, m, out, who):
@@ -239,13 +305,11 @@ def _light(r, m, out, who):
         if key in ("_line", "name", "children"):
             continue
         if key not in table:
-            raise r.fail(m.lines[key], who, f"a {kind} light has no key {key!r}; allowed: "
-                         f"{', '.join(sorted(table))}")
+            raise r.fail(m.lines[key], who, f"a {kind} light has no key {key!r}; allowed: {', '.join(sorted(table))}")
         params[key] = table[key](out.pop(key), r.at(m, key, who))
     att = params.get("attenuation")
     if att is not None and (min(att) < 0 or sum(att) <= 0):
-        raise r.at(m, "attenuation", who).error(f"must be 3 numbers >= 0 (kc, kl, kq), not all "
-                                                f"zero, got {att}")
+        raise r.at(m, "attenuation", who).error(f"must be 3 numbers >= 0 (kc, kl, kq), not all zero, got {att}")
     if "name" in out:
         params["name"] = out["name"]
     out["light"] = params
@@ -256,8 +320,12 @@ def _camera(r, m, out, who):
     table = _CAMERA_KEYS[kind]
     for key in [k for k in out if k not in ("_line", "name", "kind", "near", "far")]:
         if key not in table:
-            raise r.fail(m.lines[key], who, f"a {kind} camera has no key {key!r}; allowed: "
-                         f"{', '.join(sorted(table) + ['far', 'kind', 'name', 'near'])}")
+            raise r.fail(
+                m.lines[key],
+                who,
+                f"a {kind} camera has no key {key!r}; allowed: "
+                f"{', '.join(sorted(table) + ['far', 'kind', 'name', 'near'])}",
+            )
         out[key] = table[key](out[key], r.at(m, key, who))
     if kind != "perspective":
         missing = [k for k in ("left", "right", "bottom", "top") if k not in out]
@@ -268,8 +336,11 @@ def _camera(r, m, out, who):
     if kind != "orthographic" and out.get("near", 0.1) <= 0:
         raise r.at(m, "near", who).error(f"must be > 0, got {out['near']:g}")
     if out.get("near", 0.1) >= out.get("far", 100.0):
-        raise r.fail(m.lines.get("far", m.line), who, f"far must be greater than near, got near "
-                     f"{out.get('near', 0.1):g} and far {out.get('far', 100.0):g}")
+        raise r.fail(
+            m.lines.get("far", m.line),
+            who,
+            f"far must be greater than near, got near {out.get('near', 0.1):g} and far {out.get('far', 100.0):g}",
+        )
 
 
 def _thresholds(r, m, out, who):
@@ -279,16 +350,16 @@ def _thresholds(r, m, out, who):
     for key in given:
         v, at = out[key], r.at(m, key, who)
         increasing = key == "ranges"
-        if not isinstance(v, list) or not all(isinstance(x, (int, float)) and not isinstance(x, bool)
-                                              and x >= 0 for x in v):
+        if not isinstance(v, list) or not all(
+            isinstance(x, (int, float)) and not isinstance(x, bool) and x >= 0 for x in v
+        ):
             raise at.error(f"must be a list of numbers >= 0, got {v!r}")
         if not all((a < b) if increasing else (a > b) for a, b in itertools.pairwise(v)):
             raise at.error(f"must be strictly {'increasing' if increasing else 'decreasing'}, got {v}")
         out[key] = [float(x) for x in v]
 
 
-_SPECIAL = {"shape": _shape, "transform": _transform, "light": _light, "camera": _camera,
-            "lod": _thresholds}
+_SPECIAL = {"shape": _shape, "transform": _transform, "light": _light, "camera": _camera, "lod": _thresholds}
 
 
 def _node(r: _Reader, value, line, depth=0):
@@ -297,8 +368,7 @@ def _node(r: _Reader, value, line, depth=0):
     m = r.mapping(value, line, "node", "a node")
     kind = m.get("type")
     if not isinstance(kind, str) or kind not in NODE_KEYS:
-        raise r.fail(m.lines.get("type", m.line), "node", f"type must be one of "
-                     f"{', '.join(NODE_KEYS)}, got {kind!r}")
+        raise r.fail(m.lines.get("type", m.line), "node", f"type must be one of {', '.join(NODE_KEYS)}, got {kind!r}")
     who = _who(kind, m)
     out = r.keys(m, who, {**NODE_KEYS[kind], "name": ck.node_name})
     if kind in _SPECIAL:
@@ -309,12 +379,16 @@ def _node(r: _Reader, value, line, depth=0):
         out["material"] = _material(r, m["material"], m.lines["material"], who)
     if "children" in NODE_KEYS[kind]:
         kids = r.sequence(m.get("children", []), m.lines.get("children", m.line), who, "children")
-        out["children"] = [_node(r, c, getattr(kids, "lines", [line] * len(kids))[i], depth + 1)
-                           for i, c in enumerate(kids)]
+        out["children"] = [
+            _node(r, c, getattr(kids, "lines", [line] * len(kids))[i], depth + 1) for i, c in enumerate(kids)
+        ]
     if kind == "switch" and out.get("which", -1) >= len(out["children"]):
         n = len(out["children"])
-        raise r.fail(m.lines["which"], who, f"which {out['which']} is out of range ({n} "
-                     f"{'child' if n == 1 else 'children'}); -1 draws none")
+        raise r.fail(
+            m.lines["which"],
+            who,
+            f"which {out['which']} is out of range ({n} {'child' if n == 1 else 'children'}); -1 draws none",
+        )
     return {"type": kind, **out}
 
 
@@ -338,20 +412,31 @@ def scene_description(doc, source) -> dict:
     out = {"type": "scene", "_source": None if source is None else str(source), "_line": doc.line}
     if "name" in doc:
         out["name"] = ck.text(doc["name"], r.at(doc, "name", "scene"))
-    out["materials"] = _named(r, doc, "materials", lambda v, line, who: _material(
-        r, r.mapping(v, line, who, "a material"), line, who, inline=False)) if "materials" in doc else {}
-    out["meshes"] = _named(r, doc, "meshes", lambda v, line, who: _geometry(r, v, line, who)) \
-        if "meshes" in doc else {}
+    out["materials"] = (
+        _named(
+            r,
+            doc,
+            "materials",
+            lambda v, line, who: _material(r, r.mapping(v, line, who, "a material"), line, who, inline=False),
+        )
+        if "materials" in doc
+        else {}
+    )
+    out["meshes"] = _named(r, doc, "meshes", lambda v, line, who: _geometry(r, v, line, who)) if "meshes" in doc else {}
     for name, mat in out["materials"].items():
         mat.setdefault("name", name)
     nodes = r.sequence(doc.get("nodes", []), doc.lines.get("nodes", 1), "scene", "nodes")
-    out["root"] = {"type": "group", "_line": doc.lines.get("nodes", 1),
-                   "children": [_node(r, n, nodes.lines[i]) for i, n in enumerate(nodes)]}
+    out["root"] = {
+        "type": "group",
+        "_line": doc.lines.get("nodes", 1),
+        "children": [_node(r, n, nodes.lines[i]) for i, n in enumerate(nodes)],
+    }
     anims = r.sequence(doc.get("animations", []), doc.lines.get("animations", 1), "scene", "animations")
     out["animations"] = [animation(r, a, anims.lines[i], i) for i, a in enumerate(anims)]
     if "render" in doc:
-        out["render"] = r.keys(r.mapping(doc["render"], doc.lines["render"], "scene", "render"),
-                               "render", _RENDER_KEYS, ())
+        out["render"] = r.keys(
+            r.mapping(doc["render"], doc.lines["render"], "scene", "render"), "render", _RENDER_KEYS, ()
+        )
     if "hmd" in doc:
         out["hmd"] = _hmd(r, doc)
     if "headlight" in doc:
@@ -369,8 +454,9 @@ def _headlight(r: _Reader, doc):
     value, line = doc["headlight"], doc.lines["headlight"]
     if isinstance(value, bool):
         return {"color": [1.0, 1.0, 1.0], "intensity": 1.0, "_line": line} if value else None
-    out = r.keys(r.mapping(value, line, "scene", "headlight"), "headlight",
-                 {"color": ck.color, "intensity": ck.number(0)}, ())
+    out = r.keys(
+        r.mapping(value, line, "scene", "headlight"), "headlight", {"color": ck.color, "intensity": ck.number(0)}, ()
+    )
     return out
 
 
@@ -383,8 +469,11 @@ def _hmd(r: _Reader, doc):
     if "resolution" in out:
         res = out["resolution"]
         if any(v != int(v) for v in res):
-            raise r.fail(value.lines.get("resolution", line), "hmd", f"resolution must be two whole "
-                         f"numbers of pixels, got {list(res)}")
+            raise r.fail(
+                value.lines.get("resolution", line),
+                "hmd",
+                f"resolution must be two whole numbers of pixels, got {list(res)}",
+            )
         out["resolution"] = tuple(int(v) for v in res)
     return out
 
@@ -409,8 +498,11 @@ def _check_references(r: _Reader, out, doc):
                 why = "no node has that name" if not found else f"{len(found)} nodes have that name"
                 raise r.fail(t["_line"], "track", f"target {t['target']!r}: {why}")
             if t["property"] in ("translation", "rotation", "scale") and found[0]["type"] != "transform":
-                raise r.fail(t["_line"], "track", f"a {t['property']} track needs a transform, but "
-                             f"{t['target']!r} is a {found[0]['type']}")
+                raise r.fail(
+                    t["_line"],
+                    "track",
+                    f"a {t['property']} track needs a transform, but {t['target']!r} is a {found[0]['type']}",
+                )
 
 
 def _walk(node):

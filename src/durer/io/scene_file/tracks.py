@@ -17,11 +17,17 @@ from durer.math.quat import Quaternion
 __all__ = ["TRACK_KEYS", "animation"]
 
 #: The keys of a track and their checks.
-TRACK_KEYS = {"target": ck.node_name, "property": ck.text, "times": ck.times, "values": ANY,
-              "interpolation": ck.choice("step", "linear", "hermite", "catmull-rom", "slerp"),
-              "tangents": ANY, "order": ck.text,
-              "before": ck.choice("clamp", "loop", "pingpong"),
-              "after": ck.choice("clamp", "loop", "pingpong")}
+TRACK_KEYS = {
+    "target": ck.node_name,
+    "property": ck.text,
+    "times": ck.times,
+    "values": ANY,
+    "interpolation": ck.choice("step", "linear", "hermite", "catmull-rom", "slerp"),
+    "tangents": ANY,
+    "order": ck.text,
+    "before": ck.choice("clamp", "loop", "pingpong"),
+    "after": ck.choice("clamp", "loop", "pingpong"),
+}
 _WIDTHS = {"translation": (3,), "rotation": (4,), "euler_deg": (3,), "scale": (1, 3)}
 
 
@@ -54,8 +60,11 @@ def _track(r, m, who):
     if (out.get("interpolation") == "hermite") != ("tangents" in out):
         raise r.fail(m.line, who, "tangents go with, and only with, interpolation hermite")
     if "tangents" in out:
-        t = np.asarray(out["tangents"], dtype=np.float64).reshape(values.shape) \
-            if np.size(out["tangents"]) == values.size else None
+        t = (
+            np.asarray(out["tangents"], dtype=np.float64).reshape(values.shape)
+            if np.size(out["tangents"]) == values.size
+            else None
+        )
         if t is None or not np.all(np.isfinite(t)):
             raise r.at(m, "tangents", who).error(f"must match the values' shape {values.shape}")
         out["tangents"] = t.tolist()
@@ -68,6 +77,7 @@ def animation(r, value, line, i):
     who = f"animation {m['name']!r}" if isinstance(m.get("name"), str) else f"animation {i}"
     out = r.keys(m, who, {"name": ck.text, "tracks": ANY}, ())
     tracks = r.sequence(m.get("tracks", []), m.lines.get("tracks", m.line), who, "tracks")
-    out["tracks"] = [_track(r, r.mapping(t, tracks.lines[j], who, "a track"), f"{who} track {j}")
-                     for j, t in enumerate(tracks)]
+    out["tracks"] = [
+        _track(r, r.mapping(t, tracks.lines[j], who, "a track"), f"{who} track {j}") for j, t in enumerate(tracks)
+    ]
     return out

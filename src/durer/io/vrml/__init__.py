@@ -21,5 +21,13 @@ from durer.io.vrml.parse import VrmlDocument, VrmlNode, load_vrml, parse_vrml
 from durer.io.vrml.scene import parse_vrml_scene, read_vrml_scene
 from durer.io.vrml.write import write_vrml
 
-__all__ = ["VrmlDocument", "VrmlNode", "load_vrml", "parse_vrml", "parse_vrml_scene", "read_vrml",
-           "read_vrml_scene", "write_vrml"]
+__all__ = [
+    "VrmlDocument",
+    "VrmlNode",
+    "load_vrml",
+    "parse_vrml",
+    "parse_vrml_scene",
+    "read_vrml",
+    "read_vrml_scene",
+    "write_vrml",
+]

@@ -28,8 +28,12 @@ from durer.math.quat import Quaternion
 
 __all__ = ["vrml_tracks"]
 
-_INTERPOLATORS = {"PositionInterpolator": 3, "OrientationInterpolator": 4, "ColorInterpolator": 3,
-                  "ScalarInterpolator": 1}
+_INTERPOLATORS = {
+    "PositionInterpolator": 3,
+    "OrientationInterpolator": 4,
+    "ColorInterpolator": 3,
+    "ScalarInterpolator": 1,
+}
 
 
 def _event(name: str) -> str:
@@ -55,8 +59,7 @@ def _target(node: VrmlNode, field: str):
     if kind == "Viewpoint" and field in ("position", "orientation"):
         return "node", "translation" if field == "position" else "rotation"
     if kind == "Material" and field in ("diffuseColor", "emissiveColor", "transparency"):
-        return "material", {"diffuseColor": "color", "emissiveColor": "emissive",
-                            "transparency": "opacity"}[field]
+        return "material", {"diffuseColor": "color", "emissiveColor": "emissive", "transparency": "opacity"}[field]
     if kind in ("DirectionalLight", "PointLight", "SpotLight") and field in ("color", "intensity"):
         return "light", field
     return None
@@ -74,8 +77,7 @@ def vrml_tracks(routes, made, uses, unmodelled: dict) -> list:
     outs = []  # (interpolator, target node, target field)
     for src, sfield, dst, dfield in routes:
         sfield, dfield = _event(sfield), _event(dfield)
-        if src.type == "TimeSensor" and sfield == "fraction" and dst.type in _INTERPOLATORS \
-                and dfield == "fraction":
+        if src.type == "TimeSensor" and sfield == "fraction" and dst.type in _INTERPOLATORS and dfield == "fraction":
             feeds[id(dst)] = src
         elif src.type in _INTERPOLATORS and sfield == "value":
             outs.append((src, dst, dfield))
@@ -121,7 +123,7 @@ def _keys(interp: VrmlNode, clock: VrmlNode, prop: str, dst: VrmlNode):
     values = interp.floats("keyValue", ())
     if len(key) == 0 or len(values) < width * len(key):
         return None
-    values = values[:width * len(key)].reshape(len(key), width)
+    values = values[: width * len(key)].reshape(len(key), width)
     order = np.argsort(key, kind="stable")
     key, values = key[order], values[order]
     keep = np.concatenate([[True], np.diff(key) > 0])  # a repeated key is a jump: keep the first
@@ -138,8 +140,13 @@ def _keys(interp: VrmlNode, clock: VrmlNode, prop: str, dst: VrmlNode):
         vals = values.tolist()
     if len(times) == 1:  # one key holds its value: two equal keys make a valid track
         times, vals = [0.0, cycle], vals * 2
-    track = {"property": prop, "times": times, "values": vals,
-             "_line": interp.line, "after": "loop" if clock.flag("loop", False) else "clamp"}
+    track = {
+        "property": prop,
+        "times": times,
+        "values": vals,
+        "_line": interp.line,
+        "after": "loop" if clock.flag("loop", False) else "clamp",
+    }
     if prop == "scale" and dst.type != "Transform":
         return None
     return track

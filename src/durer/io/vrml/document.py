@@ -49,8 +49,11 @@ def decode_vrml(data: bytes | str, path) -> str:
         raise MeshFormatError("empty file", path)
     first = text.split("\n", 1)[0]
     if not first.startswith("#VRML V2.0"):
-        what = "VRML 1.0 is not supported" if first.startswith("#VRML V1.0") else \
-            "not a VRML 2.0 file: the first line must be '#VRML V2.0 utf8'"
+        what = (
+            "VRML 1.0 is not supported"
+            if first.startswith("#VRML V1.0")
+            else "not a VRML 2.0 file: the first line must be '#VRML V2.0 utf8'"
+        )
         raise MeshFormatError(what, path, line=1)
     return text
 
@@ -74,9 +77,12 @@ class Files:
         naming it); ``source``, ``line``: where it is referred to, for the cycle error."""
         key = None if path is None else os.path.abspath(path)
         if key is not None and key in self.chain:
-            names = " -> ".join(os.path.basename(p) for p in self.chain[self.chain.index(key):])
-            raise MeshFormatError(f"files that refer to each other in a loop: {names} -> "
-                                  f"{os.path.basename(key)}", source or path, line=line)
+            names = " -> ".join(os.path.basename(p) for p in self.chain[self.chain.index(key) :])
+            raise MeshFormatError(
+                f"files that refer to each other in a loop: {names} -> {os.path.basename(key)}",
+                source or path,
+                line=line,
+            )
         text = decode_vrml(read_bytes(path) if data is None else data, path)
         self.chain.append(key)
         try:
@@ -110,14 +116,12 @@ class Files:
             elif folder is None and not os.path.isabs(name):
                 reasons.append(f"{url!r} is relative to a file not known (no path given)")
             else:
-                for candidate in dict.fromkeys((resolve(folder or "", name),
-                                                resolve(folder or "", unquote(name)))):
+                for candidate in dict.fromkeys((resolve(folder or "", name), resolve(folder or "", unquote(name)))):
                     if os.path.isfile(candidate):
                         return candidate, fragment
                 reasons.append(f"{url!r}: no such file")
         where = f"{source or '<data>'}:{line}"
-        self.warn((what, source, tuple(urls)),
-                  f"{where}: {what} left out: " + ("; ".join(reasons) or "no url"))
+        self.warn((what, source, tuple(urls)), f"{where}: {what} left out: " + ("; ".join(reasons) or "no url"))
         return None
 
     def inline(self, node) -> list:
@@ -136,8 +140,7 @@ class Files:
     def extern(self, ext: ExternProto) -> Proto | None:
         """The PROTO an EXTERNPROTO stands for, looked up once; None (warned) if not found."""
         if ext.state == "resolving":
-            raise MeshFormatError(f"EXTERNPROTO {ext.name} leads back to itself", ext.source,
-                                  line=ext.line)
+            raise MeshFormatError(f"EXTERNPROTO {ext.name} leads back to itself", ext.source, line=ext.line)
         if ext.state == "new":
             ext.state = "resolving"
             try:
@@ -157,8 +160,11 @@ class Files:
         protos = self.protos[key].protos
         target = protos.get(name) if name else next(iter(protos.values()), None)
         if target is None:
-            self.warn((ext.name, path), f"{ext.source or '<data>'}:{ext.line}: EXTERNPROTO "
-                      f"{ext.name} left out: {path} declares no PROTO {name or 'at all'}")
+            self.warn(
+                (ext.name, path),
+                f"{ext.source or '<data>'}:{ext.line}: EXTERNPROTO "
+                f"{ext.name} left out: {path} declares no PROTO {name or 'at all'}",
+            )
             return None
         if isinstance(target, ExternProto):
             target = self.extern(target)

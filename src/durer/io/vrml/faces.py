@@ -46,8 +46,7 @@ class Context:
 
     def error(self, node: VrmlNode, message: str):
         """MeshFormatError naming the file the node's text is in (an inlined one, maybe)."""
-        return MeshFormatError(f"{node.type}: {message}", getattr(node, "source", None) or self.path,
-                               line=node.line)
+        return MeshFormatError(f"{node.type}: {message}", getattr(node, "source", None) or self.path, line=node.line)
 
     def folder_of(self, node: VrmlNode) -> str:
         """The folder a node's relative URLs are resolved in: that of the file it is written in."""
@@ -109,16 +108,14 @@ def _per_corner(geom, key, per_vertex, n_values, ci, sizes, ctx, what):
     if per_vertex:
         corners = idx[idx >= 0] if len(idx) else ci[ci >= 0]
         if len(corners) != int(sizes.sum()):
-            raise ctx.error(geom, f"{key} has {len(corners)} entries for {int(sizes.sum())} "
-                            "face corners")
+            raise ctx.error(geom, f"{key} has {len(corners)} entries for {int(sizes.sum())} face corners")
     else:
         faces = idx[idx >= 0] if len(idx) else np.arange(len(sizes))
         if len(faces) < len(sizes):
             raise ctx.error(geom, f"{key} has {len(faces)} entries for {len(sizes)} faces")
-        corners = np.repeat(faces[:len(sizes)], sizes)
+        corners = np.repeat(faces[: len(sizes)], sizes)
     if len(corners) and corners.max() >= n_values:
-        raise ctx.error(geom, f"{key} refers to {what} {int(corners.max())}, but there are "
-                        f"{n_values}")
+        raise ctx.error(geom, f"{key} refers to {what} {int(corners.max())}, but there are {n_values}")
     return corners
 
 
@@ -139,33 +136,30 @@ def _face_set(geom: VrmlNode, ctx: Context):
         raise ctx.error(geom.node("coord"), "a point is not finite")
     ci = _indices(geom, "coordIndex", ctx)
     if len(ci) and ci.max() >= len(points):
-        raise ctx.error(geom, f"coordIndex refers to point {int(ci.max())}, but there are "
-                        f"{len(points)}")
+        raise ctx.error(geom, f"coordIndex refers to point {int(ci.max())}, but there are {len(points)}")
     sizes, pos = _polygons(ci), ci[ci >= 0]
     sources = []  # (table, per-corner indices, or None where the attribute follows coordIndex)
     for node, key, width, field, per_vertex in (
-            ("texCoord", "point", 2, "texCoordIndex", True),
-            ("normal", "vector", 3, "normalIndex", geom.flag("normalPerVertex", True)),
-            ("color", "color", 3, "colorIndex", geom.flag("colorPerVertex", True))):
+        ("texCoord", "point", 2, "texCoordIndex", True),
+        ("normal", "vector", 3, "normalIndex", geom.flag("normalPerVertex", True)),
+        ("color", "color", 3, "colorIndex", geom.flag("colorPerVertex", True)),
+    ):
         table = _table(geom.node(node), key, width, ctx)
         if table is None:
             sources.append((None, None))
         elif per_vertex and len(geom.floats(field, ())) == 0:
             if len(pos) and pos.max() >= len(table):
-                raise ctx.error(geom, f"{node} has {len(table)} values for point "
-                                f"{int(pos.max())}")
+                raise ctx.error(geom, f"{node} has {len(table)} values for point {int(pos.max())}")
             sources.append((table, None))
         else:
-            sources.append((table, _per_corner(geom, field, per_vertex, len(table), ci, sizes,
-                                               ctx, field[:-5])))
+            sources.append((table, _per_corner(geom, field, per_vertex, len(table), ci, sizes, ctx, field[:-5])))
     keep = np.repeat(sizes >= 3, sizes)  # faces of fewer than 3 corners have no area
     sizes, pos = sizes[sizes >= 3], pos[keep]
     indexed = [i[keep] for _, i in sources if i is not None]
     corner_v, vpos, vattr = split_corners(len(points), pos, indexed)
     got, values = iter(vattr), []
     for table, idx in sources:
-        values.append(None if table is None else
-                      rows_at(table, vpos if idx is None else next(got)))
+        values.append(None if table is None else rows_at(table, vpos if idx is None else next(got)))
     return points, sizes, pos, corner_v, vpos, values
 
 
@@ -179,5 +173,4 @@ def face_set(geom: VrmlNode, ctx: Context) -> FaceSet | None:
     faces = corner_v[tris]
     if not geom.flag("ccw", True):
         faces = faces[:, [0, 2, 1]]
-    return FaceSet(points[vpos], faces, normals, uvs,
-                   None if colours is None else linear_color(colours), polygon)
+    return FaceSet(points[vpos], faces, normals, uvs, None if colours is None else linear_color(colours), polygon)

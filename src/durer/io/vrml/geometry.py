@@ -26,8 +26,18 @@ from durer.io._corners import split_corners
 from durer.io._polygon import triangulate_polygons
 from durer.math.quat_ops import quat_from_axis_angle, quat_to_matrix
 
-__all__ = ["DEFAULT_CROSS_SECTION", "CreaseNormals", "VrmlMesh", "box", "cone", "crease_normals",
-           "cylinder", "elevation_grid", "extrusion", "sphere"]
+__all__ = [
+    "DEFAULT_CROSS_SECTION",
+    "CreaseNormals",
+    "VrmlMesh",
+    "box",
+    "cone",
+    "crease_normals",
+    "cylinder",
+    "elevation_grid",
+    "extrusion",
+    "sphere",
+]
 
 #: Extrusion's default crossSection: the square of side 2, counter-clockwise about +Y.
 DEFAULT_CROSS_SECTION = ((1, 1), (1, -1), (-1, -1), (-1, 1), (1, 1))
@@ -35,6 +45,7 @@ DEFAULT_CROSS_SECTION = ((1, 1), (1, -1), (-1, -1), (-1, 1), (1, 1))
 
 class VrmlMesh(NamedTuple):
     """A triangle mesh in a node's local space."""
+
     positions: np.ndarray  # (n, 3) float64
     faces: np.ndarray  # (m, 3) int64, counter-clockwise seen from the front
     normals: np.ndarray | None  # (n, 3) float64 unit vectors
@@ -44,6 +55,7 @@ class VrmlMesh(NamedTuple):
 
 class CreaseNormals(NamedTuple):
     """The vertices :func:`crease_normals` makes: originals copied where normals differ."""
+
     positions: np.ndarray  # (n', 3) float64, positions[source]
     faces: np.ndarray  # (m, 3) int64 into the new vertices: the same faces, in order
     normals: np.ndarray  # (n', 3) float64 unit vectors
@@ -51,8 +63,13 @@ class CreaseNormals(NamedTuple):
 
 
 def _empty(colors=False) -> VrmlMesh:
-    return VrmlMesh(np.zeros((0, 3)), np.zeros((0, 3), np.int64), np.zeros((0, 3)),
-                    np.zeros((0, 2)), np.zeros((0, 3)) if colors else None)
+    return VrmlMesh(
+        np.zeros((0, 3)),
+        np.zeros((0, 3), np.int64),
+        np.zeros((0, 3)),
+        np.zeros((0, 2)),
+        np.zeros((0, 3)) if colors else None,
+    )
 
 
 def _array(value, width, name) -> np.ndarray:
@@ -150,8 +167,17 @@ def crease_normals(positions, faces, face_polygon=None, crease_angle=0.0) -> Cre
     return CreaseNormals(p[wv[first]], new_faces, normals[first], wv[first])
 
 
-def _finish(positions, faces, polygon, crease_angle, uvs, normal=None, normal_per_polygon=False,
-            color=None, color_per_polygon=False) -> VrmlMesh:
+def _finish(
+    positions,
+    faces,
+    polygon,
+    crease_angle,
+    uvs,
+    normal=None,
+    normal_per_polygon=False,
+    color=None,
+    color_per_polygon=False,
+) -> VrmlMesh:
     """VrmlMesh of ``faces`` (m, 3) into ``positions`` (n, 3), a vertex split wherever its
     corners get different normals or per-polygon values.  uvs : (n, 2).  normal, color :
     tables per position, or per polygon; no normal table: the creaseAngle rule, on positions
@@ -166,12 +192,10 @@ def _finish(positions, faces, polygon, crease_angle, uvs, normal=None, normal_pe
         normal_at = polygon_of_corner if normal_per_polygon else None
     color_at = polygon_of_corner if color is not None and color_per_polygon else None
     sources = [(normal, normal_at), (color, color_at)]
-    corner_v, vpos, vattr = split_corners(len(positions), faces.reshape(-1),
-                                          [i for _, i in sources if i is not None])
+    corner_v, vpos, vattr = split_corners(len(positions), faces.reshape(-1), [i for _, i in sources if i is not None])
     got = iter(vattr)
     values = [None if t is None else t[vpos if i is None else next(got)] for t, i in sources]
-    return VrmlMesh(positions[vpos], corner_v.reshape(-1, 3).astype(np.int64), values[0],
-                    uvs[vpos], values[1])
+    return VrmlMesh(positions[vpos], corner_v.reshape(-1, 3).astype(np.int64), values[0], uvs[vpos], values[1])
 
 
 # --- Extrusion (6.18) -------------------------------------------------------------------------
@@ -259,9 +283,18 @@ def _cap_triangles(cs) -> np.ndarray:
     return triangulate_polygons(np.array([len(cs)]), flat)[0]
 
 
-def extrusion(cross_section=DEFAULT_CROSS_SECTION, spine=((0, 0, 0), (0, 1, 0)), scale=((1, 1),),
-              orientation=((0, 0, 1, 0),), begin_cap=True, end_cap=True, ccw=True, convex=True,
-              crease_angle=0.0, solid=True) -> VrmlMesh:
+def extrusion(
+    cross_section=DEFAULT_CROSS_SECTION,
+    spine=((0, 0, 0), (0, 1, 0)),
+    scale=((1, 1),),
+    orientation=((0, 0, 1, 0),),
+    begin_cap=True,
+    end_cap=True,
+    ccw=True,
+    convex=True,
+    crease_angle=0.0,
+    solid=True,
+) -> VrmlMesh:
     """An Extrusion node (6.18) as triangles, with normals by ``crease_angle``.
 
     cross_section : (k, 2) float64 (x, z) in the cross-section plane.  spine : (s, 3).
@@ -304,8 +337,13 @@ def extrusion(cross_section=DEFAULT_CROSS_SECTION, spine=((0, 0, 0), (0, 1, 0)),
             positions.append(rings[at, :c])
             uvs.append(cap_uv)
     faces = np.concatenate(faces)
-    return _finish(np.concatenate(positions), faces if ccw else faces[:, ::-1],
-                   np.concatenate(polygon), crease_angle, np.concatenate(uvs))
+    return _finish(
+        np.concatenate(positions),
+        faces if ccw else faces[:, ::-1],
+        np.concatenate(polygon),
+        crease_angle,
+        np.concatenate(uvs),
+    )
 
 
 # --- ElevationGrid (6.15) ---------------------------------------------------------------------
@@ -322,9 +360,20 @@ def _table(value, width, per_vertex, xd, zd, name):
     return a[:need]
 
 
-def elevation_grid(height, x_dimension, z_dimension, x_spacing=1.0, z_spacing=1.0, ccw=True,
-                   crease_angle=0.0, color=None, color_per_vertex=True, normal=None,
-                   normal_per_vertex=True, tex_coord=None) -> VrmlMesh:
+def elevation_grid(
+    height,
+    x_dimension,
+    z_dimension,
+    x_spacing=1.0,
+    z_spacing=1.0,
+    ccw=True,
+    crease_angle=0.0,
+    color=None,
+    color_per_vertex=True,
+    normal=None,
+    normal_per_vertex=True,
+    tex_coord=None,
+) -> VrmlMesh:
     """An ElevationGrid node (6.15) as triangles.
 
     height : (x_dimension * z_dimension,) float64; vertex (i, j) at (x_spacing i,
@@ -343,7 +392,7 @@ def elevation_grid(height, x_dimension, z_dimension, x_spacing=1.0, z_spacing=1.
     if xd < 2 or zd < 2:
         return _empty(colors=color is not None)
     i, j = (a.reshape(-1) for a in np.meshgrid(np.arange(xd), np.arange(zd)))
-    positions = np.stack([xs * i, h[:xd * zd], zs * j], axis=1)
+    positions = np.stack([xs * i, h[: xd * zd], zs * j], axis=1)
     uvs = _table(tex_coord, 2, True, xd, zd, "texCoord")
     if uvs is None:
         uvs = np.stack([i / (xd - 1), j / (zd - 1)], axis=1)
@@ -351,12 +400,17 @@ def elevation_grid(height, x_dimension, z_dimension, x_spacing=1.0, z_spacing=1.
     a = qi + qj * xd
     quads = np.stack([a, a + xd, a + xd + 1, a + 1], axis=1)
     faces = quads[:, [0, 1, 2, 0, 2, 3]].reshape(-1, 3)
-    return _finish(positions, faces if ccw else faces[:, ::-1], np.repeat(np.arange(len(a)), 2),
-                   crease_angle, uvs,
-                   normal=_table(normal, 3, normal_per_vertex, xd, zd, "normal"),
-                   normal_per_polygon=not normal_per_vertex,
-                   color=_table(color, 3, color_per_vertex, xd, zd, "color"),
-                   color_per_polygon=not color_per_vertex)
+    return _finish(
+        positions,
+        faces if ccw else faces[:, ::-1],
+        np.repeat(np.arange(len(a)), 2),
+        crease_angle,
+        uvs,
+        normal=_table(normal, 3, normal_per_vertex, xd, zd, "normal"),
+        normal_per_polygon=not normal_per_vertex,
+        color=_table(color, 3, color_per_vertex, xd, zd, "color"),
+        color_per_polygon=not color_per_vertex,
+    )
 
 
 # --- Box, Cone, Cylinder, Sphere (6.4, 6.12, 6.17, 6.42) --------------------------------------
@@ -385,9 +439,13 @@ def _lathe(rho, y, n_rho, n_y, t, k):
         s = (np.arange(k) + 0.5) / k if pole else np.arange(k + 1) / k
         dx, dz = _around(s)
         one = np.ones_like(s)
-        rows.append((np.stack([rho[r] * dx, y[r] * one, rho[r] * dz], 1),
-                     np.stack([n_rho[r] * dx, n_y[r] * one, n_rho[r] * dz], 1),
-                     np.stack([s, t[r] * one], 1)))
+        rows.append(
+            (
+                np.stack([rho[r] * dx, y[r] * one, rho[r] * dz], 1),
+                np.stack([n_rho[r] * dx, n_y[r] * one, n_rho[r] * dz], 1),
+                np.stack([s, t[r] * one], 1),
+            )
+        )
         start.append(start[-1] + len(s))
     j, faces = np.arange(k), []
     for r in range(len(rho) - 1):
@@ -428,8 +486,7 @@ def box(size=(2.0, 2.0, 2.0)) -> VrmlMesh:
     """A Box node (6.4): 24 vertices, 12 triangles; each side maps the whole texture, upright
     seen from outside (the top with -Z up, the bottom with +Z up).  size : (3,) > 0."""
     m = primitives.box(size)
-    return VrmlMesh(np.array(m.vertices), np.array(m.faces, np.int64), np.array(m.normals),
-                    np.array(m.uvs))
+    return VrmlMesh(np.array(m.vertices), np.array(m.faces, np.int64), np.array(m.normals), np.array(m.uvs))
 
 
 def cone(bottom_radius=1.0, height=2.0, side=True, bottom=True, segments=32) -> VrmlMesh:
@@ -444,8 +501,7 @@ def cone(bottom_radius=1.0, height=2.0, side=True, bottom=True, segments=32) -> 
     slope = np.hypot(h, r)  # the side's outward normal is (h, r) / slope in the (rho, y) plane
     parts = []
     if side:
-        parts.append(_lathe([0.0, r], [h / 2, -h / 2], [h / slope] * 2, [r / slope] * 2,
-                            [1.0, 0.0], k))
+        parts.append(_lathe([0.0, r], [h / 2, -h / 2], [h / slope] * 2, [r / slope] * 2, [1.0, 0.0], k))
     if bottom:
         parts.append(_disc(r, -h / 2, False, k))
     return _join(parts)

@@ -16,12 +16,16 @@ from durer.io._text import count_tokens, parse_block
 __all__ = ["Lexer", "number", "string"]
 
 _SKIP = r"(?:[\s,]+|\#[^\n]*)*+"  # space, commas, comments; possessive: no backtracking
-_TOKEN = re.compile(_SKIP + r"""(?:
+_TOKEN = re.compile(
+    _SKIP
+    + r"""(?:
     (?P<string>"(?:[^"\\]|\\.)*")
   | (?P<punct>[\[\]{}])
   | (?P<number>[+-]?(?:0[xX][0-9a-fA-F]+|(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?))
   | (?P<word>[^\x00-\x20"\#',\[\\\]{}0-9+\-.][^\x00-\x20"\#',\[\\\]{}]*)
-  | (?P<eof>\Z))""", re.VERBOSE)  # one match per token, what comes before it included
+  | (?P<eof>\Z))""",
+    re.VERBOSE,
+)  # one match per token, what comes before it included
 _NUMERIC_LIST = re.compile(r"[0-9eE+\-.\s,]*\]")  # a list body with only numbers in it
 
 
@@ -60,8 +64,7 @@ class Lexer:
     def expect(self, value: str, what: str):
         kind, tok, line = self.next()
         if tok != value or kind == "string":
-            raise self.error(f"expected {value!r} {what}, found {tok or 'the end of the file'!r}",
-                             line)
+            raise self.error(f"expected {value!r} {what}, found {tok or 'the end of the file'!r}", line)
 
     def numeric_list(self) -> np.ndarray | None:
         """Right after '[': the whole list if it holds only numbers (then ']' is consumed)."""
@@ -70,7 +73,7 @@ class Lexer:
         m = _NUMERIC_LIST.match(self.text, self.pos)
         if m is None:
             return None
-        raw = self.text[self.pos:m.end() - 1]
+        raw = self.text[self.pos : m.end() - 1]
         body = raw.replace(",", " ").encode("ascii")  # the pattern let only ASCII through
         n = count_tokens(body)
         if n == 0:

@@ -42,10 +42,15 @@ def _material(m: dict | None, source, folder: str, textures: bool, cache: dict) 
     color = np.asarray(m.get("_file_color", m.get("color", (1.0, 1.0, 1.0))), np.float64)
     ks = float(m.get("ks", 0.0)) * np.asarray(m.get("specular_color", (1.0, 1.0, 1.0)), np.float64)
     mat = MeshMaterial(
-        name=m.get("name", "material"), kd=tuple((float(m.get("kd", 1.0)) * color).tolist()),
-        ka=tuple((float(m.get("ka", 0.0)) * color).tolist()), ks=tuple(ks.tolist()),
-        ke=tuple(m.get("emissive", (0.0, 0.0, 0.0))), ns=float(m.get("shininess", 1.0)),
-        opacity=float(m.get("opacity", 1.0)), illum=0 if m.get("shading") == "unlit" else 2)
+        name=m.get("name", "material"),
+        kd=tuple((float(m.get("kd", 1.0)) * color).tolist()),
+        ka=tuple((float(m.get("ka", 0.0)) * color).tolist()),
+        ks=tuple(ks.tolist()),
+        ke=tuple(m.get("emissive", (0.0, 0.0, 0.0))),
+        ns=float(m.get("shininess", 1.0)),
+        opacity=float(m.get("opacity", 1.0)),
+        illum=0 if m.get("shading") == "unlit" else 2,
+    )
     if m.get("texture"):
         path = os.path.join(folder, m["texture"])
         mat.diffuse_map = path
@@ -70,7 +75,7 @@ class _Merger:
         kids = d.get("children", [])
         if kind == "switch":
             which = d.get("which", -1)
-            kids = kids[which:which + 1] if 0 <= which < len(kids) else []
+            kids = kids[which : which + 1] if 0 <= which < len(kids) else []
         elif kind == "lod":
             kids = kids[:1]
         elif kind == "shape":
@@ -98,8 +103,9 @@ class _Merger:
             n = np.divide(n, length, out=np.zeros_like(n), where=length > 0)
         key = d.get("material")
         if key not in self.materials:
-            self.materials[key] = _material(self.desc["materials"].get(key), self.desc.get("_source"), self.folder,
-                                            self.textures, self.cache)
+            self.materials[key] = _material(
+                self.desc["materials"].get(key), self.desc.get("_source"), self.folder, self.textures, self.cache
+            )
         name = d.get("name") or d.get("_group") or f"shape{len(self.parts)}"
         self.parts.append((v @ linear.T + world[:3, 3], f, n, uv, col, self.materials[key], name))
 
@@ -117,16 +123,22 @@ def mesh_of_description(desc: dict, *, textures: bool = True, name: str = "vrml"
     def stack(i, width, fill):
         if all(p[i] is None for p in parts):
             return None
-        return np.concatenate([p[i] if p[i] is not None else
-                               np.broadcast_to(fill(p), (len(p[0]), width)) for p in parts])
+        return np.concatenate(
+            [p[i] if p[i] is not None else np.broadcast_to(fill(p), (len(p[0]), width)) for p in parts]
+        )
 
     normals = np.concatenate([p[2] for p in parts]) if all(p[2] is not None for p in parts) else None
     return TriangleMesh(
-        np.concatenate([p[0] for p in parts]), np.concatenate([p[1] + o for p, o in zip(parts, offsets)]),
-        normals=normals, uvs=stack(3, 2, lambda p: np.zeros(2)),
+        np.concatenate([p[0] for p in parts]),
+        np.concatenate([p[1] + o for p, o in zip(parts, offsets)]),
+        normals=normals,
+        uvs=stack(3, 2, lambda p: np.zeros(2)),
         colors=stack(4, 3, lambda p: np.asarray(p[5].kd, np.float64)),
         face_groups=np.concatenate([np.full(len(p[1]), i) for i, p in enumerate(parts)]),
-        group_names=[p[6] for p in parts], materials=[p[5] for p in parts], name=name)
+        group_names=[p[6] for p in parts],
+        materials=[p[5] for p in parts],
+        name=name,
+    )
 
 
 def read_vrml(path, *, textures: bool = True) -> TriangleMesh:
@@ -136,5 +148,4 @@ def read_vrml(path, *, textures: bool = True) -> TriangleMesh:
     the file has faces.
     """
     desc = read_vrml_scene(path)
-    return mesh_of_description(desc, textures=textures,
-                               name=os.path.splitext(os.path.basename(os.fspath(path)))[0])
+    return mesh_of_description(desc, textures=textures, name=os.path.splitext(os.path.basename(os.fspath(path)))[0])

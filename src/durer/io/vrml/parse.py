@@ -133,8 +133,7 @@ class _Parser:
         for name, fld in ((a, f), (b, g)):
             if name not in scope.defs:
                 where = f"the body of PROTO {scope.proto.name}" if scope.proto else "this file"
-                raise self.lx.error(f"ROUTE {a}.{f} TO {b}.{g}: no node is DEF {name!r} in "
-                                    f"{where}", line)
+                raise self.lx.error(f"ROUTE {a}.{f} TO {b}.{g}: no node is DEF {name!r} in {where}", line)
             ends.append(self.ends(scope, name, fld, line))
         if not (ends[0] and ends[1]):
             self.files.drop("ROUTE")
@@ -150,8 +149,7 @@ class _Parser:
         interface, events = scope.events[name]
         d = interface_field(interface, fld)
         if d is None:
-            raise self.lx.error(f"ROUTE: {name}, an instance of {node.proto}, has no field "
-                                f"{fld!r}", line)
+            raise self.lx.error(f"ROUTE: {name}, an instance of {node.proto}, has no field {fld!r}", line)
         return events.get(d.name, [])
 
     def close(self, scope: _Scope) -> _Scope:
@@ -187,8 +185,7 @@ class _Parser:
             if key == "}" and kind == "punct":
                 return
             if kind != "word":
-                raise self.lx.error(f"expected a field name in {owner}, found "
-                                    f"{key or 'the end of the file'!r}", line)
+                raise self.lx.error(f"expected a field name in {owner}, found {key or 'the end of the file'!r}", line)
             if key in _STATEMENTS:
                 self.lx.peeked.insert(0, (kind, key, line))
                 self.declaration(kind, key)
@@ -239,8 +236,12 @@ class _Parser:
         node.fields["children"] = ([] if kids is None else kids if isinstance(kids, list) else [kids]) + [child]
         if not self.warned_loose:
             self.warned_loose = True
-            warnings.warn(f"{self.source or '<vrml>'}:{line}: {node.type} holds a node without a field "
-                          "name: read as one of its children", DurerWarning, stacklevel=2)
+            warnings.warn(
+                f"{self.source or '<vrml>'}:{line}: {node.type} holds a node without a field "
+                "name: read as one of its children",
+                DurerWarning,
+                stacklevel=2,
+            )
 
     def instance(self, proto, line: int, name: str | None) -> VrmlNode | None:
         """``Name { field value ... }`` of a PROTO or EXTERNPROTO, expanded."""
@@ -249,8 +250,9 @@ class _Parser:
         for _, key, fline in self.fields(proto.name):
             d = interface_field(proto.interface, key)
             if d is None:
-                raise self.lx.error(f"{proto.name} has no field {key!r} (its interface: "
-                                    f"{', '.join(proto.interface) or 'empty'})", fline)
+                raise self.lx.error(
+                    f"{proto.name} has no field {key!r} (its interface: {', '.join(proto.interface) or 'empty'})", fline
+                )
             if self.at_is():
                 outer, od = self.is_target(key, d.type)
                 links.append((outer, d.name))
@@ -259,8 +261,7 @@ class _Parser:
             elif d.access in VALUE_ACCESS:
                 values[d.name] = self.typed_value(d.type, proto.name, key)
             else:
-                raise self.lx.error(f"{proto.name}.{key} is an {d.access}: it takes no value",
-                                    fline)
+                raise self.lx.error(f"{proto.name}.{key} is an {d.access}: it takes no value", fline)
         target = self.files.extern(proto) if isinstance(proto, ExternProto) else proto
         made = None if target is None else target.instantiate(values, self.files.inline)
         if made is None:  # unresolved, or its body's first node was itself left out
@@ -288,12 +289,13 @@ class _Parser:
             raise self.lx.error(f"{key} IS {name}: IS is only valid inside a PROTO body", line)
         d = proto.interface.get(name)
         if d is None:
-            raise self.lx.error(f"{key} IS {name}: PROTO {proto.name} declares no {name!r} "
-                                f"(its interface: {', '.join(proto.interface) or 'empty'})",
-                                nline)
+            raise self.lx.error(
+                f"{key} IS {name}: PROTO {proto.name} declares no {name!r} "
+                f"(its interface: {', '.join(proto.interface) or 'empty'})",
+                nline,
+            )
         if ftype is not None and ftype != d.type:
-            raise self.lx.error(f"{key} IS {name}: a {ftype} cannot stand for the {d.type} "
-                                f"{name}", nline)
+            raise self.lx.error(f"{key} IS {name}: a {ftype} cannot stand for the {d.type} {name}", nline)
         return proto.links.setdefault(name, []), d
 
     # --- values -----------------------------------------------------------------------------
@@ -315,8 +317,7 @@ class _Parser:
     def value(self, owner: str, name: str):
         kind, tok, line = self.lx.peek()
         if tok == "IS" and kind == "word":
-            raise self.lx.error(f"{owner}.{name}: IS may only stand for a field's value "
-                                "inside a PROTO body", line)
+            raise self.lx.error(f"{owner}.{name}: IS may only stand for a field's value inside a PROTO body", line)
         if kind == "punct" and tok == "[":
             self.lx.next()
             return self.mf_value(owner, name)
@@ -332,8 +333,7 @@ class _Parser:
             return tok == "TRUE"
         if kind == "word":
             return self.statement()
-        raise self.lx.error(f"field {owner}.{name} has no value (found {tok or 'the end'!r})",
-                            line)
+        raise self.lx.error(f"field {owner}.{name} has no value (found {tok or 'the end'!r})", line)
 
     def mf_value(self, owner: str, name: str):
         fast = self.lx.numeric_list()

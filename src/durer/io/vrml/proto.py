@@ -19,15 +19,41 @@ import numpy as np
 
 from durer.io.vrml.node import VrmlNode
 
-__all__ = ["FIELD_TYPES", "Decl", "ExternProto", "Instance", "Is", "Proto", "extern_mismatch",
-           "interface_field", "read_externproto", "read_proto", "typed"]
+__all__ = [
+    "FIELD_TYPES",
+    "Decl",
+    "ExternProto",
+    "Instance",
+    "Is",
+    "Proto",
+    "extern_mismatch",
+    "interface_field",
+    "read_externproto",
+    "read_proto",
+    "typed",
+]
 
 #: numbers per value of each numeric type (0: any number, SFImage); MF types take a multiple
-_WIDTH = {"Float": 1, "Int32": 1, "Time": 1, "Double": 1, "Vec2f": 2, "Vec2d": 2, "Vec3f": 3,
-          "Vec3d": 3, "Color": 3, "Rotation": 4, "ColorRGBA": 4, "Vec4f": 4, "Vec4d": 4,
-          "Matrix3f": 9, "Matrix3d": 9, "Matrix4f": 16, "Matrix4d": 16}
-FIELD_TYPES = frozenset([p + t for p in ("SF", "MF") for t in (*_WIDTH, "Bool", "String", "Node")]
-                        + ["SFImage"])
+_WIDTH = {
+    "Float": 1,
+    "Int32": 1,
+    "Time": 1,
+    "Double": 1,
+    "Vec2f": 2,
+    "Vec2d": 2,
+    "Vec3f": 3,
+    "Vec3d": 3,
+    "Color": 3,
+    "Rotation": 4,
+    "ColorRGBA": 4,
+    "Vec4f": 4,
+    "Vec4d": 4,
+    "Matrix3f": 9,
+    "Matrix3d": 9,
+    "Matrix4f": 16,
+    "Matrix4d": 16,
+}
+FIELD_TYPES = frozenset([p + t for p in ("SF", "MF") for t in (*_WIDTH, "Bool", "String", "Node")] + ["SFImage"])
 VALUE_ACCESS = ("field", "exposedField")  # the kinds of declaration that hold a value
 NO_VALUE = object()  # the default of an event, or of an EXTERNPROTO field (not known here)
 
@@ -180,8 +206,7 @@ def interface_field(interface: dict, name: str) -> Decl | None:
     d = interface.get(name)
     if d is not None:
         return d
-    base = name[4:] if name.startswith("set_") else \
-        name[:-8] if name.endswith("_changed") else None
+    base = name[4:] if name.startswith("set_") else name[:-8] if name.endswith("_changed") else None
     d = interface.get(base) if base else None
     return d if d is not None and d.access == "exposedField" else None
 
@@ -193,8 +218,7 @@ def extern_mismatch(ext: ExternProto, proto: Proto) -> str | None:
         if got is None:
             return f"EXTERNPROTO {ext.name} declares {d.name}, which the PROTO lacks"
         if got.type != d.type:
-            return (f"EXTERNPROTO {ext.name} declares {d.type} {d.name}, the PROTO "
-                    f"{got.type} {d.name}")
+            return f"EXTERNPROTO {ext.name} declares {d.type} {d.name}, the PROTO {got.type} {d.name}"
     return None
 
 
@@ -207,8 +231,9 @@ def _interface(p, owner: str, extern: bool) -> dict:
         if kind == "punct" and access == "]":
             return out
         if access not in ("field", "exposedField", "eventIn", "eventOut") or kind != "word":
-            raise p.lx.error(f"expected a declaration in the interface of {owner}, found "
-                             f"{access or 'the end of the file'!r}", line)
+            raise p.lx.error(
+                f"expected a declaration in the interface of {owner}, found {access or 'the end of the file'!r}", line
+            )
         ftype = p.field_type()
         kind, name, line = p.lx.next()
         if kind != "word":

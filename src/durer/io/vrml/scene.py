@@ -53,8 +53,14 @@ __all__ = ["read_vrml_scene", "parse_vrml_scene"]
 
 _GROUPS = ("Group", "Anchor", "Billboard", "Collision")
 _GENERATED = ("Cone", "Cylinder", "Extrusion", "ElevationGrid")
-_INTERPOLATORS = ("PositionInterpolator", "OrientationInterpolator", "ColorInterpolator",
-                  "ScalarInterpolator", "CoordinateInterpolator", "NormalInterpolator")
+_INTERPOLATORS = (
+    "PositionInterpolator",
+    "OrientationInterpolator",
+    "ColorInterpolator",
+    "ScalarInterpolator",
+    "CoordinateInterpolator",
+    "NormalInterpolator",
+)
 
 
 def _quat(r) -> list:
@@ -118,8 +124,11 @@ class _Reader:
             base["name"] = node.name.replace("/", "_")
         if kind == "Transform" or kind in _GROUPS:
             kids = self.nodes(node.nodes("children"), depth + 1)
-            out = {"type": "transform", **base, **self.placement(node), "children": kids} \
-                if kind == "Transform" else {"type": "group", **base, "children": kids}
+            out = (
+                {"type": "transform", **base, **self.placement(node), "children": kids}
+                if kind == "Transform"
+                else {"type": "group", **base, "children": kids}
+            )
             if any(k["type"] == "light" and k["light"]["type"] == "directional" for k in kids):
                 self.scoped.append(out)  # VRML's DirectionalLight lights only its group
             return [out]
@@ -195,8 +204,11 @@ class _Reader:
             out["mesh"] = key
         elif kind in ("Box", "Sphere"):
             out["geometry"] = {"type": kind.lower(), "_line": geom.line}
-            size = self.vec(geom, "size", (2, 2, 2), 3) / 2.0 if kind == "Box" else \
-                np.full(3, self.vec(geom, "radius", (1,), 1)[0])
+            size = (
+                self.vec(geom, "size", (2, 2, 2), 3) / 2.0
+                if kind == "Box"
+                else np.full(3, self.vec(geom, "radius", (1,), 1)[0])
+            )
             if np.any(size <= 0):
                 raise self.error(geom, f"size and radius must be > 0, got {(2 * size).tolist()}")
             if not np.allclose(size, 1.0):
@@ -216,8 +228,11 @@ class _Reader:
         else:
             self.skip(kind)
             return []
-        smooth = kind != "IndexedFaceSet" or geom.node("normal") is not None or \
-            float(self.vec(geom, "creaseAngle", (0,), 1)[0]) > 0
+        smooth = (
+            kind != "IndexedFaceSet"
+            or geom.node("normal") is not None
+            or float(self.vec(geom, "creaseAngle", (0,), 1)[0]) > 0
+        )
         colored = kind in ("IndexedFaceSet", "ElevationGrid") and geom.node("color") is not None
         appearance = node.node("appearance")
         out["material"] = self.material(appearance, geom.flag("solid", True), smooth, colored)
@@ -242,16 +257,18 @@ class _Reader:
         if id(geom) not in self._mesh_keys:
             m = vs.generated_mesh(geom, self.ctx)
             col = None if m.colors is None else linear_color(m.colors)
-            self._mesh_keys[id(geom)] = None if not len(m.faces) else self.add_mesh(
-                geom, None, m.positions, m.faces, m.normals, m.uvs, col)
+            self._mesh_keys[id(geom)] = (
+                None if not len(m.faces) else self.add_mesh(geom, None, m.positions, m.faces, m.normals, m.uvs, col)
+            )
         return self._mesh_keys[id(geom)]
 
     def line_or_point_set(self, geom):
         """Key in ``meshes`` of an IndexedLineSet (a LineSet) or PointSet (a PointCloud)."""
         if id(geom) not in self._mesh_keys:
             data = vs.line_or_point_set(geom, self.ctx)
-            self._mesh_keys[id(geom)] = None if data is None else self.add_data(
-                geom, "points" if geom.type == "PointSet" else "lines", data)
+            self._mesh_keys[id(geom)] = (
+                None if data is None else self.add_data(geom, "points" if geom.type == "PointSet" else "lines", data)
+            )
         return self._mesh_keys[id(geom)]
 
     def add_mesh(self, geom, shape_name, v, f, n, uv, col) -> str:
@@ -274,8 +291,12 @@ class _Reader:
             mat = appearance.node("material") if appearance is not None else None
             color = self.color(mat, "emissiveColor", (0, 0, 0)).tolist() if mat is not None else [1.0, 1.0, 1.0]
             name = _unique(self.materials, (mat.name if mat is not None else None) or "unlit")
-            self.materials[name] = {"name": name, "color": color, "shading": "unlit",
-                                    "_line": appearance.line if appearance is not None else None}
+            self.materials[name] = {
+                "name": name,
+                "color": color,
+                "shading": "unlit",
+                "_line": appearance.line if appearance is not None else None,
+            }
             self._material_keys[key] = name
         return self._material_keys[key]
 
@@ -290,8 +311,12 @@ class _Reader:
                 m["shading"] = "flat"
             if colored:  # the vertex colours replace the diffuse colour (kept for the mesh reader)
                 m["_file_color"], m["color"] = m["color"], [1.0, 1.0, 1.0]
-            name = _unique(self.materials, (appearance.name if appearance is not None else None)
-                           or m.get("name") or f"material{len(self.materials)}")
+            name = _unique(
+                self.materials,
+                (appearance.name if appearance is not None else None)
+                or m.get("name")
+                or f"material{len(self.materials)}",
+            )
             m["name"] = name
             self.materials[name] = m
             self._material_keys[key] = name
@@ -305,20 +330,27 @@ class _Reader:
         else:
             transparency = float(self.vec(mat, "transparency", (0,), 1)[0])
             spec = self.color(mat, "specularColor", (0, 0, 0))
-            out = {"color": self.color(mat, "diffuseColor", (0.8, 0.8, 0.8)).tolist(),
-                   "ka": float(self.vec(mat, "ambientIntensity", (0.2,), 1)[0]), "kd": 1.0,
-                   "ks": 1.0 if np.any(spec > 0) else 0.0, "specular": "blinn",
-                   "specular_color": spec.tolist() if np.any(spec > 0) else [1.0, 1.0, 1.0],
-                   "shininess": max(128.0 * float(self.vec(mat, "shininess", (0.2,), 1)[0]), 1.0),
-                   "emissive": self.color(mat, "emissiveColor", (0, 0, 0)).tolist(),
-                   "opacity": min(max(1.0 - transparency, 0.0), 1.0), "_line": mat.line}
+            out = {
+                "color": self.color(mat, "diffuseColor", (0.8, 0.8, 0.8)).tolist(),
+                "ka": float(self.vec(mat, "ambientIntensity", (0.2,), 1)[0]),
+                "kd": 1.0,
+                "ks": 1.0 if np.any(spec > 0) else 0.0,
+                "specular": "blinn",
+                "specular_color": spec.tolist() if np.any(spec > 0) else [1.0, 1.0, 1.0],
+                "shininess": max(128.0 * float(self.vec(mat, "shininess", (0.2,), 1)[0]), 1.0),
+                "emissive": self.color(mat, "emissiveColor", (0, 0, 0)).tolist(),
+                "opacity": min(max(1.0 - transparency, 0.0), 1.0),
+                "_line": mat.line,
+            }
             if mat.name:
                 out["name"] = mat.name
         tex = appearance.node("texture") if appearance is not None else None
         if tex is not None and tex.type == "ImageTexture":
             here = self.ctx.folder_of(tex)  # an inlined file's textures lie beside it
-            urls = [os.path.relpath(os.path.join(here, u), self.ctx.folder) if here != self.ctx.folder
-                    else u for u in tex.strings("url")]
+            urls = [
+                os.path.relpath(os.path.join(here, u), self.ctx.folder) if here != self.ctx.folder else u
+                for u in tex.strings("url")
+            ]
             found = [u for u in urls if os.path.isfile(os.path.join(self.ctx.folder, u))]
             if urls:
                 out["texture"] = (found or urls)[0]
@@ -367,9 +399,13 @@ class _Reader:
         rotation = _quat(self.vec(node, "orientation", (0, 0, 1, 0), 4))
         if node.floats("direction", None) is not None:  # castle-engine's direction / up, instead
             rotation = self.look_rotation(node)
-        return {"type": "transform", "_line": node.line,
-                "translation": self.vec(node, "position", (0, 0, 10), 3).tolist(),
-                "rotation": rotation, "children": [camera]}
+        return {
+            "type": "transform",
+            "_line": node.line,
+            "translation": self.vec(node, "position", (0, 0, 10), 3).tolist(),
+            "rotation": rotation,
+            "children": [camera],
+        }
 
     def look_rotation(self, node) -> list:
         """(w, x, y, z) turning -Z to ``direction`` and +Y towards ``up`` (castle-engine's
@@ -415,8 +451,7 @@ def _navigation(r: _Reader, desc: dict) -> None:
         if limit > 0:
             cam["far"] = limit
         if "near" in cam and "far" in cam and cam["far"] <= cam["near"]:
-            raise r.error(nav, f"visibilityLimit {limit} must exceed half the avatarSize "
-                          f"({cam['near']})")
+            raise r.error(nav, f"visibilityLimit {limit} must exceed half the avatarSize ({cam['near']})")
 
 
 def describe(doc, path=None) -> dict:
@@ -432,10 +467,15 @@ def describe(doc, path=None) -> dict:
     if ignored:
         what = ", ".join(f"{k} x{v}" for k, v in sorted(ignored.items()))
         warnings.warn(f"{r.path}: skipped what durer does not model: {what}", DurerWarning, stacklevel=3)
-    desc = {"type": "scene", "_source": None if path is None else os.fspath(path), "_line": 1,
-            "root": {"type": "group", "_line": 1, "children": children},
-            "materials": r.materials, "meshes": r.meshes,
-            "animations": [{"name": "ROUTEs", "tracks": tracks}] if tracks else []}
+    desc = {
+        "type": "scene",
+        "_source": None if path is None else os.fspath(path),
+        "_line": 1,
+        "root": {"type": "group", "_line": 1, "children": children},
+        "materials": r.materials,
+        "meshes": r.meshes,
+        "animations": [{"name": "ROUTEs", "tracks": tracks}] if tracks else [],
+    }
     _navigation(r, desc)
     desc["_geometry_counts"] = r.geometry_counts
     if r.cameras:

@@ -42,17 +42,31 @@ def generated_mesh(geom: VrmlNode, ctx: Context) -> vg.VrmlMesh:
     crease = float(vector(geom, "creaseAngle", (0,), 1, ctx)[0])
     try:
         if geom.type == "Cone":
-            return vg.cone(g("bottomRadius", (1,))[0], g("height", (2,))[0], flag("side", True),
-                           flag("bottom", True), segments=48)
+            return vg.cone(
+                g("bottomRadius", (1,))[0], g("height", (2,))[0], flag("side", True), flag("bottom", True), segments=48
+            )
         if geom.type == "Cylinder":
-            return vg.cylinder(g("radius", (1,))[0], g("height", (2,))[0], flag("side", True),
-                               flag("top", True), flag("bottom", True), segments=48)
+            return vg.cylinder(
+                g("radius", (1,))[0],
+                g("height", (2,))[0],
+                flag("side", True),
+                flag("top", True),
+                flag("bottom", True),
+                segments=48,
+            )
         if geom.type == "Extrusion":
             return vg.extrusion(
                 _pairs(g("crossSection", vg.DEFAULT_CROSS_SECTION), 2),
-                _pairs(g("spine", ((0, 0, 0), (0, 1, 0))), 3), _pairs(g("scale", (1, 1)), 2),
-                _pairs(g("orientation", (0, 0, 1, 0)), 4), flag("beginCap", True), flag("endCap", True),
-                flag("ccw", True), flag("convex", True), crease, flag("solid", True))
+                _pairs(g("spine", ((0, 0, 0), (0, 1, 0))), 3),
+                _pairs(g("scale", (1, 1)), 2),
+                _pairs(g("orientation", (0, 0, 1, 0)), 4),
+                flag("beginCap", True),
+                flag("endCap", True),
+                flag("ccw", True),
+                flag("convex", True),
+                crease,
+                flag("solid", True),
+            )
         return _elevation_grid(geom, ctx, crease)
     except DurerError as e:
         raise ctx.error(geom, str(e)) from None
@@ -62,15 +76,24 @@ def _elevation_grid(geom, ctx, crease):
     def table(key, field, width):
         node = geom.node(key)
         return None if node is None else _pairs(node.floats(field, ()), width)
+
     dims = [vector(geom, k, (0,), 1, ctx)[0] for k in ("xDimension", "zDimension")]
     if any(d != int(d) for d in dims):
         raise ctx.error(geom, f"xDimension and zDimension must be whole numbers, got {dims}")
     return vg.elevation_grid(
-        geom.floats("height", ()), int(dims[0]), int(dims[1]),
-        float(vector(geom, "xSpacing", (1,), 1, ctx)[0]), float(vector(geom, "zSpacing", (1,), 1, ctx)[0]),
-        geom.flag("ccw", True), crease, color=table("color", "color", 3),
-        color_per_vertex=geom.flag("colorPerVertex", True), normal=table("normal", "vector", 3),
-        normal_per_vertex=geom.flag("normalPerVertex", True), tex_coord=table("texCoord", "point", 2))
+        geom.floats("height", ()),
+        int(dims[0]),
+        int(dims[1]),
+        float(vector(geom, "xSpacing", (1,), 1, ctx)[0]),
+        float(vector(geom, "zSpacing", (1,), 1, ctx)[0]),
+        geom.flag("ccw", True),
+        crease,
+        color=table("color", "color", 3),
+        color_per_vertex=geom.flag("colorPerVertex", True),
+        normal=table("normal", "vector", 3),
+        normal_per_vertex=geom.flag("normalPerVertex", True),
+        tex_coord=table("texCoord", "point", 2),
+    )
 
 
 def line_or_point_set(geom: VrmlNode, ctx: Context):
@@ -87,7 +110,7 @@ def line_or_point_set(geom: VrmlNode, ctx: Context):
     if geom.type == "PointSet":
         if table is not None and len(table) < len(points):
             raise ctx.error(geom, f"color has {len(table)} values for {len(points)} points")
-        return PointCloud(points, colors=None if table is None else table[:len(points)])
+        return PointCloud(points, colors=None if table is None else table[: len(points)])
     runs = _runs(_indices(geom, "coordIndex", ctx))
     corner = np.concatenate(runs) if runs else np.zeros(0, np.int64)
     if not len(corner):
@@ -105,7 +128,7 @@ def line_or_point_set(geom: VrmlNode, ctx: Context):
             if len(idx) != len(corner):
                 raise ctx.error(geom, f"colorIndex has {len(idx)} entries for {len(corner)} polyline vertices")
         else:
-            idx = given[:len(runs)] if len(given) else np.arange(len(runs))
+            idx = given[: len(runs)] if len(given) else np.arange(len(runs))
         if len(idx) < (len(corner) if per_vertex else len(runs)) or idx.max() >= len(table):
             raise ctx.error(geom, f"color has {len(table)} values; colorIndex or the polylines ask for more")
         colors, per_line = (table[idx], None) if per_vertex else (None, table[idx])
@@ -128,4 +151,4 @@ def _runs(index: np.ndarray) -> list:
 def _pairs(values, width: int) -> np.ndarray:
     """A flat MF field's numbers as rows of ``width`` (a partial last row is dropped)."""
     v = np.asarray(values, np.float64).reshape(-1)
-    return v[:len(v) // width * width].reshape(-1, width)
+    return v[: len(v) // width * width].reshape(-1, width)

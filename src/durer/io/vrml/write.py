@@ -52,17 +52,22 @@ def _material(m: MeshMaterial) -> str:
     ka = np.asarray(m.ka, np.float64)
     mean_kd = float(kd.mean())
     ambient = float(np.clip(ka.mean() / mean_kd, 0.0, 1.0)) if mean_kd > 0 else 0.0
-    fields = [(k, srgb_from_linear(np.clip(np.asarray(v, np.float64), 0.0, 1.0)))  # display values
-              for k, v in (("diffuseColor", kd), ("specularColor", m.ks), ("emissiveColor", m.ke))]
+    fields = [
+        (k, srgb_from_linear(np.clip(np.asarray(v, np.float64), 0.0, 1.0)))  # display values
+        for k, v in (("diffuseColor", kd), ("specularColor", m.ks), ("emissiveColor", m.ke))
+    ]
     text = "".join(f"      {k} {' '.join(repr(float(x)) for x in v)}\n" for k, v in fields)
-    text += (f"      shininess {float(np.clip(m.ns / 128.0, 0.0, 1.0))!r}\n"
-             f"      transparency {float(np.clip(1.0 - m.opacity, 0.0, 1.0))!r}\n"
-             f"      ambientIntensity {ambient!r}\n")
+    text += (
+        f"      shininess {float(np.clip(m.ns / 128.0, 0.0, 1.0))!r}\n"
+        f"      transparency {float(np.clip(1.0 - m.opacity, 0.0, 1.0))!r}\n"
+        f"      ambientIntensity {ambient!r}\n"
+    )
     return text
 
 
-def _shape(mesh: TriangleMesh, faces: np.ndarray, name: str, mat: MeshMaterial | None,
-           folder: str, compact: bool) -> str:
+def _shape(
+    mesh: TriangleMesh, faces: np.ndarray, name: str, mat: MeshMaterial | None, folder: str, compact: bool
+) -> str:
     """One Shape; ``compact`` keeps only the vertices ``faces`` use."""
     if compact:
         used, local = np.unique(faces, return_inverse=True)
@@ -78,14 +83,14 @@ def _shape(mesh: TriangleMesh, faces: np.ndarray, name: str, mat: MeshMaterial |
     out.append("  }\n  geometry IndexedFaceSet {\n    solid FALSE\n    ccw TRUE\n")
     out.append(f"    coord Coordinate {{ point [\n{_numbers(mesh.vertices[used])}    ] }}\n")
     if mesh.normals is not None:
-        out.append(f"    normal Normal {{ vector [\n{_numbers(mesh.normals[used])}    ] }}\n"
-                   "    normalPerVertex TRUE\n")
+        out.append(f"    normal Normal {{ vector [\n{_numbers(mesh.normals[used])}    ] }}\n    normalPerVertex TRUE\n")
     if mesh.uvs is not None:
-        out.append("    texCoord TextureCoordinate { point [\n"
-                   f"{_numbers(mesh.uvs[used])}    ] }}\n")
+        out.append(f"    texCoord TextureCoordinate {{ point [\n{_numbers(mesh.uvs[used])}    ] }}\n")
     if mesh.colors is not None:
-        out.append(f"    color Color {{ color [\n{_numbers(srgb_from_linear(np.clip(mesh.colors[used][:, :3], 0.0, 1.0)))}    ] }}\n"
-                   "    colorPerVertex TRUE\n")
+        out.append(
+            f"    color Color {{ color [\n{_numbers(srgb_from_linear(np.clip(mesh.colors[used][:, :3], 0.0, 1.0)))}    ] }}\n"
+            "    colorPerVertex TRUE\n"
+        )
     index = ("%d %d %d -1,\n" * len(local)) % tuple(local.ravel().tolist()) if len(local) else ""
     out.append(f"    coordIndex [\n{index}    ]\n  }}\n}}\n")
     return "".join(out)
@@ -99,8 +104,7 @@ def write_vrml(mesh: TriangleMesh, path) -> None:
     parts = ["#VRML V2.0 utf8\n# written by durer\n\n"]
     if mesh.face_groups is None or len(mesh.faces) == 0:
         mat = mesh.materials[0] if mesh.materials else MeshMaterial()
-        parts.append(_shape(mesh, mesh.faces, _identifier(mesh.name or "mesh", used), mat,
-                            folder, compact=False))
+        parts.append(_shape(mesh, mesh.faces, _identifier(mesh.name or "mesh", used), mat, folder, compact=False))
     else:
         for g in np.unique(mesh.face_groups).tolist():
             name = mesh.group_names[g] if g < len(mesh.group_names) else f"group{g}"
