@@ -146,3 +146,51 @@ def test_the_import_graph_sees_relative_and_deferred_imports():
 def test_no_import_cycles_among_durer_modules():
     cycles = _cycles(_import_graph())
     assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)
+
+
+# --- private names ------------------------------------------------------------------------------
+def _private_imports(path: Path, name: str) -> list:
+    """(line, what) for each import in module ``name`` of another module's private name
+    (``from m import _x``) or of a private module from outside the package that holds it
+    (``durer.kernels._jit`` from durer.render)."""
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    found = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.ImportFrom) and node.level == 0 and (node.module or "").startswith("durer"):
+            modules, names = [node.module], [a.name for a in node.names]
+        elif isinstance(node, ast.Import):
+            modules, names = [a.name for a in node.names if a.name.startswith("durer")], []
+        else:
+            continue
+        found += [(node.lineno, f"{node.module}.{n}") for n in names if n.startswith("_") and not n.startswith("__")]
+        for module in modules:
+            parts = module.split(".")
+            for i, part in enumerate(parts):
+                holder = ".".join(parts[:i])
+                if part.startswith("_") and not (package == holder or package.startswith(holder + ".")):
+                    found.append((node.lineno, module))
+    return found
+
+
+def test_the_private_name_finder_finds_them(tmp_path):
+    module = tmp_path / "m.py"
+    module.write_text(
+        "from durer.kernels.surface import _lift, closest_hit\n"
+        "from durer.kernels._jit import njit\n"
+        "import durer.io._text\n"
+        "from durer.io import load\n"
+    )
+    assert _private_imports(module, "durer.render.m") == [
+        (1, "durer.kernels.surface._lift"),
+        (2, "durer.kernels._jit"),
+        (3, "durer.io._text"),
+    ]
+    assert _private_imports(module, "durer.kernels.m")[1:] == [(3, "durer.io._text")]  # _jit: its own package
+
+
+def test_no_module_imports_another_modules_private_names():
+    bad = []
+    for path in sorted(SRC.rglob("*.py")):
+        name = _module_name(path)
+        bad += [f"{path.relative_to(SRC)}:{line} imports {what}" for line, what in _private_imports(path, name)]
+    assert not bad, "private names used across modules:\n" + "\n".join(bad)

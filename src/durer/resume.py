@@ -45,7 +45,7 @@ def named_files(desc: dict) -> set:
 
 def _mtl_libraries(obj_path: str) -> set:
     """The material libraries an OBJ file's ``mtllib`` lines name (as durer.io.obj reads them)."""
-    from durer.io._text import resolve
+    from durer.io import referenced_path as resolve
 
     folder, out = os.path.dirname(obj_path), set()
     with contextlib.suppress(OSError), open(obj_path, "rb") as f:

@@ -266,7 +266,7 @@ def lit(p, n, C, mat, lights, eye):
     return out
 
 
-def _base_color(mat, u, v):
+def base_color(mat, u, v):
     s = mat[L.M_CHECKER_SCALE]
     if s > 0 and (math.floor(u * s) + math.floor(v * s)) % 2 == 1:
         return mat[L.M_CHECKER_COLOR : L.M_CHECKER_COLOR + 3].copy()
@@ -286,7 +286,7 @@ def shade(face, bary, dbdx=None, dbdy=None, *, corner_colors=None, **S):
         duv_dx = np.zeros(2) if dbdx is None else np.asarray(dbdx[i], np.float64) @ UV
         duv_dy = np.zeros(2) if dbdy is None else np.asarray(dbdy[i], np.float64) @ UV
         trilinear = int(mat[L.M_FILTER]) == L.FILTER_TRILINEAR
-        base = _base_color(mat, u, v)
+        base = base_color(mat, u, v)
         tex = np.ones(4)
         if mat[L.M_DIFFUSE_TEX] >= 0:
             pyr = unpack(*pack, int(mat[L.M_DIFFUSE_TEX]))

@@ -22,13 +22,13 @@ from durer.kernels.surface import (
     FAST_SPHERE,
     NO_FOOT,
     REL_OFFSET,
-    _base_color,
-    _hit_point,
-    _lift,
     _shape_culled,
     _shape_t,
     _shape_uv_gradients,
-    _surface,
+    base_color,
+    hit_point,
+    lift,
+    surface_at,
 )
 from tests.kernels.oracles_shade import empty_pack, material
 
@@ -156,7 +156,7 @@ def test_shape_culling_drops_the_faces_seen_from_the_wrong_side():
 
 
 def test_the_hit_point_and_its_offset_off_the_surface():
-    """A triangle's hit recomputed from its barycentrics is the ray's point; _lift moves it
+    """A triangle's hit recomputed from its barycentrics is the ray's point; lift moves it
     by REL_OFFSET x magnitude along the normal, to the side asked for."""
     v0, e1, e2 = np.array([1.0, 2.0, -3.0]), np.array([0.5, 0.0, 0.1]), np.array([0.0, 0.7, 0.2])
     tri = np.array([[*v0, *e1, *e2]])
@@ -167,17 +167,17 @@ def test_the_hit_point_and_its_offset_off_the_surface():
     o = np.array([0.0, 0.0, 0.0])
     t = np.linalg.norm(p - o)
     d = (p - o) / t
-    px, py, pz, mag = _hit_point(acc, 0, 0, bu, bv, *o, *d, t)
+    px, py, pz, mag = hit_point(acc, 0, 0, bu, bv, *o, *d, t)
     np.testing.assert_allclose((px, py, pz), p, atol=1e-14)
     assert mag == pytest.approx(max(np.abs(v0) + np.abs(e1) + np.abs(e2)))
     g = unit(np.cross(e1, e2))
     for side in (1.0, -1.0):
-        q = np.array(_lift((px, py, pz), tuple(g), side, mag))
+        q = np.array(lift((px, py, pz), tuple(g), side, mag))
         step = side * REL_OFFSET * mag  # a few hundred ulps of p: p's rounding is 1e-3 of it
         assert (q - p) @ g == pytest.approx(step, rel=1e-2)
         assert np.linalg.norm(np.cross(q - p, g)) < 1e-2 * abs(step)
     # a shape's hit is o + t d, magnitude |o| + t
-    sx, sy, sz, smag = _hit_point(acc, 1, -1, 0, 0, *o, *d, t)
+    sx, sy, sz, smag = hit_point(acc, 1, -1, 0, 0, *o, *d, t)
     np.testing.assert_allclose((sx, sy, sz), o + t * d)
     assert smag == pytest.approx(t)
 
@@ -210,7 +210,7 @@ def test_a_triangles_surface_interpolates_its_vertex_attributes():
     bu, bv = 0.3, 0.5
     w = np.array([1 - bu - bv, bu, bv])
     p = w @ geo.positions
-    s = _surface(geo, shp, tab, 0, 0, bu, bv, *p, NO_FOOT)
+    s = surface_at(geo, shp, tab, 0, 0, bu, bv, *p, NO_FOOT)
     np.testing.assert_allclose(s.n, unit(w @ normals), atol=1e-14)
     np.testing.assert_allclose(s.g, (0, 0, 1), atol=1e-15)  # counter-clockwise: +z
     assert (s.u, s.v) == pytest.approx((bu, bv))
@@ -218,7 +218,7 @@ def test_a_triangles_surface_interpolates_its_vertex_attributes():
     assert (s.material, s.object, s.duv) == (0, 7, (0.0, 0.0, 0.0, 0.0))
     zero = np.zeros((3, 3))  # normals that cancel: the geometric one stands in
     geo, tab, shp = _one_triangle(zero, colors, material())
-    np.testing.assert_allclose(_surface(geo, shp, tab, 0, 0, bu, bv, *p, NO_FOOT).n, (0, 0, 1))
+    np.testing.assert_allclose(surface_at(geo, shp, tab, 0, 0, bu, bv, *p, NO_FOOT).n, (0, 0, 1))
 
 
 def test_the_checkerboard_colours_the_squares_by_the_parity_of_floor_u_plus_floor_v():
@@ -229,7 +229,7 @@ def test_the_checkerboard_colours_the_squares_by_the_parity_of_floor_u_plus_floo
     for u, v in rng.uniform(-2, 2, size=(200, 2)):
         odd = (math.floor(3 * u) + math.floor(3 * v)) % 2 == 1
         want = (0.1, 0.2, 0.3) if odd else (0.9, 0.8, 0.7)
-        assert _base_color(tab, 0, u, v, (0.0, 0.0, 0.0, 0.0)) == pytest.approx((*want, 0.6))
+        assert base_color(tab, 0, u, v, (0.0, 0.0, 0.0, 0.0)) == pytest.approx((*want, 0.6))
 
 
 @pytest.mark.parametrize("kind", [0, 2])  # SHAPE_SPHERE, SHAPE_BOX

@@ -15,7 +15,7 @@ from durer.errors import DurerError
 from durer.geometry import measure
 from durer.geometry import normals as _normals
 from durer.geometry import topology as _topology
-from durer.math._arrays import readonly
+from durer.math.arrays import readonly
 
 __all__ = ["TriangleMesh", "MeshMaterial", "concatenate"]
 

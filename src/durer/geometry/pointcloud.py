@@ -13,7 +13,7 @@ import numpy as np
 from durer.errors import DurerError
 from durer.geometry.normals import normal_matrix, normalize_rows
 from durer.geometry.sampling import sample_surface
-from durer.math._arrays import readonly
+from durer.math.arrays import readonly
 
 __all__ = ["LineSet", "PointCloud", "sample_point_cloud"]
 

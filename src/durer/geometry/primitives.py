@@ -19,13 +19,13 @@ from durer.geometry.mesh import TriangleMesh
 __all__ = ["box", "uv_sphere", "icosphere", "cylinder", "cone", "torus", "plane_grid"]
 
 
-def _positive(name, value):
+def check_positive(name, value):
     if isinstance(value, bool) or not isinstance(value, numbers.Real) or not np.isfinite(value) or value <= 0:
         raise DurerError(f"{name} must be a positive finite number, got {value!r}")
     return float(value)
 
 
-def _count(name, value, least):
+def check_count(name, value, least):
     if isinstance(value, bool) or not isinstance(value, numbers.Integral) or value < least:
         raise DurerError(f"{name} must be an integer >= {least}, got {value!r}")
     return int(value)
@@ -82,7 +82,7 @@ def box(size=1.0, center=(0.0, 0.0, 0.0)):
     except (TypeError, ValueError) as e:
         raise DurerError(f"box size and center must be a number or 3 numbers: {e}") from None
     for k in s:
-        _positive("box size", float(k))
+        check_positive("box size", float(k))
     if not np.all(np.isfinite(c)):
         raise DurerError(f"box center must be finite, got {c.tolist()}")
     square = np.array([[-1, -1], [1, -1], [1, 1], [-1, 1]], dtype=np.float64)  # (u, v)
@@ -109,9 +109,9 @@ def uv_sphere(radius=1.0, segments=32, rings=16, uvs=False):
     meridian is duplicated (u = 0 and u = 1) and each pole has one vertex per segment (u at the
     segment's middle): (segments + 1)(rings - 1) + 2 segments vertices, same triangles.
     """
-    r = _positive("radius", radius)
-    seg = _count("segments", segments, 3)
-    rings = _count("rings", rings, 2)
+    r = check_positive("radius", radius)
+    seg = check_count("segments", segments, 3)
+    rings = check_count("rings", rings, 2)
     cols = seg + 1 if uvs else seg
     c, s = _circle(seg)
     theta = np.pi * np.arange(1, rings) / rings
@@ -219,8 +219,8 @@ def icosphere(radius=1.0, subdivisions=2):
     10 * 4**s + 2 vertices, 20 * 4**s triangles, all vertices on the sphere; no UVs (they would
     need a seam).  subdivisions : 0 to 9.
     """
-    r = _positive("radius", radius)
-    k = _count("subdivisions", subdivisions, 0)
+    r = check_positive("radius", radius)
+    k = check_count("subdivisions", subdivisions, 0)
     if k > 9:
         raise DurerError(f"subdivisions must be <= 9 (about 5 M triangles), got {k}")
     v, f = _icosahedron()
@@ -265,8 +265,8 @@ def cylinder(radius=1.0, height=2.0, segments=32, capped=True):
     v up) with radial normals; each cap, if ``capped``, a centre and a ring of its own with
     axial normals, so the rim is a sharp edge.
     """
-    r, h = _positive("radius", radius), _positive("height", height)
-    seg = _count("segments", segments, 3)
+    r, h = check_positive("radius", radius), check_positive("height", height)
+    seg = check_count("segments", segments, 3)
     c, s = _circle(seg)
     radial = np.stack([c, np.zeros_like(c), -s], axis=1)  # (seg + 1, 3), last = first
     top, bottom = radial * r + [0, h / 2, 0], radial * r - [0, h / 2, 0]
@@ -289,8 +289,8 @@ def cone(radius=1.0, height=2.0, segments=32, capped=True):
     The apex has one vertex per segment, with the smooth side normal at the segment's middle
     angle, so shading does not pinch there; the base, if ``capped``, is a disc facing -Y.
     """
-    r, h = _positive("radius", radius), _positive("height", height)
-    seg = _count("segments", segments, 3)
+    r, h = check_positive("radius", radius), check_positive("height", height)
+    seg = check_count("segments", segments, 3)
     c, s = _circle(seg)
     mid = 2.0 * np.pi * (np.arange(seg) + 0.5) / seg
     slope = np.hypot(h, r)  # the side normal is (h cos, r, -h sin) / slope
@@ -318,11 +318,11 @@ def torus(major_radius=1.0, minor_radius=0.25, major_segments=48, minor_segments
     the Y axis from +X, v round the tube), 2 major_segments minor_segments triangles.
     Requires minor_radius < major_radius, else the surface would cross itself.
     """
-    big, small = _positive("major_radius", major_radius), _positive("minor_radius", minor_radius)
+    big, small = check_positive("major_radius", major_radius), check_positive("minor_radius", minor_radius)
     if small >= big:
         raise DurerError(f"minor_radius ({small}) must be smaller than major_radius ({big})")
-    mseg = _count("major_segments", major_segments, 3)
-    nseg = _count("minor_segments", minor_segments, 3)
+    mseg = check_count("major_segments", major_segments, 3)
+    nseg = check_count("minor_segments", minor_segments, 3)
     cp, sp = _circle(mseg)
     ct, st = _circle(nseg)
     st = -st  # rows run down the outside of the tube, so rows then columns are counter-clockwise
@@ -345,8 +345,8 @@ def plane_grid(width=1.0, depth=1.0, nx=1, nz=1):
     (nx + 1)(nz + 1) vertices, 2 nx nz triangles; UVs span [0, 1]^2 with u along +X and v
     along -Z (upright seen from above).
     """
-    w, d = _positive("width", width), _positive("depth", depth)
-    nx, nz = _count("nx", nx, 1), _count("nz", nz, 1)
+    w, d = check_positive("width", width), check_positive("depth", depth)
+    nx, nz = check_count("nx", nx, 1), check_count("nz", nz, 1)
     u, v = np.meshgrid(np.arange(nx + 1) / nx, 1.0 - np.arange(nz + 1) / nz)  # row 0 at -Z
     u, v = u.reshape(-1), v.reshape(-1)
     vertices = np.stack([(u - 0.5) * w, np.zeros_like(u), (0.5 - v) * d], axis=1)

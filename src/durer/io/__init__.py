@@ -16,6 +16,7 @@ and glTF scenes) naming the file and the line or byte offset of bad input; a mis
 library or texture is a DurerWarning.
 """
 
+from durer.io._text import resolve as referenced_path
 from durer.io.atomic import atomic_write, write_bytes_atomic, write_text_atomic
 from durer.io.image import read_image, write_image, write_npy, write_png
 from durer.io.mtl import read_mtl, write_mtl
@@ -32,6 +33,7 @@ __all__ = [
     "save",
     "detect_format",
     "FORMATS",
+    "referenced_path",
     "read_obj",
     "write_obj",
     "read_mtl",

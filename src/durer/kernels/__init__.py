@@ -7,3 +7,7 @@ wrappers, which validate input and allocate outputs, live in :mod:`durer.render`
 from durer.kernels._cache import install as _install_cache
 
 _install_cache()  # durer's kernels are cached beside them (see durer.kernels._cache)
+
+from durer.kernels._jit import get_num_threads, set_num_threads, threads  # noqa: E402 (after the cache)
+
+__all__ = ["get_num_threads", "set_num_threads", "threads"]

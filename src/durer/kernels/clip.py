@@ -39,7 +39,7 @@ MAX_PIECES = 7
 
 _MAX_POLY = 12  # room for the polygon while it grows (3 vertices + one per plane, 7 planes)
 _W_MIN = 1e-300  # the seventh plane, w >= _W_MIN, only where a vertex has w <= 0 on every other plane
-# the outcode bit of each plane, in the order _distance numbers them
+# the outcode bit of each plane, in the order plane_distance numbers them
 _PLANE_BITS = (OUT_GUARD_LEFT, OUT_GUARD_RIGHT, OUT_GUARD_BOTTOM, OUT_GUARD_TOP, OUT_NEAR, OUT_FAR, OUT_W)
 
 
@@ -49,7 +49,7 @@ def guard_band(width: int, height: int) -> tuple[float, float]:
 
 
 @inline
-def _distance(plane, x, y, z, w, gx, gy):
+def plane_distance(plane, x, y, z, w, gx, gy):
     """Signed distance-like value of a clip-space point to a plane, >= 0 inside."""
     if plane == 0:
         return x + gx * w
@@ -77,8 +77,8 @@ def _clip_against(plane, src, n, dst, gx, gy):
     m = 0
     for i in range(n):
         j = i + 1 if i + 1 < n else 0
-        da = _distance(plane, src[i, 0], src[i, 1], src[i, 2], src[i, 3], gx, gy)
-        db = _distance(plane, src[j, 0], src[j, 1], src[j, 2], src[j, 3], gx, gy)
+        da = plane_distance(plane, src[i, 0], src[i, 1], src[i, 2], src[i, 3], gx, gy)
+        db = plane_distance(plane, src[j, 0], src[j, 1], src[j, 2], src[j, 3], gx, gy)
         a_in = da >= 0.0
         b_in = db >= 0.0
         if a_in:

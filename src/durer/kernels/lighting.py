@@ -43,12 +43,12 @@ from durer.kernels.scalar import light_term, whole_exponent
 from durer.kernels.surface import (
     NO_FOOT,
     NO_SKIP,
-    _base_color,
-    _blocked,
-    _closest,
-    _hit_point,
-    _lift,
-    _surface,
+    base_color,
+    closest_hit,
+    hit_point,
+    lift,
+    shadow_blocked,
+    surface_at,
 )
 
 __all__ = [
@@ -85,7 +85,7 @@ def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, cutoff, bst
     """The share of light that reaches along a shadow ray through transparent occluders: the
     product over the surfaces crossed of (1 - alpha) + alpha kt; 0 at the first opaque one.
     The triangle whose key is ``skip`` (the one the ray leaves) is ignored, and with ring the
-    triangles that share a corner with it (see durer.kernels.surface._blocked).
+    triangles that share a corner with it (see durer.kernels.surface.shadow_blocked).
 
     Past a triangle the ray goes on from the side it arrived at, ignoring that triangle: had it
     started past it, it would miss whatever lies just behind (a glass object standing on the
@@ -96,19 +96,19 @@ def _transmittance(geo, acc, shp, tab, ox, oy, oz, dx, dy, dz, dist, cutoff, bst
     f = 1.0
     skips = (skip, NO_SKIP)
     while f >= cutoff:
-        t, kind, ident, bu, bv, key = _closest(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack,
+        t, kind, ident, bu, bv, key = closest_hit(acc, shp, ox, oy, oz, dx, dy, dz, dist, bstack,
                                                tstack, skips, CULL_NONE, ring)
         if kind < 0:
             break
         skips = (key, skips[0])
-        px, py, pz, mag = _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
-        srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
+        px, py, pz, mag = hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
+        srf = surface_at(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
         m, g = srf.material, srf.g
-        alpha = _base_color(tab, m, srf.u, srf.v, (0.0, 0.0, 0.0, 0.0))[3]
+        alpha = base_color(tab, m, srf.u, srf.v, (0.0, 0.0, 0.0, 0.0))[3]
         f *= (1.0 - alpha) + alpha * materials[m, M_KT]
         side = 1.0 if g[0] * dx + g[1] * dy + g[2] * dz > 0.0 else -1.0  # far side
         side = -side if key >= 0 else side  # a triangle: the arrival side
-        ox, oy, oz = _lift((px, py, pz), g, side, mag)
+        ox, oy, oz = lift((px, py, pz), g, side, mag)
         dist -= t
     return f if f >= cutoff else 0.0
 
@@ -138,7 +138,7 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
     """Ie + C (ka Ia + sum_L S_L D_L) + sum_L S_L Spec_L at point p (3-tuple) with shading
     normal n and geometric normal g (both facing the viewer), C = col (3), V = (vx, vy, vz),
     S_L the shadow ray's verdict. hit: (kind, face, key, u, v, magnitude, sign, smooth) of the
-    point (see _hit_point; sign +1 where the ray met the front; smooth: the shading normal is
+    point (see hit_point; sign +1 where the ray met the front; smooth: the shading normal is
     interpolated, so shadow rays start from the terminator-corrected point). Returns r, g, b
     and the number of shadow rays cast."""
     materials, lights, ambient = tab.materials, tab.lights, tab.ambient
@@ -177,7 +177,7 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
                 amount = min(1.0 - g_dot_l * (1.0 / RAISE_BAND), 1.0)
                 o = (p[0] + amount * (q[0] - p[0]), p[1] + amount * (q[1] - p[1]),
                      p[2] + amount * (q[2] - p[2]))
-            ox, oy, oz = _lift(o, g, side, mag)
+            ox, oy, oz = lift(o, g, side, mag)
             cast += 1
             # the neighbours are passed over where the light grazes the shading normal only:
             # there they stand for a surface that faces it; under a high light a neighbour in
@@ -186,7 +186,7 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
             if params[P_TRANSPARENT] != 0.0:
                 shadow = _transmittance(geo, acc, shp, tab, ox, oy, oz, lx, ly, lz, dist, cutoff,
                                         bstack, tstack, key, near)
-            elif _blocked(acc, shp, ox, oy, oz, lx, ly, lz, dist, bstack, key, near):
+            elif shadow_blocked(acc, shp, ox, oy, oz, lx, ly, lz, dist, bstack, key, near):
                 shadow = 0.0
         dr, dg, db = dr + shadow * d[0], dg + shadow * d[1], db + shadow * d[2]
         sr, sg, sb = sr + shadow * d[3], sg + shadow * d[4], sb + shadow * d[5]
@@ -197,21 +197,21 @@ def _local(geo, acc, shp, tab, params, p, n, g, vx, vy, vz, m, col, bstack, tsta
 
 
 @inline
-def _shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, key, bu, bv, p, mag, d, foot,
+def shade_hit(geo, acc, shp, tab, params, view_row, kind, ident, key, bu, bv, p, mag, d, foot,
                bstack, tstack):
     """Local colour and the surface at a hit: (r, g, b, alpha, material, n (3), g (3), shadow
     rays cast, front); n and g turned to face the incoming d,
     front whether d hit the outer side. key, mag: the hit's packed triangle (NO_SKIP for a
-    shape) and magnitude (_hit_point); foot: its ray footprint (durer.kernels.surface)."""
+    shape) and magnitude (hit_point); foot: its ray footprint (durer.kernels.surface)."""
     materials = tab.materials
-    srf = _surface(geo, shp, tab, kind, ident, bu, bv, p[0], p[1], p[2], foot)
+    srf = surface_at(geo, shp, tab, kind, ident, bu, bv, p[0], p[1], p[2], foot)
     m, sn, sg = srf.material, srf.n, srf.g
     sign = -1.0 if d[0] * sg[0] + d[1] * sg[1] + d[2] * sg[2] > 0.0 else 1.0
     g = (sign * sg[0], sign * sg[1], sign * sg[2])
     n = (sign * sn[0], sign * sn[1], sign * sn[2])
     if n[0] * d[0] + n[1] * d[1] + n[2] * d[2] > 0.0:
         n = g  # an interpolated normal turned away from the viewer: use the true one
-    c = _base_color(tab, m, srf.u, srf.v, srf.duv)
+    c = base_color(tab, m, srf.u, srf.v, srf.duv)
     col = (c[0] * srf.color[0], c[1] * srf.color[1], c[2] * srf.color[2])
     model = int(materials[m, M_SHADING])
     cast = 0

@@ -27,7 +27,7 @@ from __future__ import annotations
 import numpy as np
 
 from durer.kernels._jit import njit
-from durer.kernels.clip import _distance, guard_band  # the same six planes as triangles
+from durer.kernels.clip import guard_band, plane_distance  # the same six planes as triangles
 from durer.kernels.raster_setup import window_points
 
 __all__ = ["clip_segments_kernel", "draw_lines_kernel", "draw_points", "draw_points_kernel",
@@ -93,8 +93,8 @@ def clip_segments_kernel(a, b, gx, gy, out, keep):
         t1 = 1.0
         ok = True
         for plane in range(6):
-            da = _distance(plane, a[e, 0], a[e, 1], a[e, 2], a[e, 3], gx, gy)
-            db = _distance(plane, b[e, 0], b[e, 1], b[e, 2], b[e, 3], gx, gy)
+            da = plane_distance(plane, a[e, 0], a[e, 1], a[e, 2], a[e, 3], gx, gy)
+            db = plane_distance(plane, b[e, 0], b[e, 1], b[e, 2], b[e, 3], gx, gy)
             if da < 0.0 and db < 0.0:
                 ok = False
                 break

@@ -34,7 +34,7 @@ Shapes = namedtuple("Shapes", ["kind", "inv", "material", "object", "bound", "fa
 Tables = namedtuple("Tables", ["materials", "lights", "ambient", "texels", "levels",
                                "textures"])
 
-# The surface at a hit (durer.kernels.surface._surface): n the unit shading normal (3), g the
+# The surface at a hit (durer.kernels.surface.surface_at): n the unit shading normal (3), g the
 # outward unit geometric normal (3), u, v, color the vertex colour (3), material, object and
 # duv (du/dx, dv/dx, du/dy, dv/dy) the uv derivatives of the ray's footprint.
 Surface = namedtuple("Surface", ["n", "g", "u", "v", "color", "material", "object", "duv"])

@@ -210,7 +210,7 @@ def _shading_normal(a, b, c, w0, w1, w2, positions, normals):
 
 
 @inline
-def _surface(a, b, c, w0, w1, w2, d, flags, uvs, materials, m, texels, levels, textures):
+def surface_at(a, b, c, w0, w1, w2, d, flags, uvs, materials, m, texels, levels, textures):
     """uv, its derivatives, the base colour (checker), the texture's rgb and alpha."""
     u, v = 0.0, 0.0
     duv = (0.0, 0.0, 0.0, 0.0)
@@ -242,7 +242,7 @@ def shade_one(f, w0, w1, w2, d, positions, normals, uvs, colors, faces, face_mat
     a, b, c = faces[f, 0], faces[f, 1], faces[f, 2]
     flags = mflags[m]
     shading = flags & SHADING_BITS
-    u, v, duv, base, tex, alpha = _surface(a, b, c, w0, w1, w2, d, flags, uvs, materials, m,
+    u, v, duv, base, tex, alpha = surface_at(a, b, c, w0, w1, w2, d, flags, uvs, materials, m,
                                            texels, levels, textures)
     cr, cg, cb = base
     tr, tg, tb = tex

@@ -4,13 +4,13 @@ analytic shapes, the opaque shadow test, and the hit's normals, uv, colour and m
 New rays start off the surface on the side they travel to, so they do not hit it again, by an
 offset along the geometric normal scaled to the magnitude of the numbers the hit point was
 computed from (Waechter and Binder 2019, "A Fast and Robust Method for Avoiding
-Self-Intersection", Ray Tracing Gems ch. 6): :func:`_hit_point` recomputes a triangle's hit
+Self-Intersection", Ray Tracing Gems ch. 6): :func:`hit_point` recomputes a triangle's hit
 from its barycentrics (its rounding error then scales with the corners' coordinates, not with
-the ray's length) and :func:`_lift` offsets it. One scale for the point rather than one per
+the ray's length) and :func:`lift` offsets it. One scale for the point rather than one per
 coordinate: float64 leaves 2^8 ulps of margin either way. A ray that goes on through a
-triangle instead ignores that triangle (see _closest).
+triangle instead ignores that triangle (see closest_hit).
 
-Textures are filtered by the ray's footprint (:func:`_surface`'s ``foot``): the offsets
+Textures are filtered by the ray's footprint (:func:`surface_at`'s ``foot``): the offsets
 across the ray of one pixel step in x and in y, carried onto the surface's plane, give the
 uv derivatives of the rasterizer (durer.kernels.texture.footprint_duv) and so its level of
 detail, on triangles and on every analytic shape.
@@ -131,7 +131,7 @@ def _shape_culled(shp, s, ox, oy, oz, dx, dy, dz, t, cull):
 
 @njit
 def _unculled_shapes(shp, ox, oy, oz, dx, dy, dz, t_max, t, hit, cull):
-    """The loop over the shapes of _closest again, from the triangle hit (t, and hit: its
+    """The loop over the shapes of closest_hit again, from the triangle hit (t, and hit: its
     kind, id, key), each shape's culled hits passed over (a culled front or back gives way to
     the shape's next hit): a call of its own for the rare camera ray whose nearest shape hit
     is culled, which keeps the common loop as short as without culling."""
@@ -152,7 +152,7 @@ NO_SKIPS = (NO_SKIP, NO_SKIP)
 
 
 @inline
-def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cull=CULL_NONE,
+def closest_hit(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cull=CULL_NONE,
              ring=NO_RING):
     """(t, kind, id, u, v, key): kind 0 a triangle (id its face), 1 a shape, -1 nothing
     (t = MISS); key: the packed index of the triangle hit, else NO_SKIP.
@@ -165,7 +165,7 @@ def _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cull
     of another object there (a sheet lying on a floor) is met. A shape (a sphere, a box) can be
     crossed twice and is never skipped. cull: CULL_* of durer.kernels.intersect (camera rays);
     a culled shape hit gives way to the shape's next. ring: the corners of a face whose
-    neighbours are ignored (see _blocked)."""
+    neighbours are ignored (see shadow_blocked)."""
     boxes, links, tri, sphere, prim = acc.boxes, acc.links, acc.tri, acc.sphere, acc.prim
     t, k, u, v = MISS, -1, 0.0, 0.0
     if tri.shape[0] > 0:  # a scene of analytic shapes only skips the call
@@ -200,7 +200,7 @@ def _same_spot(acc, k, crossed, t, ox, oy, oz):
 @njit
 def _past_the_spot(acc, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cull, ring):
     """The closest triangle hit past the neighbours of the crossed face met at the spot the
-    ray crossed it (see _closest): a call of its own for a rare case (a ray through the edge
+    ray crossed it (see closest_hit): a call of its own for a rare case (a ray through the edge
     or corner of faces it goes on through), which keeps the common path short."""
     t, k, u, v = MISS, -1, 0.0, 0.0
     for _ in range(4):  # a ray through a corner may meet a few such neighbours
@@ -214,7 +214,7 @@ def _past_the_spot(acc, ox, oy, oz, dx, dy, dz, t_max, bstack, tstack, skip, cul
 
 
 @inline
-def _blocked(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, skip, ring):
+def shadow_blocked(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, skip, ring):
     """Whether anything lies on the ray before t_max (an opaque shadow test), the triangle
     whose key is ``skip`` (the one the ray leaves) aside, and with ring (3 vertex ids, or
     NO_RING) the triangles that share a corner with that face: around a smooth-shaded face
@@ -228,7 +228,7 @@ def _blocked(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack, skip, ring):
 
 
 @inline
-def _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t):
+def hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t):
     """(p (3), magnitude): the hit point, and the magnitude of the numbers it was computed
     from, which bounds its rounding error. A triangle's point is v0 + u e1 + v e2 from its
     packed row (magnitude max over x, y, z of |v0| + |e1| + |e2|); a shape's is o + t d
@@ -247,7 +247,7 @@ def _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t):
 
 
 @inline
-def _lift(p, g, side, mag):
+def lift(p, g, side, mag):
     """p moved off the surface of unit geometric normal g, to the side ``side`` (+1 or -1) of
     g, by REL_OFFSET x mag (Waechter and Binder's offset, scaled to the hit's magnitude)."""
     k = side * REL_OFFSET * mag
@@ -255,7 +255,7 @@ def _lift(p, g, side, mag):
 
 
 @inline
-def _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, foot):
+def surface_at(geo, shp, tab, kind, ident, bu, bv, px, py, pz, foot):
     """The :class:`~durer.kernels.records.Surface` at a hit of kind (0 a triangle, 1 a
     shape) and id ident, at barycentrics (bu, bv) or world point p.
 
@@ -330,7 +330,7 @@ def _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, foot):
 
 
 @inline
-def _lod_material(materials, m):
+def lod_material(materials, m):
     """Whether material m reads a texture by level of detail (trilinear filtering)."""
     return materials[m, M_FILTER] == FILTER_TRILINEAR and (
         materials[m, M_DIFFUSE_TEX] >= 0.0 or materials[m, M_NORMAL_TEX] >= 0.0)
@@ -340,7 +340,7 @@ def _lod_material(materials, m):
 def _filtered(materials, m, foot):
     """Whether material m reads a texture by level of detail and the ray has a footprint."""
     return foot[6] * foot[6] + foot[7] * foot[7] + foot[8] * foot[8] != 0.0 and \
-        _lod_material(materials, m)
+        lod_material(materials, m)
 
 
 @njit
@@ -399,7 +399,7 @@ def _shape_uv_gradients(kind, inv, s, px, py, pz):
 
 
 @inline
-def _base_color(tab, m, u, v, duv):
+def base_color(tab, m, u, v, duv):
     """(r, g, b, alpha) of the surface before lighting: the colour or the checkerboard's
     (M_COLOR where floor(u s) + floor(v s) is even, as the rasterizer), times the diffuse
     texture at the level of detail of the uv derivatives duv (4) (zeros: the finest level),

@@ -60,7 +60,7 @@ from durer.kernels.lighting import (  # the settings table, re-exported for rend
     P_NEAR,
     P_SHADOWS,
     P_TRANSPARENT,
-    _shade_hit,
+    shade_hit,
 )
 from durer.kernels.optics import reflect, refract, schlick
 from durer.kernels.records import Accel, Geometry, Shapes, Tables
@@ -76,11 +76,11 @@ from durer.kernels.surface import (
     FAST_SPHERE,
     NO_FOOT,
     NO_SKIPS,
-    _closest,
-    _hit_point,
-    _lift,
-    _lod_material,
-    _surface,
+    closest_hit,
+    hit_point,
+    lift,
+    lod_material,
+    surface_at,
 )
 
 __all__ = [
@@ -113,7 +113,7 @@ __all__ = [
 ]
 
 RAY_FIELDS = 14  # a stacked ray: origin (3), direction (3), t_max, weight, depth, medium ior,
-#   the keys of the two surfaces it must not hit again (see _closest), the path length from
+#   the keys of the two surfaces it must not hit again (see closest_hit), the path length from
 #   the camera to its origin, and whether it is the camera ray itself, gone on unbent (straight)
 
 
@@ -138,7 +138,7 @@ def _spawn(rays, sp, params, materials, m, alpha, w, depth, ior, p, mag, d, n, g
     n, g: shading and geometric normals, both turned to face the incoming direction d;
     front: the ray hit the outer side (it enters the object); key: the surface hit, skip the
     pair the ray itself ignored (its pass-through child ignores key and skip[0]); mag: the
-    hit's magnitude (see _hit_point); path: the path length from the camera to the hit;
+    hit's magnitude (see hit_point); path: the path length from the camera to the hit;
     straight, t_rest: the ray is the camera ray gone on unbent, with t_rest left to the far
     plane (its pass-through child stays so: culled, ended at the far plane, its coverage
     counted).
@@ -155,14 +155,14 @@ def _spawn(rays, sp, params, materials, m, alpha, w, depth, ior, p, mag, d, n, g
                 kr, wt = kr + kt * fr, kt * (1.0 - fr)
             if alpha * w * wt >= cutoff:
                 side = 1.0 if tx * g[0] + ty * g[1] + tz * g[2] >= 0.0 else -1.0
-                sp = _push(rays, sp, _lift(p, g, side, mag), (tx, ty, tz), MISS, alpha * w * wt,
+                sp = _push(rays, sp, lift(p, g, side, mag), (tx, ty, tz), MISS, alpha * w * wt,
                            depth + 1, n2, NO_SKIPS, path, False)
         else:
             kr += kt  # total internal reflection: the transmitted energy is reflected
     if kr > 0.0 and alpha * w * kr >= cutoff:
         rx, ry, rz = reflect(d[0], d[1], d[2], n[0], n[1], n[2])
         side = 1.0 if rx * g[0] + ry * g[1] + rz * g[2] >= 0.0 else -1.0
-        sp = _push(rays, sp, _lift(p, g, side, mag), (rx, ry, rz), MISS, alpha * w * kr,
+        sp = _push(rays, sp, lift(p, g, side, mag), (rx, ry, rz), MISS, alpha * w * kr,
                    depth + 1, ior, NO_SKIPS, path, False)
     if alpha < 1.0 and (1.0 - alpha) * w >= cutoff:  # seen through: the ray goes on unbent
         sp = _push(rays, sp, _through(p, g, key, mag), d, t_rest if straight else MISS,
@@ -176,7 +176,7 @@ def _through(p, g, key, mag):
     past a triangle, from its near side, ignoring it (started past it, the ray would skip a
     surface just behind: the floor under a glass object's base); past a shape, which it may
     cross again, from its far side."""
-    return _lift(p, g, 1.0 if key >= 0 else -1.0, mag)
+    return lift(p, g, 1.0 if key >= 0 else -1.0, mag)
 
 
 @njit
@@ -230,7 +230,7 @@ def trace_sample(geo, acc, shp, tab, params, view_row, cam, step, rays, bstack, 
             n_camera += 1
         else:
             n_other += 1
-        t, kind, ident, bu, bv, key = _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack,
+        t, kind, ident, bu, bv, key = closest_hit(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack,
                                                tstack, skip, cull if straight else CULL_NONE)
         if kind < 0:
             r += w * params[P_BACKGROUND]
@@ -238,12 +238,12 @@ def trace_sample(geo, acc, shp, tab, params, view_row, cam, step, rays, bstack, 
             b += w * params[P_BACKGROUND + 2]
             seen += w if straight else 0.0
         else:
-            px, py, pz, mag = _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
+            px, py, pz, mag = hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
             p, d = (px, py, pz), (dx, dy, dz)
             foot = NO_FOOT
-            if _lod_material(materials, _material_of(geo, shp, kind, ident)):
+            if lod_material(materials, _material_of(geo, shp, kind, ident)):
                 foot = _footprint(cam, params, step, straight, path, t, t_max, d)
-            lr, lg, lb, alpha, m, n, gn, cast, front = _shade_hit(
+            lr, lg, lb, alpha, m, n, gn, cast, front = shade_hit(
                 geo, acc, shp, tab, params, view_row, kind, ident, key, bu, bv, p, mag, d, foot,
                 bstack, tstack)
             n_shadow += cast
@@ -310,12 +310,12 @@ def _centre_hit(acc, shp, geo, tab, params, cam, view_row, bstack, tstack, pix, 
     ox, oy, oz, dx, dy, dz, t_max = camera_ray(cam, j + 0.5, i + 0.5)
     skip, cull = NO_SKIPS, int(params[P_CULL])
     for _ in range(int(params[P_MAX_DEPTH])):
-        t, kind, ident, bu, bv, key = _closest(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack,
+        t, kind, ident, bu, bv, key = closest_hit(acc, shp, ox, oy, oz, dx, dy, dz, t_max, bstack,
                                                tstack, skip, cull)
         if kind < 0:
             break
-        px, py, pz, mag = _hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
-        srf = _surface(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
+        px, py, pz, mag = hit_point(acc, kind, key, bu, bv, ox, oy, oz, dx, dy, dz, t)
+        srf = surface_at(geo, shp, tab, kind, ident, bu, bv, px, py, pz, NO_FOOT)
         if tab.materials[srf.material, M_OPACITY] >= 1.0:
             z = -(view_row[0] * px + view_row[1] * py + view_row[2] * pz + view_row[3])
             return z, srf.n[0], srf.n[1], srf.n[2], srf.object

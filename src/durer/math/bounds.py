@@ -12,7 +12,7 @@ import itertools
 import numpy as np
 
 from durer.math._validate import MathError, as_finite_array
-from durer.math.transform import _apply_points
+from durer.math.transform import apply_homogeneous
 
 __all__ = [
     "bounding_box",
@@ -78,7 +78,7 @@ def transform_box(m, box) -> np.ndarray:
     d = b.shape[1]
     if d not in (2, 3):
         raise MathError(f"transform_box supports 2D and 3D boxes, got d = {d}")
-    return bounding_box(_apply_points(m, box_corners(b), d))
+    return bounding_box(apply_homogeneous(m, box_corners(b), d))
 
 
 def union_boxes(*boxes) -> np.ndarray:

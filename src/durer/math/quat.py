@@ -14,8 +14,8 @@ import numbers
 import numpy as np
 
 from durer.math import quat_ops as ops
-from durer.math._arrays import readonly
 from durer.math._validate import MathError, as_vectors
+from durer.math.arrays import readonly
 from durer.math.euler import euler_to_matrix, matrix_to_euler
 
 __all__ = ["Quaternion", "slerp"]

@@ -184,7 +184,7 @@ def apply_points(m, points) -> np.ndarray:
     Returns the same shape, float64. Raises :class:`MathError` if a point maps to w = 0 (to
     infinity); clip in homogeneous coordinates first when that can happen.
     """
-    return _apply_points(m, points, 3)
+    return apply_homogeneous(m, points, 3)
 
 
 def apply_vectors(m, vectors) -> np.ndarray:
@@ -197,7 +197,7 @@ def apply_vectors(m, vectors) -> np.ndarray:
     return as_vectors(vectors, 3, "vectors") @ mat[:3, :3].T
 
 
-def _apply_points(m, points, dim: int) -> np.ndarray:
+def apply_homogeneous(m, points, dim: int) -> np.ndarray:
     """Shared by the 2D and 3D versions: ``dim`` is 2 or 3, m is (dim + 1, dim + 1)."""
     mat = as_matrix(m, dim + 1, "m")
     p = as_vectors(points, dim, "points")

@@ -11,7 +11,7 @@ import numpy as np
 
 from durer.config import EPS
 from durer.math._validate import MathError, as_finite_array, as_matrix, as_scalar, as_vectors
-from durer.math.transform import _apply_points
+from durer.math.transform import apply_homogeneous
 
 __all__ = [
     "translate2d",
@@ -95,7 +95,7 @@ def apply_points2d(m, points) -> np.ndarray:
 
     points : (2,) or (n, 2) float64. Returns the same shape, float64.
     """
-    return _apply_points(m, points, 2)
+    return apply_homogeneous(m, points, 2)
 
 
 def apply_vectors2d(m, vectors) -> np.ndarray:

@@ -29,8 +29,8 @@ import numpy as np
 
 from durer.errors import RenderError
 from durer.geometry.mesh import TriangleMesh
+from durer.kernels import get_num_threads
 from durer.kernels import warp as kw
-from durer.kernels._jit import get_num_threads
 from durer.math.color import srgb_from_linear
 from durer.math.transform import translate
 from durer.render.framebuffer import Framebuffer

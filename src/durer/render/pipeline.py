@@ -26,13 +26,13 @@ import numpy as np
 
 from durer.config import MAX_PIXELS, MAX_SIDE
 from durer.errors import RenderError
+from durer.kernels import get_num_threads
 from durer.kernels import lines as klines
 from durer.kernels import raster as kraster
 from durer.kernels import raster_bin as kbin
 from durer.kernels import raster_setup as ksetup
 from durer.kernels import resolve as kresolve
 from durer.kernels import vertex as kvertex
-from durer.kernels._jit import get_num_threads
 from durer.render.settings import CULL_MODES
 
 __all__ = [

@@ -27,8 +27,7 @@ import numpy as np
 
 from durer.errors import RenderError
 from durer.kernels import layout as L
-from durer.kernels import merge, resample
-from durer.kernels._jit import threads
+from durer.kernels import merge, resample, threads
 from durer.render import pipeline, shading
 from durer.render.framebuffer import BACKGROUND_DEPTH, Framebuffer
 from durer.render.primitives import draw_primitives, empty_frame, nothing_in_view

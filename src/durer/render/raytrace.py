@@ -43,8 +43,8 @@ import numpy as np
 from durer.errors import RenderError
 from durer.kernels import intersect as ki
 from durer.kernels import layout as L
+from durer.kernels import threads
 from durer.kernels import whitted as kw
-from durer.kernels._jit import threads
 from durer.render import pipeline
 from durer.render.bvh import build_bvh
 from durer.render.framebuffer import Framebuffer

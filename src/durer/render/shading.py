@@ -14,8 +14,8 @@ import numpy as np
 
 from durer.config import EPS
 from durer.errors import RenderError
+from durer.kernels import get_num_threads
 from durer.kernels import layout as L
-from durer.kernels._jit import get_num_threads
 from durer.kernels.deferred import shade_visibility_phong_kernel
 from durer.kernels.interp import interpolate_kernel, normals_kernel
 from durer.kernels.shade import (

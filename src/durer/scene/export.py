@@ -169,13 +169,13 @@ def scene_description(scene: Scene, *, defaults: bool = False) -> dict:
     cam = scene.active_camera
     if cam is not None and cam.name and scene.find(cam.name) is cam:
         desc["active_camera"] = cam.name
-    settings = getattr(scene, "render_settings", None)
+    settings = scene.render_settings
     if settings:
         desc["render"] = {k: plain(v) for k, v in settings.items()}
-    hmd = getattr(scene, "hmd", None)
+    hmd = scene.hmd
     if hmd is not None:
         desc["hmd"] = hmd.to_dict()
-    headlight = getattr(scene, "headlight", None)
+    headlight = scene.headlight
     if headlight is not None:
         desc["headlight"] = {"color": plain(headlight.color), "intensity": float(headlight.intensity)}
     return desc

@@ -21,7 +21,7 @@ import numpy as np
 from durer.errors import DurerError
 from durer.geometry import primitives
 from durer.geometry.normals import VERTEX_NORMAL_FALLBACK, face_cross, normalize_rows
-from durer.geometry.primitives import _count, _positive
+from durer.geometry.primitives import check_count, check_positive
 from durer.io._corners import split_corners
 from durer.io._polygon import triangulate_polygons
 from durer.math.quat_ops import quat_from_axis_angle, quat_to_matrix
@@ -384,8 +384,8 @@ def elevation_grid(
     tex_coord (x_dimension z_dimension, 2); by default s = i / (x_dimension - 1),
     t = j / (z_dimension - 1).  Extra values are ignored; fewer than 2 points a side: empty.
     """
-    xd, zd = _count("xDimension", x_dimension, 0), _count("zDimension", z_dimension, 0)
-    xs, zs = _positive("xSpacing", x_spacing), _positive("zSpacing", z_spacing)
+    xd, zd = check_count("xDimension", x_dimension, 0), check_count("zDimension", z_dimension, 0)
+    xs, zs = check_positive("xSpacing", x_spacing), check_positive("zSpacing", z_spacing)
     h = _array(height, 1, "height")[:, 0]
     if len(h) < xd * zd:
         raise DurerError(f"height has {len(h)} values for xDimension x zDimension = {xd * zd}")
@@ -496,8 +496,8 @@ def cone(bottom_radius=1.0, height=2.0, side=True, bottom=True, segments=32) -> 
     normal at its middle angle) and the bottom (a fan of ``segments`` from its centre) each
     only when asked.
     """
-    r, h = _positive("bottomRadius", bottom_radius), _positive("height", height)
-    k = _count("segments", segments, 3)
+    r, h = check_positive("bottomRadius", bottom_radius), check_positive("height", height)
+    k = check_count("segments", segments, 3)
     slope = np.hypot(h, r)  # the side's outward normal is (h, r) / slope in the (rho, y) plane
     parts = []
     if side:
@@ -510,8 +510,8 @@ def cone(bottom_radius=1.0, height=2.0, side=True, bottom=True, segments=32) -> 
 def cylinder(radius=1.0, height=2.0, side=True, top=True, bottom=True, segments=32) -> VrmlMesh:
     """A Cylinder node (6.17) from y = -height/2 to height/2: the side (2 ``segments``
     triangles, radial normals), the top and bottom (fans of ``segments``), each when asked."""
-    r, h = _positive("radius", radius), _positive("height", height)
-    k = _count("segments", segments, 3)
+    r, h = check_positive("radius", radius), check_positive("height", height)
+    k = check_count("segments", segments, 3)
     parts = []
     if side:
         parts.append(_lathe([r, r], [h / 2, -h / 2], [1.0, 1.0], [0.0, 0.0], [1.0, 0.0], k))
@@ -525,8 +525,8 @@ def cylinder(radius=1.0, height=2.0, side=True, top=True, bottom=True, segments=
 def sphere(radius=1.0, segments=32, rings=16) -> VrmlMesh:
     """A Sphere node (6.42): ``segments`` columns, ``rings`` bands from pole to pole,
     2 segments (rings - 1) triangles, radial normals, t from 0 (-Y) to 1 (+Y)."""
-    r = _positive("radius", radius)
-    k, n = _count("segments", segments, 3), _count("rings", rings, 2)
+    r = check_positive("radius", radius)
+    k, n = check_count("segments", segments, 3), check_count("rings", rings, 2)
     theta = np.pi * np.arange(n + 1) / n
     rho, y = np.sin(theta), np.cos(theta)
     rho[[0, -1]] = 0.0  # the poles exactly on the axis
