@@ -28,7 +28,6 @@ from durer.math.quat import Quaternion
 from durer.math.transform import rotate, rotate_x, rotate_y, rotate_z, scale, translate
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
-from durer.render.raytrace import render_raytrace
 from durer.render.settings import RasterSettings, RaytraceSettings
 from durer.scene.camera import Camera
 from durer.scene.graph import Scene
@@ -50,11 +49,17 @@ from durer.scene.render_scene import Instance, RenderScene, ShapeInstance
 
 __version__ = "0.1.0"
 
-_LAZY = {"render_stereo": "durer.stereo", "HMD": "durer.stereo", "StereoFrame": "durer.stereo"}
+_LAZY = {
+    "render_stereo": "durer.stereo",
+    "HMD": "durer.stereo",
+    "StereoFrame": "durer.stereo",
+    "render_raytrace": "durer.render.raytrace",
+}
 
 
 def __getattr__(name):
-    """The stereo names, imported when first used (``import durer`` stays light)."""
+    """The stereo names and the ray tracer, imported when first used (``import durer`` stays
+    light)."""
     if name in _LAZY:
         import importlib
 

@@ -30,7 +30,6 @@ from durer.io.registry import SCENE_SUFFIXES
 from durer.math.camera import look_at
 from durer.render.framebuffer import Framebuffer
 from durer.render.raster import render_raster
-from durer.render.raytrace import render_raytrace
 from durer.render.settings import RasterSettings, RaytraceSettings
 from durer.render.shading import stretch_depth_grey
 from durer.scene.camera import Camera, frame_bounds
@@ -199,8 +198,16 @@ def _bounds(get, what):
         raise RenderError(f"{where}nothing to render: the scene has no faces, lines or points") from None
 
 
+def _render_raytrace(*args, **kwargs):
+    """durer.render.raytrace.render_raytrace, imported when first used: the ray tracer's
+    modules stay out of ``import durer`` (a tenth of a second)."""
+    from durer.render.raytrace import render_raytrace
+
+    return render_raytrace(*args, **kwargs)
+
+
 #: The renderers ``render`` drives: name -> (render function, its settings class).
-RENDERERS = {"raster": (render_raster, RasterSettings), "raytrace": (render_raytrace, RaytraceSettings)}
+RENDERERS = {"raster": (render_raster, RasterSettings), "raytrace": (_render_raytrace, RaytraceSettings)}
 
 
 def render(

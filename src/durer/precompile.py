@@ -42,6 +42,7 @@ GROUPS = {
         ],
         *[["render", "{mesh}", *SMALL, "--cull", c, "-o", "{tmp}/c.png"] for c in ("none", "front")],
         ["render", *SMALL, "--ssaa", "2", "--transparent", "-o", "{tmp}/ssaa.png"],
+        ["render", "{primitives}", *SMALL, "-o", "{tmp}/lines.png"],
         ["render", "{mesh}", *SMALL, "--ssaa", "2", "-o", "{tmp}/ssaa.png"],
         ["stereo", "{mesh}", "-o", "{tmp}/stereo.png"],
         ["stereo", "-o", "{tmp}/stereo.png"],
@@ -62,13 +63,23 @@ GROUPS = {
         ["render", "{mesh}", *SMALL, "--renderer", "raytrace", "-o", "{tmp}/rt.png"],
         ["render", "{textured}", "--texture", "{bricks}", *SMALL, "--renderer", "raytrace", "-o", "{tmp}/rt.png"],
         ["render", *SMALL, "--renderer", "raytrace", "--adaptive", "-o", "{tmp}/rt.png"],
+        ["render", "{primitives}", *SMALL, "--renderer", "raytrace", "-o", "{tmp}/rt.png"],
     ],
 }
 
 
+# a scene of a surface, line segments and points (the kernels of lines and points)
+PRIMITIVES = """#VRML V2.0 utf8
+Shape { geometry Box {} }
+Shape { geometry IndexedLineSet { coord Coordinate { point [0 0 0, 2 2 2, 2 0 0] } coordIndex [0 1 2 -1] } }
+Shape { geometry PointSet { coord Coordinate { point [0 2 0, 2 2 0, -2 0 1] } } }
+"""
+
+
 def _inputs(tmp: str) -> dict:
     """The files the commands read: a smooth mesh and one with texture coordinates (uv spheres,
-    written by durer's own writer), and the showcase's brick texture."""
+    written by durer's own writer), the showcase's brick texture, and a scene of lines and
+    points."""
     from durer.api import save
     from durer.geometry.primitives import uv_sphere
     from durer.scene.showcase import SHOWCASE_FILE
@@ -76,7 +87,15 @@ def _inputs(tmp: str) -> dict:
     mesh, textured = os.path.join(tmp, "sphere.obj"), os.path.join(tmp, "textured.obj")
     save(uv_sphere(segments=24, rings=12), mesh)
     save(uv_sphere(segments=24, rings=12, uvs=True), textured)
-    return {"mesh": mesh, "textured": textured, "bricks": str(SHOWCASE_FILE.parent / "textures" / "bricks.png")}
+    primitives = os.path.join(tmp, "primitives.wrl")
+    with open(primitives, "w", encoding="utf-8") as fh:
+        fh.write(PRIMITIVES)
+    return {
+        "mesh": mesh,
+        "textured": textured,
+        "primitives": primitives,
+        "bricks": str(SHOWCASE_FILE.parent / "textures" / "bricks.png"),
+    }
 
 
 def run_group(name: str) -> float:

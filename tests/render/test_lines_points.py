@@ -20,6 +20,7 @@ from durer.scene.graph import Scene
 from durer.scene.material import Material
 from durer.scene.node import Group, Shape, Transform
 from durer.scene.render_scene import Instance, RenderScene
+from tests.scene.oracles import build_render_scene
 
 W, H = 48, 36
 CAM = Camera.look_at((0.3, 0.2, 4.0), (0.0, 0.0, 0.0), fov_y_deg=50, near=0.5, far=20)
@@ -160,11 +161,11 @@ def test_flatten_places_lines_and_points_with_their_world_transforms():
     np.testing.assert_array_equal(rs.line_colors, np.ones((1, 2, 3)))  # no material: white
     np.testing.assert_allclose(scene.bounds(), [[0, 0, -1], [2, 2, 0]])
     np.testing.assert_allclose(rs.bounds, [[0, 0, -1], [2, 2, 0]])
-    same = RenderScene.from_instances(
-        [Instance(cloud, Material(color=(0.1, 0.2, 0.3)), move.local_matrix), segment((0, 0, 0), (0, 0, -1))]
+    want = build_render_scene(  # the slow, independent builder of tests/scene/oracles.py
+        [Instance(cloud, Material(color=(0.1, 0.2, 0.3)), move.local_matrix), Instance(segment((0, 0, 0), (0, 0, -1)))]
     )
     for name in ("line_positions", "line_colors", "line_object", "point_positions", "point_colors", "point_object"):
-        np.testing.assert_array_equal(getattr(rs, name), getattr(same, name))
+        np.testing.assert_array_equal(getattr(rs, name), want[name])
     # framed automatically, every point of a points-only scene is in the image
     fb = durer.render(Scene(Group([Shape(cloud)])), width=W, height=H)
     assert fb.mask.sum() == 2
