@@ -32,8 +32,8 @@ if __package__ in (None, ""):
 from bench import peers, scenes  # noqa: E402
 
 SRC = scenes.REPO_ROOT / "src"
-if SRC.is_dir() and str(SRC) not in sys.path:
-    sys.path.insert(0, str(SRC))  # durer runs from the checkout when it is not installed
+if __package__ in (None, "") and SRC.is_dir() and str(SRC) not in sys.path:
+    sys.path.insert(0, str(SRC))  # run as a script: durer from this checkout
 REF_DIR = scenes.REPO_ROOT.parent / "shared" / "bench" / "ref"
 _API_NAMES = {  # public name -> the module that defines it, for a durer that does not export it
     "TriangleMesh": "durer.geometry.mesh",

@@ -12,6 +12,7 @@ BUNNY-RT   BUNNY's mesh and camera, one primary ray per pixel centre (``primary_
 
 from __future__ import annotations
 
+import importlib.util
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -49,8 +50,11 @@ __all__ = [
 ]
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
-if (REPO_ROOT / "src").is_dir() and str(REPO_ROOT / "src") not in sys.path:
-    sys.path.insert(0, str(REPO_ROOT / "src"))  # durer from the checkout, in every bench process
+if importlib.util.find_spec("durer") is None and (REPO_ROOT / "src").is_dir():
+    # durer from the checkout where it is not installed; an installed durer (an editable install
+    # is the checkout itself) stays the one imported, so the tests that import this module test
+    # what the README's install put there, with the kernels it compiled
+    sys.path.insert(0, str(REPO_ROOT / "src"))
 #: Where a model is looked for, in order: the shared collection beside the checkout, then the tests.
 MODEL_DIRS = (REPO_ROOT.parent / "shared" / "models", REPO_ROOT / "tests" / "data")
 

@@ -46,7 +46,7 @@ if __package__ in (None, ""):
 from bench import peers, scenes  # noqa: E402
 
 SRC = scenes.REPO_ROOT / "src"
-if SRC.is_dir() and str(SRC) not in sys.path:
+if __package__ in (None, "") and SRC.is_dir() and str(SRC) not in sys.path:  # run as a script
     sys.path.insert(0, str(SRC))
 
 DIAGONAL_M = 0.25  # the STEREO bunny's bounding-box diagonal, metres
