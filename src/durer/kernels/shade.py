@@ -111,7 +111,10 @@ def _faces_away(g, p, eye):
     return g[0] * (eye[0] - p[0]) + g[1] * (eye[1] - p[1]) + g[2] * (eye[2] - p[2]) < 0.0
 
 
-@inline
+# a call, not inlined: reached from the Phong, flat and Gouraud paths, inlined it made shade_kernel
+# compile for 14.6 s instead of 4.2 s, for no speed (the showcase at 1920 x 1080: 178-193 ms inlined,
+# 182 ms called); the ray tracer's light_term stays inlined: called, WHITTED took 97 ms against 74-84
+@njit
 def lighting(px, py, pz, nx, ny, nz, vx, vy, vz, materials, m, flags, lights, ambient):
     """Diffuse factor D and specular term S of the lighting equation: I = Ie + C D + S.
 
